@@ -1,0 +1,37 @@
+#pragma once
+
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "core/audio/audiobuffer.h"
+
+namespace ls {
+
+// Min/max envelope of a waveform at successive halvings, for drawing at any zoom: level 0 has
+// one (min, max) pair per `baseBucket` samples, level k per baseBucket * 2^k samples.
+class WaveformPyramid final {
+public:
+    WaveformPyramid() = default;
+    explicit WaveformPyramid(const AudioBuffer& audio, int baseBucket = 32);
+
+    int sampleRate() const { return m_sampleRate; }
+    int64_t sampleCount() const { return m_sampleCount; }
+    int levels() const { return static_cast<int>(m_levels.size()); }
+
+    // `buckets` (min, max) pairs covering samples [begin, end), each the exact min/max of its
+    // range (computed from the coarsest level whose bucket fits, then from raw samples at the
+    // edges). Empty ranges give (0, 0).
+    std::vector<std::pair<float, float>> envelope(int64_t begin, int64_t end, int buckets) const;
+
+private:
+    std::pair<float, float> rangeMinMax(int64_t begin, int64_t end) const;
+
+    int m_sampleRate = 0;
+    int64_t m_sampleCount = 0;
+    int m_baseBucket = 32;
+    std::vector<float> m_samples;
+    std::vector<std::vector<std::pair<float, float>>> m_levels;
+};
+
+}  // namespace ls

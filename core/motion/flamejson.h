@@ -1,0 +1,34 @@
+#pragma once
+
+#include <string>
+
+#include "core/base/result.h"
+#include "core/motion/motionsequence.h"
+
+namespace ls {
+
+inline constexpr int kFlameJsonVersion = 1;
+
+// A FLAME parameter sequence as exchanged with other tools (docs/formats.md, "FLAME sequence
+// JSON v1"). `provenanceJson` is the provenance object as JSON text ("{}" when absent): model
+// id, seeds, tokens, pins, source files; kept verbatim on import.
+struct FlameSequence {
+    MotionSequence motion;
+    std::string provenanceJson = "{}";
+};
+
+// Serialises to JSON text. Floats are written in shortest round-trip form, so
+// parseFlameJson(toFlameJson(x)) reproduces every value exactly.
+std::string toFlameJson(const FlameSequence& sequence);
+Status writeFlameJson(const std::string& path, const FlameSequence& sequence);
+
+// Parses and validates: format/version, fps > 0, frames, each array's width (50 / 3 / 3) and
+// length (all equal to `frames`), finite values. Errors name the file and the field.
+Result<FlameSequence> parseFlameJson(const std::string& text, const std::string& name);
+Result<FlameSequence> readFlameJson(const std::string& path);
+
+// Loads motion from a .npy (frames x 56 or frames x 184, or 1 x frames x 56/184) or a FLAME JSON
+// file, chosen by extension.
+Result<MotionSequence> readMotionFile(const std::string& path, double fps = kDefaultFps);
+
+}  // namespace ls

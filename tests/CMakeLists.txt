@@ -1,0 +1,12 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_subdirectory(base)
+add_subdirectory(motion)
+add_subdirectory(audio)
+add_subdirectory(synth)
+add_subdirectory(media)
+add_subdirectory(cli)
+if(LS_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()
