@@ -10,8 +10,14 @@ enum class LogLevel { Debug = 0, Info = 1, Warning = 2, Error = 3 };
 void setLogLevel(LogLevel level);
 LogLevel logLevel();
 void logMessage(LogLevel level, const std::string& message);
-inline void logInfo(const std::string& m) { logMessage(LogLevel::Info, m); }
-inline void logWarning(const std::string& m) { logMessage(LogLevel::Warning, m); }
-inline void logDebug(const std::string& m) { logMessage(LogLevel::Debug, m); }
+inline void logInfo(const std::string& m) {
+    logMessage(LogLevel::Info, m);
+}
+inline void logWarning(const std::string& m) {
+    logMessage(LogLevel::Warning, m);
+}
+inline void logDebug(const std::string& m) {
+    logMessage(LogLevel::Debug, m);
+}
 
 }  // namespace ls

@@ -10,7 +10,20 @@
 namespace ls {
 
 // Element types of the .npy files the project reads and writes.
-enum class DType { Float32, Float64, Int8, Int16, Int32, Int64, UInt8, UInt16, UInt32, UInt64, Bool, Unicode };
+enum class DType {
+    Float32,
+    Float64,
+    Int8,
+    Int16,
+    Int32,
+    Int64,
+    UInt8,
+    UInt16,
+    UInt32,
+    UInt64,
+    Bool,
+    Unicode
+};
 
 const char* dtypeName(DType type);
 // Size in bytes of one element; for Unicode, of one UCS-4 character.

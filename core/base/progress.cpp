@@ -15,7 +15,8 @@ Progress& nullProgress() {
 }
 
 void CallbackProgress::update(int64_t done, int64_t total, std::string_view stage) {
-    if (m_callback) m_callback(done, total, stage);
+    if (m_callback)
+        m_callback(done, total, stage);
 }
 
 void SubProgress::update(int64_t done, int64_t total, std::string_view stage) {

@@ -38,13 +38,15 @@ public:
     const T& operator*() const& { return value(); }
 
     const Error& error() const {
-        if (ok()) throw std::logic_error("Result::error() called on a value");
+        if (ok())
+            throw std::logic_error("Result::error() called on a value");
         return std::get<1>(m_state);
     }
 
 private:
     void check() const {
-        if (!ok()) throw std::logic_error("Result::value() on error: " + std::get<1>(m_state).message);
+        if (!ok())
+            throw std::logic_error("Result::value() on error: " + std::get<1>(m_state).message);
     }
     std::variant<T, Error> m_state;
 };
@@ -59,7 +61,8 @@ public:
     bool ok() const { return m_ok; }
     explicit operator bool() const { return m_ok; }
     const Error& error() const {
-        if (m_ok) throw std::logic_error("Result<void>::error() called on success");
+        if (m_ok)
+            throw std::logic_error("Result<void>::error() called on success");
         return m_error;
     }
 
@@ -73,17 +76,18 @@ using Status = Result<void>;
 }  // namespace ls
 
 // Propagates an error from an expression returning Result<...>/Status.
-#define LS_TRY(expr)                                  \
-    do {                                              \
-        auto&& lsTryResult_ = (expr);                 \
-        if (!lsTryResult_.ok()) return lsTryResult_.error(); \
+#define LS_TRY(expr)                     \
+    do {                                 \
+        auto&& lsTryResult_ = (expr);    \
+        if (!lsTryResult_.ok())          \
+            return lsTryResult_.error(); \
     } while (0)
 
 #define LS_CONCAT_INNER(a, b) a##b
 #define LS_CONCAT(a, b) LS_CONCAT_INNER(a, b)
 // Declares `decl` from a Result's value, or returns its error.
-#define LS_ASSIGN_OR_RETURN(decl, expr)                                  \
-    auto LS_CONCAT(lsResult_, __LINE__) = (expr);                        \
-    if (!LS_CONCAT(lsResult_, __LINE__).ok())                            \
-        return LS_CONCAT(lsResult_, __LINE__).error();                   \
+#define LS_ASSIGN_OR_RETURN(decl, expr)                \
+    auto LS_CONCAT(lsResult_, __LINE__) = (expr);      \
+    if (!LS_CONCAT(lsResult_, __LINE__).ok())          \
+        return LS_CONCAT(lsResult_, __LINE__).error(); \
     decl = std::move(LS_CONCAT(lsResult_, __LINE__)).value()
