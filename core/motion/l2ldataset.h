@@ -9,7 +9,7 @@
 
 namespace ls {
 
-inline constexpr int kL2LFrames = 64;        // T: frames per released sequence
+inline constexpr int kL2LFrames = 64;           // T: frames per released sequence
 inline constexpr int kAudioPerMotionFrame = 4;  // mel frames per motion frame (120 Hz)
 inline constexpr int kMelBins = 128;
 
