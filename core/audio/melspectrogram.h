@@ -9,11 +9,13 @@
 
 namespace ls {
 
-// Our exact log-mel recipe (docs/formats.md, "Audio features"). Defaults follow the authors'
+// Our exact log-mel recipe (docs/audio-features.md). Defaults follow the authors'
 // description: 16 kHz, 25 ms Hann window (400), 10 ms hop (160), n_fft 512, 128 Slaney-style
-// triangular mel filters from fMin to fMax, power spectrum; then `scale` ("log": 10*log10(p +
-// 1e-10) floored at max - topDb; "power": raw power); then linearly resampled in time to
-// `framesPerMotionFrame` frames per motion frame at `motionFps` (4 x 30 = 120 Hz).
+// triangular mel filters from fMin to fMax, power spectrum; then `scale` ("log":
+// 10*log10(max(p, 1e-10)) floored at max - topDb over the whole input; "power": raw power); then
+// linearly resampled in time to `framesPerMotionFrame` frames per motion frame at `motionFps`
+// (4 x 30 = 120 Hz). JSON keys are snake_case: sample_rate, win_length, hop_length, n_fft,
+// n_mels, f_min, f_max, scale, top_db, frames_per_motion_frame, motion_fps.
 struct MelConfig {
     int sampleRate = kModelSampleRate;
     int winLength = 400;
@@ -35,8 +37,12 @@ struct MelConfig {
 
 class MelSpectrogram final {
 public:
+    // Throws std::invalid_argument when config.validate() fails (validate untrusted configs
+    // first: a bad config here is a programming error).
     explicit MelSpectrogram(MelConfig config = {});
     const MelConfig& config() const { return m_config; }
+    // The triangular filter bank, nMels x (nFft/2 + 1), librosa.filters.mel(norm="slaney").
+    const Eigen::MatrixXf& filters() const { return m_filters; }
 
     // STFT-rate features: frames x nMels with frames = 1 + samples / hop (centre padded).
     // Audio at another rate is resampled to config().sampleRate first.

@@ -21,7 +21,9 @@ public:
 
     // `buckets` (min, max) pairs covering samples [begin, end), each the exact min/max of its
     // range (computed from the coarsest level whose bucket fits, then from raw samples at the
-    // edges). Empty ranges give (0, 0).
+    // edges). Bucket b covers [begin + span*b/buckets, begin + span*(b+1)/buckets); when that is
+    // empty (more buckets than samples) it shows the one sample at its start. The range is
+    // clamped to [0, sampleCount()); empty ranges give (0, 0) in every bucket.
     std::vector<std::pair<float, float>> envelope(int64_t begin, int64_t end, int buckets) const;
 
 private:
