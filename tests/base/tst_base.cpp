@@ -1,0 +1,110 @@
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "core/base/fileio.h"
+#include "core/base/json.h"
+#include "core/base/progress.h"
+#include "core/base/result.h"
+#include "core/base/rng.h"
+#include "tests/testutil.h"
+
+using namespace ls;
+
+namespace {
+Result<int> half(int x) {
+    if (x % 2) return makeError(ErrorCode::Value, "odd: " + std::to_string(x));
+    return x / 2;
+}
+Result<int> quarter(int x) {
+    LS_ASSIGN_OR_RETURN(int h, half(x));
+    return half(h);
+}
+}  // namespace
+
+TEST(Result, ValuesErrorsAndPropagation) {
+    EXPECT_EQ(*quarter(8), 2);
+    auto r = quarter(6);
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.error().code, ErrorCode::Value);
+    EXPECT_EQ(r.error().message, "odd: 3");
+    EXPECT_THROW((void)r.value(), std::logic_error);
+    EXPECT_EQ(r.error().withContext("file.npy").describe(), "value error: file.npy: odd: 3");
+    Status s;
+    EXPECT_TRUE(s.ok());
+}
+
+TEST(Rng, DeterministicAndWellSpread) {
+    Rng a(42), b(42), c(43);
+    for (int i = 0; i < 100; ++i) {
+        const uint64_t x = a.nextU64();
+        EXPECT_EQ(x, b.nextU64());
+        (void)c;
+    }
+    Rng d(1);
+    double sum = 0, sumSq = 0;
+    const int n = 20000;
+    for (int i = 0; i < n; ++i) {
+        const double v = d.normal();
+        sum += v;
+        sumSq += v * v;
+    }
+    EXPECT_NEAR(sum / n, 0.0, 0.05);
+    EXPECT_NEAR(sumSq / n, 1.0, 0.05);
+    std::set<int64_t> seen;
+    for (int i = 0; i < 1000; ++i) {
+        const int64_t v = d.uniformInt(3, 7);
+        ASSERT_GE(v, 3);
+        ASSERT_LE(v, 7);
+        seen.insert(v);
+    }
+    EXPECT_EQ(seen.size(), 5u);
+    EXPECT_NE(mixSeed(1, 2), mixSeed(2, 1));
+}
+
+TEST(Progress, CallbackSubProgressAndCancel) {
+    int64_t lastDone = -1, lastTotal = -1;
+    CallbackProgress p([&](int64_t done, int64_t total, std::string_view) {
+        lastDone = done;
+        lastTotal = total;
+    });
+    SubProgress sub(p, 50, 50, 100);
+    sub.update(5, 10, "half");
+    EXPECT_EQ(lastDone, 75);
+    EXPECT_EQ(lastTotal, 100);
+    EXPECT_FALSE(sub.isCancelled());
+    p.cancel();
+    EXPECT_TRUE(sub.isCancelled());
+    EXPECT_FALSE(nullProgress().isCancelled());
+}
+
+TEST(Json, TypedFieldsNameTheProblem) {
+    const Json doc = Json::parse(R"({"fps": "thirty", "m": [[1, 2], [3]], "n": [[1, null]]})");
+    auto fps = requireNumber(doc, "fps", "a.json");
+    ASSERT_FALSE(fps.ok());
+    EXPECT_EQ(fps.error().message, "a.json: field 'fps': expected number, found string");
+    size_t rows = 0;
+    auto m = requireMatrix(doc, "m", 2, "a.json", &rows);
+    ASSERT_FALSE(m.ok());
+    EXPECT_EQ(m.error().code, ErrorCode::Shape);
+    EXPECT_NE(m.error().message.find("row 1"), std::string::npos);
+    auto n = requireMatrix(doc, "n", 2, "a.json", &rows);
+    ASSERT_FALSE(n.ok());
+    EXPECT_EQ(n.error().code, ErrorCode::Value);
+    EXPECT_FALSE(requireField(doc, "missing", "a.json").ok());
+    auto bad = parseJson("{\"a\": ", "b.json");
+    ASSERT_FALSE(bad.ok());
+    EXPECT_NE(bad.error().message.find("b.json"), std::string::npos);
+}
+
+TEST(FileIo, AtomicWriteReplacesAndLeavesNoTemporaries) {
+    const std::string dir = test::scratchDir("fileio");
+    ASSERT_TRUE(writeFileAtomic(dir + "/f.txt", std::string("one")).ok());
+    ASSERT_TRUE(writeFileAtomic(dir + "/f.txt", std::string("two")).ok());
+    EXPECT_EQ(*readFileText(dir + "/f.txt"), "two");
+    int files = 0;
+    for (auto& e : std::filesystem::directory_iterator(dir)) files += e.is_regular_file();
+    EXPECT_EQ(files, 1);
+    EXPECT_FALSE(writeFileAtomic(dir + "/no/such/dir/f.txt", std::string("x")).ok());
+    EXPECT_FALSE(readFileBytes(dir).ok());
+}
