@@ -1,0 +1,1 @@
+ls_add_gtest(tst_motion SOURCES tst_motionsequence.cpp tst_flamejson.cpp tst_l2ldataset.cpp LIBS ls_motion LABEL motion)
