@@ -1,0 +1,11 @@
+find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets)
+set(CMAKE_AUTOMOC ON)
+
+# The window code is a library so that GUI tests exercise exactly what the executable runs.
+add_library(ls_studio_app STATIC mainwindow.cpp mainwindow.h studiostyle.cpp studiostyle.h)
+target_include_directories(ls_studio_app PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(ls_studio_app PUBLIC Qt6::Widgets ls_media PRIVATE ls_warnings)
+
+add_executable(listener-studio main.cpp)
+target_link_libraries(listener-studio PRIVATE ls_studio_app ls_warnings)
+install(TARGETS listener-studio RUNTIME DESTINATION bin)

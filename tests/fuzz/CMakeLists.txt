@@ -1,0 +1,25 @@
+# libFuzzer targets need clang; the main build may use GCC, so they are an external sub-build
+# with clang++ over the same sources. ctest runs each fuzzer for a bounded time.
+find_program(LS_CLANGXX NAMES clang++ clang++-14)
+if(NOT LS_CLANGXX)
+  message(STATUS "clang++ not found: fuzz targets disabled")
+  return()
+endif()
+include(ExternalProject)
+set(LS_FUZZ_BIN ${CMAKE_CURRENT_BINARY_DIR}/fuzzers-build)
+ExternalProject_Add(ls_fuzzers
+  SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/project
+  BINARY_DIR ${LS_FUZZ_BIN}
+  CMAKE_ARGS -DCMAKE_CXX_COMPILER=${LS_CLANGXX} -DCMAKE_BUILD_TYPE=RelWithDebInfo
+             -DLS_SOURCE_DIR=${PROJECT_SOURCE_DIR} -G Ninja
+  BUILD_ALWAYS ON
+  INSTALL_COMMAND "")
+
+set(LS_FUZZ_SECONDS 30 CACHE STRING "Seconds each fuzzer runs under ctest")
+foreach(target fuzz_npy fuzz_npz)
+  add_test(NAME ${target}
+    COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
+            ${LS_FUZZ_BIN}/${target} -max_total_time=${LS_FUZZ_SECONDS} -rss_limit_mb=2048
+            -timeout=10 -print_final_stats=1 ${CMAKE_CURRENT_SOURCE_DIR}/seeds)
+  set_tests_properties(${target} PROPERTIES LABELS fuzz TIMEOUT 600)
+endforeach()

@@ -1,0 +1,12 @@
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace ls::cli {
+
+// Each subcommand registers its options on `app` and runs through the callback it sets. The
+// callback stores the process exit code in `exitCode` (0 success, 1 failure, 2 usage).
+void addSynthCommand(CLI::App& app, int& exitCode);
+void addInfoCommand(CLI::App& app, int& exitCode);
+
+}  // namespace ls::cli

@@ -1,0 +1,25 @@
+// listener-cli: the command-line face of the Listener Studio core.
+#include <cstdio>
+
+#include "app/cli/commands.h"
+
+int main(int argc, char** argv) {
+    CLI::App app{
+        "listener-cli: synthesise data, inspect files (and, as the project grows, train, generate, "
+        "evaluate, render and export listener motion)",
+        "listener-cli"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", "listener-cli 0.1.0");
+    int exitCode = 0;
+    ls::cli::addSynthCommand(app, exitCode);
+    ls::cli::addInfoCommand(app, exitCode);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "listener-cli: internal error: %s\n", e.what());
+        return 1;
+    }
+    return exitCode;
+}
