@@ -1,6 +1,7 @@
 // listener-studio: the desktop studio.
 #include <QApplication>
 #include <QCommandLineParser>
+#include <QTimer>
 
 #include "app/studio/mainwindow.h"
 #include "app/studio/studiostyle.h"
@@ -24,11 +25,23 @@ int main(int argc, char** argv) {
     parser.addVersionOption();
     parser.addPositionalArgument(QStringLiteral("clip"),
                                  QStringLiteral("Speaker clip to open (optional)"));
+    const QCommandLineOption screenshot(
+        QStringLiteral("screenshot"),
+        QStringLiteral("Save a PNG of the window once it is shown, then quit (docs, tests)."),
+        QStringLiteral("png"));
+    parser.addOption(screenshot);
     parser.process(app);
 
     ls::studio::MainWindow window;
     window.show();
     if (!parser.positionalArguments().isEmpty())
         window.openClip(parser.positionalArguments().first());
+    if (parser.isSet(screenshot)) {
+        const QString path = parser.value(screenshot);
+        QTimer::singleShot(500, &window, [&window, path]() {
+            const bool saved = window.grab().save(path);
+            QApplication::exit(saved ? 0 : 1);
+        });
+    }
     return app.exec();
 }
