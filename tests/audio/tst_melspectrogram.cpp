@@ -1,6 +1,8 @@
 #include <chrono>
 #include <cmath>
 #include <complex>
+#include <cstdio>
+#include <ctime>
 #include <random>
 #include <vector>
 
@@ -231,13 +233,19 @@ TEST(MelSpectrogram, TenMinutesIsFast) {
             0.3f * float(std::sin(2.0 * M_PI * 220.0 * double(i) / 16000.0)) + noise(gen);
     }
     MelSpectrogram mel;
+    // CPU time is asserted (wall time is printed too): the build machine is shared, and other
+    // processes' load must not fail this test.
+    const std::clock_t c0 = std::clock();
     const auto t0 = std::chrono::steady_clock::now();
     const Eigen::MatrixXf s = mel.computeForMotion(a, 600 * 30);
-    const double seconds =
+    const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
     EXPECT_EQ(s.rows(), 4 * 600 * 30);
-    std::printf("[ timing ] mel of 10 min of 16 kHz audio (computeForMotion): %.3f s\n", seconds);
-    EXPECT_LT(seconds, 2.0);
+    std::printf(
+        "[ timing ] mel of 10 min of 16 kHz audio (computeForMotion): %.3f s CPU, %.3f s wall\n",
+        cpu, wall);
+    EXPECT_LT(cpu, 2.0);
 }
 
 }  // namespace
