@@ -307,10 +307,10 @@ struct VideoReader::Impl {
                 ErrorCode::InvalidArgument,
                 path + ": frame index: expected >= 0, found " + std::to_string(target));
         }
-        const bool forward =
-            hasPending ? (pendingIndex <= target && target - pendingIndex <= kMaxForwardDecode)
-                       : (lastIndex >= 0 && target > lastIndex &&
-                          target - lastIndex <= kMaxForwardDecode && !flushSent);
+        bool forward = hasPending
+                           ? (pendingIndex <= target && target - pendingIndex <= kMaxForwardDecode)
+                           : (lastIndex >= 0 && target > lastIndex &&
+                              target - lastIndex <= kMaxForwardDecode && !flushSent);
         if (!forward)
             LS_TRY(seekBefore(target));
 
@@ -339,6 +339,16 @@ struct VideoReader::Impl {
                 return next.error();
             }
             const int64_t index = lastIndex;
+            if (index > target && !havePrev && forward) {
+                // A gap right after the frame handed out last: that frame is the one on
+                // screen at `target`. Seek back to decode it again.
+                forward = false;
+                LS_TRY(seekBefore(target));
+                hasPending = false;
+                havePrev = true;
+                prevIndex = pendingIndex;
+                continue;
+            }
             if (index > target && havePrev) {
                 // No frame carries exactly `target`: the one before it is on screen then.
                 std::swap(prev, scratch);

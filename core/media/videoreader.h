@@ -50,7 +50,8 @@ public:
     // frames) it returns the last frame before it, whose `index` says which it is.
     // index < 0: InvalidArgument; past the last frame: NotFound.
     Result<VideoFrame> frameAt(int64_t index);
-    // The frame on screen at `seconds` from the stream start: frameAt(floor(seconds * fps)).
+    // The frame on screen at `seconds` from the stream start:
+    // frameAt(floor(seconds * fps + 1e-6)) (the epsilon keeps k / fps on frame k).
     Result<VideoFrame> frameAtTime(double seconds);
 
 private:

@@ -54,6 +54,10 @@ const std::map<std::string, std::string>& recipes() {
         {"tone.mp3", std::string(kToneSrc) + " -t 2 -c:a libmp3lame -b:a 128k"},
         {"tone.flac", std::string(kToneSrc) + " -t 2 -c:a flac"},
         {"video.ts", std::string(kVideoSrc) + " -t 2 -c:v libx264 -g 12 -pix_fmt yuv420p"},
+        // Every 7th frame (index 3, 10, 17, ...) dropped: variable frame rate with gaps.
+        {"vfr.mkv", std::string(kVideoSrc) +
+                        " -t 2 -vf \"select='not(eq(mod(n\\,7)\\,3))'\" -fps_mode vfr"
+                        " -c:v libx264 -g 12 -pix_fmt yuv420p"},
         {"video-only.mp4", std::string(kVideoSrc) + " -t 2 -c:v libx264 -g 12 -pix_fmt yuv420p"},
     };
     return r;
@@ -446,6 +450,32 @@ TEST(VideoReaderErrors, NoVideoStreamAndBadFiles) {
     auto seekPast = hf->frameAt(55);
     ASSERT_FALSE(seekPast.ok());
     EXPECT_NE(seekPast.error().message.find(halfFast), std::string::npos);
+}
+
+TEST(VideoReaderGaps, MissingIndicesGiveTheFrameOnScreen) {
+    REQUIRE_FFMPEG();
+    const std::string path = fixture("vfr.mkv");
+    auto sequential = VideoReader::open(path);
+    ASSERT_TRUE(sequential.ok()) << sequential.error().message;
+    std::map<int64_t, std::vector<uint8_t>> byIndex;
+    for (const VideoFrame& f : readAll(*sequential))
+        byIndex[f.index] = f.rgb;
+    ASSERT_EQ(byIndex.size(), 60u - 9u);
+    ASSERT_EQ(byIndex.count(3), 0u);
+    ASSERT_EQ(byIndex.count(4), 1u);
+
+    auto reader = VideoReader::open(path);
+    ASSERT_TRUE(reader.ok());
+    // (requested, expected): a missing index shows the frame before it, whether reached by
+    // decoding forward (2 -> 3) or by seeking (45, 17, 24 after 23).
+    const std::vector<std::pair<int64_t, int64_t>> cases = {
+        {2, 2}, {3, 2}, {4, 4}, {10, 9}, {9, 9}, {11, 11}, {45, 44}, {17, 16}, {23, 23}, {24, 23}};
+    for (auto [want, got] : cases) {
+        auto f = reader->frameAt(want);
+        ASSERT_TRUE(f.ok()) << want << ": " << f.error().message;
+        EXPECT_EQ(f->index, got) << "frameAt(" << want << ")";
+        EXPECT_TRUE(f->rgb == byIndex[got]) << "frameAt(" << want << ")";
+    }
 }
 
 TEST(VideoReaderErrors, DamagedBytesNeverCrash) {
