@@ -1,0 +1,283 @@
+#include "core/model/modelconfig.h"
+
+#include <filesystem>
+
+namespace ls {
+
+namespace {
+
+// Overlays `patch` on `base`, refusing keys that `base` lacks and values of another type.
+Status mergeChecked(Json& base, const Json& patch, const std::string& where) {
+    if (!patch.is_object())
+        return makeError(ErrorCode::Format,
+                         where + ": expected an object, found " + jsonTypeName(patch));
+    for (auto it = patch.begin(); it != patch.end(); ++it) {
+        const std::string at = where + "." + it.key();
+        auto target = base.find(it.key());
+        if (target == base.end())
+            return makeError(ErrorCode::InvalidArgument, at + ": unknown key");
+        if (target->is_object()) {
+            LS_TRY(mergeChecked(*target, *it, at));
+            continue;
+        }
+        const bool sameKind = (target->is_number() && it->is_number()) ||
+                              (target->is_string() && it->is_string()) ||
+                              (target->is_boolean() && it->is_boolean());
+        if (!sameKind)
+            return makeError(ErrorCode::Value, at + ": expected " + jsonTypeName(*target) +
+                                                   ", found " + jsonTypeName(*it));
+        if (target->is_number_integer() && !it->is_number_integer())
+            return makeError(ErrorCode::Value, at + ": expected an integer, found " + it->dump());
+        *target = *it;
+    }
+    return {};
+}
+
+Status positive(int v, const std::string& what) {
+    if (v > 0)
+        return {};
+    return makeError(ErrorCode::Value,
+                     what + ": expected a positive integer, found " + std::to_string(v));
+}
+
+Status divisible(int a, int b, const std::string& what) {
+    if (b > 0 && a % b == 0)
+        return {};
+    return makeError(ErrorCode::Value,
+                     what + ": " + std::to_string(a) + " is not divisible by " + std::to_string(b));
+}
+
+}  // namespace
+
+const char* speakerInputName(SpeakerInput input) {
+    switch (input) {
+        case SpeakerInput::Audio:
+            return "audio";
+        case SpeakerInput::Motion:
+            return "motion";
+        case SpeakerInput::Concat:
+            return "concat";
+        case SpeakerInput::CrossAttention:
+            return "cross_attention";
+    }
+    return "?";
+}
+
+Result<SpeakerInput> parseSpeakerInput(const std::string& name, const std::string& where) {
+    for (SpeakerInput s : {SpeakerInput::Audio, SpeakerInput::Motion, SpeakerInput::Concat,
+                           SpeakerInput::CrossAttention})
+        if (name == speakerInputName(s))
+            return s;
+    return makeError(
+        ErrorCode::Value,
+        where + ": expected audio, motion, concat or cross_attention, found '" + name + "'");
+}
+
+int VqVaeConfig::tokensPerSpan() const {
+    return spanFrames / kWindowFrames;
+}
+
+int PredictorConfig::speakerFrames() const {
+    return (pastTokens + 1) * kWindowFrames;
+}
+
+ModelConfig ModelConfig::reference() {
+    return ModelConfig{};
+}
+
+ModelConfig ModelConfig::studio() {
+    ModelConfig c;
+    c.name = "studio";
+    c.vq.hidden = 128;
+    c.vq.layers = 2;
+    c.vq.heads = 4;
+    c.vq.ffn = 256;
+    c.vq.codebookSize = 128;
+    c.vq.codeDim = 64;
+    c.predictor.speakerHidden = 128;
+    c.predictor.speakerLayers = 2;
+    c.predictor.speakerHeads = 4;
+    c.predictor.speakerFfn = 256;
+    c.predictor.fusionHidden = 128;
+    c.predictor.fusionLayers = 3;
+    c.predictor.fusionHeads = 4;
+    c.predictor.fusionFfn = 256;
+    c.train.vqSteps = 3000;
+    c.train.predictorSteps = 3000;
+    c.train.vqPeakLr = 1e-3;
+    c.train.vqWarmupSteps = 300;
+    c.train.predictorPeakLr = 5e-4;
+    c.train.predictorWarmupSteps = 300;
+    c.train.validateEvery = 250;
+    c.train.checkpointEvery = 500;
+    return c;
+}
+
+Result<ModelConfig> ModelConfig::load(const std::string& nameOrPath) {
+    if (nameOrPath == "reference")
+        return reference();
+    if (nameOrPath == "studio")
+        return studio();
+    if (!std::filesystem::exists(nameOrPath))
+        return makeError(
+            ErrorCode::NotFound,
+            nameOrPath + ": no such config (expected 'studio', 'reference' or a JSON file)");
+    LS_ASSIGN_OR_RETURN(Json doc, readJsonFile(nameOrPath));
+    return fromJson(doc, nameOrPath);
+}
+
+Json ModelConfig::architectureJson() const {
+    Json j = toJson();
+    j.erase("train");
+    j.erase("sampling");
+    j.erase("name");
+    return j;
+}
+
+Json ModelConfig::toJson() const {
+    return Json{
+        {"name", name},
+        {"vq",
+         {{"hidden", vq.hidden},
+          {"layers", vq.layers},
+          {"heads", vq.heads},
+          {"ffn", vq.ffn},
+          {"codebook_size", vq.codebookSize},
+          {"code_dim", vq.codeDim},
+          {"span_frames", vq.spanFrames},
+          {"commitment", vq.commitment}}},
+        {"predictor",
+         {{"speaker_input", speakerInputName(predictor.speakerInput)},
+          {"no_vq", predictor.noVq},
+          {"past_tokens", predictor.pastTokens},
+          {"speaker_hidden", predictor.speakerHidden},
+          {"speaker_layers", predictor.speakerLayers},
+          {"speaker_heads", predictor.speakerHeads},
+          {"speaker_ffn", predictor.speakerFfn},
+          {"fusion_hidden", predictor.fusionHidden},
+          {"fusion_layers", predictor.fusionLayers},
+          {"fusion_heads", predictor.fusionHeads},
+          {"fusion_ffn", predictor.fusionFfn}}},
+        {"train",
+         {{"batch_size", train.batchSize},
+          {"vq_steps", train.vqSteps},
+          {"predictor_steps", train.predictorSteps},
+          {"vq_peak_lr", train.vqPeakLr},
+          {"vq_warmup_steps", train.vqWarmupSteps},
+          {"predictor_peak_lr", train.predictorPeakLr},
+          {"predictor_warmup_steps", train.predictorWarmupSteps},
+          {"validation_fraction", train.validationFraction},
+          {"validate_every", train.validateEvery},
+          {"checkpoint_every", train.checkpointEvery},
+          {"threads", train.threads},
+          {"seed", train.seed}}},
+        {"sampling", {{"temperature", sampling.temperature}, {"top_p", sampling.topP}}},
+        {"audio_features", audio.toJson()},
+    };
+}
+
+Result<ModelConfig> ModelConfig::fromJson(const Json& json, const std::string& where) {
+    if (!json.is_object())
+        return makeError(ErrorCode::Format,
+                         where + ": expected a config object, found " + jsonTypeName(json));
+    std::string baseName = "studio";
+    if (auto b = json.find("base"); b != json.end()) {
+        if (!b->is_string() || (*b != "studio" && *b != "reference"))
+            return makeError(ErrorCode::Value,
+                             where + ".base: expected \"studio\" or \"reference\"");
+        baseName = b->get<std::string>();
+    }
+    const ModelConfig base = baseName == "studio" ? studio() : reference();
+    Json merged = base.toJson();
+    Json patch = json;
+    patch.erase("base");
+    LS_TRY(mergeChecked(merged, patch, where));
+
+    ModelConfig c;
+    c.name = merged["name"].get<std::string>();
+    const Json& v = merged["vq"];
+    c.vq.hidden = v["hidden"];
+    c.vq.layers = v["layers"];
+    c.vq.heads = v["heads"];
+    c.vq.ffn = v["ffn"];
+    c.vq.codebookSize = v["codebook_size"];
+    c.vq.codeDim = v["code_dim"];
+    c.vq.spanFrames = v["span_frames"];
+    c.vq.commitment = v["commitment"];
+    const Json& p = merged["predictor"];
+    LS_ASSIGN_OR_RETURN(c.predictor.speakerInput,
+                        parseSpeakerInput(p["speaker_input"].get<std::string>(),
+                                          where + ".predictor.speaker_input"));
+    c.predictor.noVq = p["no_vq"];
+    c.predictor.pastTokens = p["past_tokens"];
+    c.predictor.speakerHidden = p["speaker_hidden"];
+    c.predictor.speakerLayers = p["speaker_layers"];
+    c.predictor.speakerHeads = p["speaker_heads"];
+    c.predictor.speakerFfn = p["speaker_ffn"];
+    c.predictor.fusionHidden = p["fusion_hidden"];
+    c.predictor.fusionLayers = p["fusion_layers"];
+    c.predictor.fusionHeads = p["fusion_heads"];
+    c.predictor.fusionFfn = p["fusion_ffn"];
+    const Json& t = merged["train"];
+    c.train.batchSize = t["batch_size"];
+    c.train.vqSteps = t["vq_steps"];
+    c.train.predictorSteps = t["predictor_steps"];
+    c.train.vqPeakLr = t["vq_peak_lr"];
+    c.train.vqWarmupSteps = t["vq_warmup_steps"];
+    c.train.predictorPeakLr = t["predictor_peak_lr"];
+    c.train.predictorWarmupSteps = t["predictor_warmup_steps"];
+    c.train.validationFraction = t["validation_fraction"];
+    c.train.validateEvery = t["validate_every"];
+    c.train.checkpointEvery = t["checkpoint_every"];
+    c.train.threads = t["threads"];
+    c.train.seed = t["seed"];
+    c.sampling.temperature = merged["sampling"]["temperature"];
+    c.sampling.topP = merged["sampling"]["top_p"];
+    LS_ASSIGN_OR_RETURN(c.audio,
+                        MelConfig::fromJson(merged["audio_features"], where + ".audio_features"));
+    LS_TRY(c.validate(where));
+    return c;
+}
+
+Status ModelConfig::validate(const std::string& where) const {
+    LS_TRY(positive(vq.hidden, where + ".vq.hidden"));
+    LS_TRY(positive(vq.layers, where + ".vq.layers"));
+    LS_TRY(positive(vq.heads, where + ".vq.heads"));
+    LS_TRY(divisible(vq.hidden, vq.heads, where + ".vq.hidden/heads"));
+    LS_TRY(positive(vq.ffn, where + ".vq.ffn"));
+    LS_TRY(positive(vq.codebookSize, where + ".vq.codebook_size"));
+    LS_TRY(positive(vq.codeDim, where + ".vq.code_dim"));
+    LS_TRY(positive(vq.spanFrames, where + ".vq.span_frames"));
+    LS_TRY(divisible(vq.spanFrames, kWindowFrames, where + ".vq.span_frames"));
+    LS_TRY(positive(predictor.pastTokens, where + ".predictor.past_tokens"));
+    LS_TRY(positive(predictor.speakerHidden, where + ".predictor.speaker_hidden"));
+    LS_TRY(positive(predictor.speakerLayers, where + ".predictor.speaker_layers"));
+    LS_TRY(divisible(predictor.speakerHidden, predictor.speakerHeads,
+                     where + ".predictor.speaker_hidden/heads"));
+    LS_TRY(positive(predictor.speakerFfn, where + ".predictor.speaker_ffn"));
+    LS_TRY(positive(predictor.fusionHidden, where + ".predictor.fusion_hidden"));
+    LS_TRY(positive(predictor.fusionLayers, where + ".predictor.fusion_layers"));
+    LS_TRY(divisible(predictor.fusionHidden, predictor.fusionHeads,
+                     where + ".predictor.fusion_hidden/heads"));
+    LS_TRY(positive(predictor.fusionFfn, where + ".predictor.fusion_ffn"));
+    LS_TRY(positive(train.batchSize, where + ".train.batch_size"));
+    LS_TRY(positive(train.threads, where + ".train.threads"));
+    if (train.vqSteps < 0 || train.predictorSteps < 0)
+        return makeError(ErrorCode::Value, where + ".train: step counts must be >= 0");
+    if (!(train.vqPeakLr > 0) || !(train.predictorPeakLr > 0))
+        return makeError(ErrorCode::Value, where + ".train: learning rates must be > 0");
+    if (!(train.validationFraction > 0 && train.validationFraction < 1))
+        return makeError(ErrorCode::Value,
+                         where + ".train.validation_fraction: expected a value in (0, 1)");
+    if (!(sampling.temperature > 0))
+        return makeError(ErrorCode::Value, where + ".sampling.temperature: expected > 0");
+    if (!(sampling.topP > 0 && sampling.topP <= 1))
+        return makeError(ErrorCode::Value, where + ".sampling.top_p: expected a value in (0, 1]");
+    if (audio.nMels != 128 || audio.framesPerMotionFrame != 4)
+        return makeError(
+            ErrorCode::Value,
+            where + ".audio_features: the model expects 128 mels at 4 frames per motion frame");
+    return audio.validate(where + ".audio_features");
+}
+
+}  // namespace ls

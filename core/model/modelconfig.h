@@ -1,0 +1,104 @@
+#pragma once
+
+#include <string>
+
+#include "core/audio/melspectrogram.h"
+#include "core/base/json.h"
+#include "core/base/result.h"
+
+namespace ls {
+
+// Which speaker signals the predictor sees (the paper's Table 2 ablations).
+enum class SpeakerInput {
+    Audio,           // audio only (the studio uses this for clips without a speaker motion track)
+    Motion,          // speaker motion only
+    Concat,          // audio and motion features concatenated, then self-attention
+    CrossAttention,  // audio queries attend over motion keys/values (the paper's model; default)
+};
+
+const char* speakerInputName(SpeakerInput input);
+Result<SpeakerInput> parseSpeakerInput(const std::string& name, const std::string& where);
+
+// Motion VQ-VAE. A span of `spanFrames` frames is encoded into spanFrames / kWindowFrames tokens,
+// one per 8-frame window (three halvings: a stride-2 conv and two max-pools).
+struct VqVaeConfig {
+    int hidden = 256;  // conv channels and transformer width
+    int layers = 12;   // transformer layers in each of encoder and decoder
+    int heads = 8;
+    int ffn = 384;
+    int codebookSize = 200;  // K
+    int codeDim = 256;       // d_z
+    int spanFrames = 32;
+    double commitment = 0.25;
+
+    int tokensPerSpan() const;
+};
+
+// Speaker encoder + autoregressive predictor over codebook indices.
+struct PredictorConfig {
+    SpeakerInput speakerInput = SpeakerInput::CrossAttention;
+    // NoVQ ablation: regress the next window's continuous motion instead of a code index.
+    bool noVq = false;
+    int pastTokens = 4;  // listener windows of context (tau)
+    int speakerHidden = 400;
+    int speakerLayers = 2;  // cross-modal (or self-attention) layers
+    int speakerHeads = 10;
+    int speakerFfn = 128;
+    int fusionHidden = 200;
+    int fusionLayers = 5;
+    int fusionHeads = 10;
+    int fusionFfn = 128;
+
+    // Speaker context of one prediction: the past windows and one window of lookahead.
+    int speakerFrames() const;
+};
+
+struct TrainConfig {
+    int batchSize = 32;
+    int vqSteps = 4000;
+    int predictorSteps = 4000;
+    // Noam schedule: lr rises linearly to the peak at `warmupSteps`, then decays as 1/sqrt(step).
+    double vqPeakLr = 3.95e-4;
+    int vqWarmupSteps = 100000;
+    double predictorPeakLr = 2.24e-6;
+    int predictorWarmupSteps = 100000;
+    double validationFraction = 0.3;
+    int validateEvery = 200;
+    int checkpointEvery = 1000;
+    int threads = 2;
+    uint64_t seed = 1;
+};
+
+// Sampling defaults stored with the model (the studio can override them per range).
+struct SamplingConfig {
+    double temperature = 0.7;
+    double topP = 0.9;
+};
+
+struct ModelConfig {
+    std::string name = "reference";
+    VqVaeConfig vq;
+    PredictorConfig predictor;
+    TrainConfig train;
+    SamplingConfig sampling;
+    MelConfig audio;
+
+    // The authors' hyperparameters exactly (REFERENCE.md).
+    static ModelConfig reference();
+    // Small enough to train on 2 CPU cores in tens of minutes (docs/model.md).
+    static ModelConfig studio();
+    // "reference", "studio", or a JSON file.
+    static Result<ModelConfig> load(const std::string& nameOrPath);
+
+    Json toJson() const;
+    // Missing keys keep the defaults of the named base config ("base": "studio"|"reference");
+    // unknown keys and bad values are errors naming the key.
+    static Result<ModelConfig> fromJson(const Json& json, const std::string& where);
+    Status validate(const std::string& where) const;
+    // The architecture part only (what must match between a bundle and its config).
+    Json architectureJson() const;
+};
+
+inline constexpr int kWindowFrames = 8;  // w: frames per codebook token
+
+}  // namespace ls

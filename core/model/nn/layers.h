@@ -1,0 +1,78 @@
+#pragma once
+
+// Transformer building blocks. Batch-first everywhere: sequences are [B, T, D] (libtorch 1.13's
+// own TransformerEncoder is [T, B, D] only and post-LayerNorm; the reference is pre-LayerNorm).
+#include <torch/torch.h>
+
+namespace ls::nn {
+
+// Multi-head attention with separate query / key / value projections.
+class AttentionImpl : public torch::nn::Module {
+public:
+    AttentionImpl(int64_t dim, int64_t heads);
+    // query [B, Tq, D], keys/values from `context` [B, Tk, D]; `keyMask` [B, Tk] bool, true =
+    // ignore that key (optional). Returns [B, Tq, D].
+    torch::Tensor forward(const torch::Tensor& query, const torch::Tensor& context,
+                          const torch::Tensor& keyMask = {});
+
+private:
+    int64_t m_heads;
+    torch::nn::Linear m_q{nullptr}, m_k{nullptr}, m_v{nullptr}, m_out{nullptr};
+};
+TORCH_MODULE(Attention);
+
+// Pre-LayerNorm encoder layer: x += attn(LN(x)); x += FFN(LN(x)), GELU, no dropout.
+class TransformerLayerImpl : public torch::nn::Module {
+public:
+    TransformerLayerImpl(int64_t dim, int64_t heads, int64_t ffn);
+    torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& keyMask = {});  // [B,T,D]
+
+private:
+    torch::nn::LayerNorm m_norm1{nullptr}, m_norm2{nullptr};
+    Attention m_attention{nullptr};
+    torch::nn::Linear m_ff1{nullptr}, m_ff2{nullptr};
+};
+TORCH_MODULE(TransformerLayer);
+
+// Cross-modal layer: the stream x is updated by attending from `query` (fixed, e.g. the raw
+// audio embedding) over x: x = attn(LN_q(query), LN_x(x)) + x; x += FFN(LN(x)).
+// query and x must have the same length.
+class CrossModalLayerImpl : public torch::nn::Module {
+public:
+    CrossModalLayerImpl(int64_t dim, int64_t heads, int64_t ffn);
+    torch::Tensor forward(const torch::Tensor& query, const torch::Tensor& x);  // [B,T,D] each
+
+private:
+    torch::nn::LayerNorm m_normQuery{nullptr}, m_normContext{nullptr}, m_normFf{nullptr};
+    Attention m_attention{nullptr};
+    torch::nn::Linear m_ff1{nullptr}, m_ff2{nullptr};
+};
+TORCH_MODULE(CrossModalLayer);
+
+// A stack of TransformerLayers.
+class TransformerImpl : public torch::nn::Module {
+public:
+    TransformerImpl(int64_t layers, int64_t dim, int64_t heads, int64_t ffn);
+    torch::Tensor forward(torch::Tensor x, const torch::Tensor& keyMask = {});
+
+private:
+    torch::nn::ModuleList m_layers;
+};
+TORCH_MODULE(Transformer);
+
+// Conv1d -> LeakyReLU(0.2) -> BatchNorm over [B, C, T].
+class ConvBlockImpl : public torch::nn::Module {
+public:
+    ConvBlockImpl(int64_t in, int64_t out, int64_t stride, bool replicatePad);
+    torch::Tensor forward(const torch::Tensor& x);
+
+private:
+    torch::nn::Conv1d m_conv{nullptr};
+    torch::nn::BatchNorm1d m_norm{nullptr};
+};
+TORCH_MODULE(ConvBlock);
+
+// Total number of parameter elements (trainable and not).
+int64_t parameterCount(const torch::nn::Module& module);
+
+}  // namespace ls::nn

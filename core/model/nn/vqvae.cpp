@@ -1,0 +1,115 @@
+#include "core/model/nn/vqvae.h"
+
+namespace ls::nn {
+
+namespace F = torch::nn::functional;
+
+MotionEncoderImpl::MotionEncoderImpl(const VqVaeConfig& c) {
+    m_down = register_module("down", ConvBlock(kMotionChannels, c.hidden, 2, true));
+    m_conv1 = register_module("conv1", ConvBlock(c.hidden, c.hidden, 1, true));
+    m_conv2 = register_module("conv2", ConvBlock(c.hidden, c.hidden, 1, true));
+    m_in = register_module("in", torch::nn::Linear(c.hidden, c.hidden));
+    m_position = register_parameter("position", torch::randn({c.tokensPerSpan(), c.hidden}) * 0.02);
+    m_transformer = register_module("transformer", Transformer(c.layers, c.hidden, c.heads, c.ffn));
+    if (c.codeDim != c.hidden)
+        m_out = register_module("out", torch::nn::Linear(c.hidden, c.codeDim));
+}
+
+torch::Tensor MotionEncoderImpl::forward(const torch::Tensor& motion) {
+    torch::Tensor x = motion.transpose(1, 2);                   // [B, 56, T]
+    x = m_down(x);                                              // [B, H, T/2]
+    x = F::max_pool1d(m_conv1(x), F::MaxPool1dFuncOptions(2));  // [B, H, T/4]
+    x = F::max_pool1d(m_conv2(x), F::MaxPool1dFuncOptions(2));  // [B, H, T/8]
+    x = m_in(x.transpose(1, 2));                                // [B, N, H]
+    x = m_transformer(x + m_position.slice(0, 0, x.size(1)));
+    return m_out ? m_out(x) : x;  // [B, N, codeDim]
+}
+
+MotionDecoderImpl::MotionDecoderImpl(const VqVaeConfig& c) {
+    m_up = register_module(
+        "up", torch::nn::ConvTranspose1d(torch::nn::ConvTranspose1dOptions(c.codeDim, c.hidden, 5)
+                                             .stride(2)
+                                             .padding(2)
+                                             .output_padding(1)));
+    m_upNorm = register_module("up_norm", torch::nn::BatchNorm1d(c.hidden));
+    m_conv1 = register_module("conv1", ConvBlock(c.hidden, c.hidden, 1, true));
+    m_conv2 = register_module("conv2", ConvBlock(c.hidden, c.hidden, 1, true));
+    m_in = register_module("in", torch::nn::Linear(c.hidden, c.hidden));
+    m_position = register_parameter("position", torch::randn({c.spanFrames, c.hidden}) * 0.02);
+    m_transformer = register_module("transformer", Transformer(c.layers, c.hidden, c.heads, c.ffn));
+    m_out = register_module("out",
+                            torch::nn::Conv1d(torch::nn::Conv1dOptions(c.hidden, kMotionChannels, 5)
+                                                  .padding(2)
+                                                  .padding_mode(torch::kReplicate)));
+}
+
+torch::Tensor MotionDecoderImpl::forward(const torch::Tensor& codes) {
+    torch::Tensor x = codes.transpose(1, 2);  // [B, d, N]
+    x = m_upNorm(
+        F::leaky_relu(m_up(x), F::LeakyReLUFuncOptions().negative_slope(0.2)));  // [B, H, 2N]
+    x = m_conv1(x).repeat_interleave(2, 2);                                      // [B, H, 4N]
+    x = m_conv2(x).repeat_interleave(2, 2);                                      // [B, H, 8N]
+    x = m_in(x.transpose(1, 2));                                                 // [B, 8N, H]
+    const int64_t frames = x.size(1);
+    // Spans longer than the trained length reuse the position table cyclically.
+    torch::Tensor position = m_position;
+    if (frames > position.size(0))
+        position = position.repeat({(frames + position.size(0) - 1) / position.size(0), 1});
+    x = m_transformer(x + position.slice(0, 0, frames));
+    return m_out(x.transpose(1, 2)).transpose(1, 2);  // [B, 8N, 56]
+}
+
+QuantizerImpl::QuantizerImpl(int64_t codes, int64_t dim, double commitment)
+    : m_commitment(commitment) {
+    m_codebook = register_parameter("codebook",
+                                    torch::empty({codes, dim}).uniform_(-1.0 / codes, 1.0 / codes));
+}
+
+torch::Tensor QuantizerImpl::nearest(const torch::Tensor& z) {
+    const torch::Tensor flat = z.reshape({-1, z.size(-1)});  // [BN, d]
+    const torch::Tensor distances = flat.pow(2).sum(1, true) -
+                                    2 * torch::matmul(flat, m_codebook.t()) +
+                                    m_codebook.pow(2).sum(1).unsqueeze(0);  // [BN, K]
+    return distances.argmin(1).view({z.size(0), z.size(1)});
+}
+
+torch::Tensor QuantizerImpl::lookup(const torch::Tensor& indices) {
+    return F::embedding(indices, m_codebook);  // [B, N, d]
+}
+
+Quantized QuantizerImpl::forward(const torch::Tensor& z) {
+    Quantized out;
+    out.indices = nearest(z.detach());
+    const torch::Tensor q = lookup(out.indices);
+    out.loss = m_commitment * (z - q.detach()).pow(2).mean() + (q - z.detach()).pow(2).mean();
+    out.codes = z + (q - z).detach();  // straight-through estimator
+    return out;
+}
+
+VqVaeImpl::VqVaeImpl(const VqVaeConfig& config) : m_config(config) {
+    m_encoder = register_module("encoder", MotionEncoder(config));
+    m_quantizer = register_module(
+        "quantizer", Quantizer(config.codebookSize, config.codeDim, config.commitment));
+    m_decoder = register_module("decoder", MotionDecoder(config));
+}
+
+VqOutput VqVaeImpl::forward(const torch::Tensor& motion) {
+    const Quantized q = m_quantizer(m_encoder(motion));
+    return VqOutput{m_decoder(q.codes), q.indices, q.loss};
+}
+
+torch::Tensor VqVaeImpl::encodeIndices(const torch::Tensor& motion) {
+    return m_quantizer->nearest(m_encoder(motion));
+}
+
+torch::Tensor VqVaeImpl::decodeIndices(const torch::Tensor& indices) {
+    return m_decoder(m_quantizer->lookup(indices));
+}
+
+torch::Tensor motionL1Loss(const torch::Tensor& prediction, const torch::Tensor& target) {
+    const torch::Tensor diff = (prediction - target).abs();
+    return diff.slice(2, 0, 50).mean() + diff.slice(2, 50, 53).mean() +
+           diff.slice(2, 53, 56).mean();
+}
+
+}  // namespace ls::nn

@@ -1,0 +1,92 @@
+#pragma once
+
+#include <torch/torch.h>
+
+#include "core/model/modelconfig.h"
+#include "core/model/nn/layers.h"
+
+namespace ls::nn {
+
+inline constexpr int64_t kMotionChannels = 56;
+
+// Motion -> one latent vector per 8-frame window.
+class MotionEncoderImpl : public torch::nn::Module {
+public:
+    explicit MotionEncoderImpl(const VqVaeConfig& config);
+    torch::Tensor forward(const torch::Tensor& motion);  // [B, T, 56] -> [B, T/8, codeDim]
+
+private:
+    ConvBlock m_down{nullptr}, m_conv1{nullptr}, m_conv2{nullptr};
+    torch::nn::Linear m_in{nullptr}, m_out{nullptr};
+    torch::Tensor m_position;  // [tokens, hidden]
+    Transformer m_transformer{nullptr};
+};
+TORCH_MODULE(MotionEncoder);
+
+// Latent windows -> motion.
+class MotionDecoderImpl : public torch::nn::Module {
+public:
+    explicit MotionDecoderImpl(const VqVaeConfig& config);
+    torch::Tensor forward(const torch::Tensor& codes);  // [B, N, codeDim] -> [B, 8N, 56]
+
+private:
+    torch::nn::ConvTranspose1d m_up{nullptr};
+    torch::nn::BatchNorm1d m_upNorm{nullptr};
+    ConvBlock m_conv1{nullptr}, m_conv2{nullptr};
+    torch::nn::Linear m_in{nullptr};
+    torch::Tensor m_position;  // [frames, hidden]
+    Transformer m_transformer{nullptr};
+    torch::nn::Conv1d m_out{nullptr};
+};
+TORCH_MODULE(MotionDecoder);
+
+struct Quantized {
+    torch::Tensor codes;    // [B, N, d] straight-through quantised vectors
+    torch::Tensor indices;  // [B, N] int64
+    torch::Tensor loss;     // scalar: commitment * |z - sg(q)|^2 + |q - sg(z)|^2
+};
+
+// Nearest-neighbour codebook over one vector per time step (not, as the reference code does,
+// over channel slices flattened across time steps).
+class QuantizerImpl : public torch::nn::Module {
+public:
+    QuantizerImpl(int64_t codes, int64_t dim, double commitment);
+    Quantized forward(const torch::Tensor& z);                    // z [B, N, d]
+    torch::Tensor lookup(const torch::Tensor& indices);           // [B, N] -> [B, N, d]
+    torch::Tensor nearest(const torch::Tensor& z);                // [B, N, d] -> [B, N]
+    const torch::Tensor& codebook() const { return m_codebook; }  // [K, d]
+
+private:
+    torch::Tensor m_codebook;
+    double m_commitment;
+};
+TORCH_MODULE(Quantizer);
+
+struct VqOutput {
+    torch::Tensor reconstruction;  // [B, T, 56]
+    torch::Tensor indices;         // [B, T/8]
+    torch::Tensor quantLoss;       // scalar
+};
+
+class VqVaeImpl : public torch::nn::Module {
+public:
+    explicit VqVaeImpl(const VqVaeConfig& config);
+    VqOutput forward(const torch::Tensor& motion);              // [B, T, 56], T = spanFrames
+    torch::Tensor encodeIndices(const torch::Tensor& motion);   // [B, T, 56] -> [B, T/8]
+    torch::Tensor decodeIndices(const torch::Tensor& indices);  // [B, N] -> [B, 8N, 56]
+    Quantizer quantizer() const { return m_quantizer; }
+    const VqVaeConfig& config() const { return m_config; }
+
+private:
+    VqVaeConfig m_config;
+    MotionEncoder m_encoder{nullptr};
+    Quantizer m_quantizer{nullptr};
+    MotionDecoder m_decoder{nullptr};
+};
+TORCH_MODULE(VqVae);
+
+// The reference's reconstruction loss: L1 of expression, rotation and jaw, each averaged
+// separately, summed. Inputs [B, T, 56].
+torch::Tensor motionL1Loss(const torch::Tensor& prediction, const torch::Tensor& target);
+
+}  // namespace ls::nn

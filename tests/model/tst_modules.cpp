@@ -1,0 +1,78 @@
+#include <gtest/gtest.h>
+
+#include "core/model/modelconfig.h"
+#include "core/model/nn/predictor.h"
+#include "core/model/nn/vqvae.h"
+
+using namespace ls;
+
+TEST(Modules, ReferenceParameterCounts) {
+    const ModelConfig c = ModelConfig::reference();
+    nn::VqVae vq(c.vq);
+    nn::Predictor predictor(c.predictor, c.vq.codebookSize);
+    const double vqParams = double(nn::parameterCount(*vq));
+    const double predictorParams = double(nn::parameterCount(*predictor));
+    std::printf("reference: VQ-VAE %.3f M, predictor %.3f M parameters\n", vqParams / 1e6,
+                predictorParams / 1e6);
+    EXPECT_NEAR(vqParams / 1e6, 13.03, 0.13);       // REFERENCE.md: ~13.03 M
+    EXPECT_NEAR(predictorParams / 1e6, 5.2, 0.26);  // REFERENCE.md: ~5.2 M used
+}
+
+TEST(Modules, StudioIsMuchSmaller) {
+    const ModelConfig c = ModelConfig::studio();
+    nn::VqVae vq(c.vq);
+    nn::Predictor predictor(c.predictor, c.vq.codebookSize);
+    std::printf("studio: VQ-VAE %.3f M, predictor %.3f M parameters\n",
+                nn::parameterCount(*vq) / 1e6, nn::parameterCount(*predictor) / 1e6);
+    EXPECT_LT(nn::parameterCount(*vq), 2'000'000);
+    EXPECT_LT(nn::parameterCount(*predictor), 2'000'000);
+}
+
+TEST(Modules, VqVaeShapesAndStraightThrough) {
+    const ModelConfig c = ModelConfig::studio();
+    nn::VqVae vq(c.vq);
+    const torch::Tensor x = torch::randn({3, 32, 56});
+    const nn::VqOutput out = vq(x);
+    EXPECT_EQ(out.reconstruction.sizes(), (std::vector<int64_t>{3, 32, 56}));
+    EXPECT_EQ(out.indices.sizes(), (std::vector<int64_t>{3, 4}));
+    EXPECT_EQ(out.quantLoss.dim(), 0);
+    const torch::Tensor loss = nn::motionL1Loss(out.reconstruction, x) + out.quantLoss;
+    loss.backward();
+    // Gradients reach the encoder through the straight-through estimator.
+    bool encoderHasGrad = false;
+    for (const auto& p : vq->named_parameters())
+        if (p.key().rfind("encoder.", 0) == 0 && p.value().grad().defined() &&
+            p.value().grad().abs().sum().item<double>() > 0)
+            encoderHasGrad = true;
+    EXPECT_TRUE(encoderHasGrad);
+    vq->eval();
+    torch::NoGradGuard noGrad;
+    const torch::Tensor idx = vq->encodeIndices(x);
+    EXPECT_EQ(idx.sizes(), (std::vector<int64_t>{3, 4}));
+    EXPECT_EQ(vq->decodeIndices(idx).sizes(), (std::vector<int64_t>{3, 32, 56}));
+    EXPECT_EQ(vq->decodeIndices(torch::zeros({1, 8}, torch::kLong)).sizes(),
+              (std::vector<int64_t>{1, 64, 56}));
+}
+
+TEST(Modules, PredictorShapesForEveryVariant) {
+    for (SpeakerInput input : {SpeakerInput::Audio, SpeakerInput::Motion, SpeakerInput::Concat,
+                               SpeakerInput::CrossAttention}) {
+        for (bool noVq : {false, true}) {
+            ModelConfig c = ModelConfig::studio();
+            c.predictor.speakerInput = input;
+            c.predictor.noVq = noVq;
+            nn::Predictor predictor(c.predictor, c.vq.codebookSize);
+            const int64_t f = c.predictor.speakerFrames();
+            const torch::Tensor speaker = predictor->speakerEncoder()(torch::randn({2, 4 * f, 128}),
+                                                                      torch::randn({2, f, 56}));
+            EXPECT_EQ(speaker.sizes(), (std::vector<int64_t>{2, 5, c.predictor.fusionHidden}))
+                << speakerInputName(input);
+            const torch::Tensor past =
+                noVq ? torch::randn({2, 4, 8 * 56}) : torch::randint(0, c.vq.codebookSize, {2, 4});
+            const torch::Tensor visible =
+                torch::tensor({1, 1, 0, 0, 1, 1, 1, 1}, torch::kBool).view({2, 4});
+            const torch::Tensor out = predictor(speaker, past, visible);
+            EXPECT_EQ(out.size(1), noVq ? 8 * 56 : c.vq.codebookSize) << speakerInputName(input);
+        }
+    }
+}
