@@ -13,7 +13,8 @@ using namespace ls;
 
 namespace {
 Result<int> half(int x) {
-    if (x % 2) return makeError(ErrorCode::Value, "odd: " + std::to_string(x));
+    if (x % 2)
+        return makeError(ErrorCode::Value, "odd: " + std::to_string(x));
     return x / 2;
 }
 Result<int> quarter(int x) {
@@ -103,7 +104,8 @@ TEST(FileIo, AtomicWriteReplacesAndLeavesNoTemporaries) {
     ASSERT_TRUE(writeFileAtomic(dir + "/f.txt", std::string("two")).ok());
     EXPECT_EQ(*readFileText(dir + "/f.txt"), "two");
     int files = 0;
-    for (auto& e : std::filesystem::directory_iterator(dir)) files += e.is_regular_file();
+    for (auto& e : std::filesystem::directory_iterator(dir))
+        files += e.is_regular_file();
     EXPECT_EQ(files, 1);
     EXPECT_FALSE(writeFileAtomic(dir + "/no/such/dir/f.txt", std::string("x")).ok());
     EXPECT_FALSE(readFileBytes(dir).ok());

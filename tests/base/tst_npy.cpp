@@ -13,14 +13,17 @@ using namespace ls;
 namespace {
 
 // Builds a .npy file by hand: magic, version 1.0, the given header and payload.
-std::vector<uint8_t> handMade(const std::string& dict, const std::vector<uint8_t>& payload, uint8_t major = 1) {
+std::vector<uint8_t> handMade(const std::string& dict, const std::vector<uint8_t>& payload,
+                              uint8_t major = 1) {
     std::string header = dict;
     const size_t prefix = major == 1 ? 10 : 12;
-    while ((prefix + header.size() + 1) % 64) header.push_back(' ');
+    while ((prefix + header.size() + 1) % 64)
+        header.push_back(' ');
     header.push_back('\n');
     std::vector<uint8_t> out = {0x93, 'N', 'U', 'M', 'P', 'Y', major, 0};
     const uint32_t len = uint32_t(header.size());
-    for (size_t i = 0; i < (major == 1 ? 2u : 4u); ++i) out.push_back(uint8_t(len >> (8 * i)));
+    for (size_t i = 0; i < (major == 1 ? 2u : 4u); ++i)
+        out.push_back(uint8_t(len >> (8 * i)));
     out.insert(out.end(), header.begin(), header.end());
     out.insert(out.end(), payload.begin(), payload.end());
     return out;
@@ -31,17 +34,21 @@ std::vector<uint8_t> bytesOf(const std::vector<T>& v, bool bigEndian = false) {
     std::vector<uint8_t> b(v.size() * sizeof(T));
     std::memcpy(b.data(), v.data(), b.size());
     if (bigEndian)
-        for (size_t i = 0; i < v.size(); ++i) std::reverse(b.begin() + i * sizeof(T), b.begin() + (i + 1) * sizeof(T));
+        for (size_t i = 0; i < v.size(); ++i)
+            std::reverse(b.begin() + i * sizeof(T), b.begin() + (i + 1) * sizeof(T));
     return b;
 }
 
-Result<NpyArray> parse(const std::vector<uint8_t>& bytes) { return parseNpy(bytes.data(), bytes.size(), "x.npy"); }
+Result<NpyArray> parse(const std::vector<uint8_t>& bytes) {
+    return parseNpy(bytes.data(), bytes.size(), "x.npy");
+}
 
 }  // namespace
 
 TEST(Npy, Float32RoundTrip) {
     std::vector<float> v(2 * 3 * 4);
-    for (size_t i = 0; i < v.size(); ++i) v[i] = float(i) * 0.25f - 3.0f;
+    for (size_t i = 0; i < v.size(); ++i)
+        v[i] = float(i) * 0.25f - 3.0f;
     const NpyArray a = NpyArray::fromFloats({2, 3, 4}, v);
     const auto bytes = serializeNpy(a);
     ASSERT_EQ((bytes.size() - (bytes.size() - v.size() * 4)) % 1, 0u);
@@ -56,15 +63,18 @@ TEST(Npy, Float32RoundTrip) {
 
 TEST(Npy, ReadsBigEndianFloat64AndInts) {
     const std::vector<double> d = {1.5, -2.25, 1e300};
-    auto a = parse(handMade("{'descr': '>f8', 'fortran_order': False, 'shape': (3,), }", bytesOf(d, true)));
+    auto a = parse(
+        handMade("{'descr': '>f8', 'fortran_order': False, 'shape': (3,), }", bytesOf(d, true)));
     ASSERT_TRUE(a.ok()) << a.error().message;
     EXPECT_EQ(*a->toDoubles(), d);
     const std::vector<int16_t> s = {-1, 300, 7, 8};
-    auto b = parse(handMade("{'descr': '>i2', 'fortran_order': False, 'shape': (2, 2), }", bytesOf(s, true)));
+    auto b = parse(
+        handMade("{'descr': '>i2', 'fortran_order': False, 'shape': (2, 2), }", bytesOf(s, true)));
     ASSERT_TRUE(b.ok()) << b.error().message;
     EXPECT_EQ(*b->toInt64s(), (std::vector<int64_t>{-1, 300, 7, 8}));
     const std::vector<int64_t> l = {5, -6};
-    auto c = parse(handMade("{'descr': '<i8', 'fortran_order': False, 'shape': (2,), }", bytesOf(l)));
+    auto c =
+        parse(handMade("{'descr': '<i8', 'fortran_order': False, 'shape': (2,), }", bytesOf(l)));
     ASSERT_TRUE(c.ok());
     EXPECT_EQ(*c->toInt64s(), l);
 }
@@ -72,14 +82,16 @@ TEST(Npy, ReadsBigEndianFloat64AndInts) {
 TEST(Npy, FortranOrderIsConvertedToC) {
     // A 2x3 matrix [[1,2,3],[4,5,6]] stored column-major: 1 4 2 5 3 6.
     const std::vector<float> f = {1, 4, 2, 5, 3, 6};
-    auto a = parse(handMade("{'descr': '<f4', 'fortran_order': True, 'shape': (2, 3), }", bytesOf(f)));
+    auto a =
+        parse(handMade("{'descr': '<f4', 'fortran_order': True, 'shape': (2, 3), }", bytesOf(f)));
     ASSERT_TRUE(a.ok()) << a.error().message;
     EXPECT_EQ(*a->toFloats(), (std::vector<float>{1, 2, 3, 4, 5, 6}));
 }
 
 TEST(Npy, Version2Header) {
     const std::vector<float> f = {1, 2};
-    auto a = parse(handMade("{'descr': '<f4', 'fortran_order': False, 'shape': (2,), }", bytesOf(f), 2));
+    auto a =
+        parse(handMade("{'descr': '<f4', 'fortran_order': False, 'shape': (2,), }", bytesOf(f), 2));
     ASSERT_TRUE(a.ok()) << a.error().message;
     EXPECT_EQ(*a->toFloats(), f);
 }
@@ -101,7 +113,8 @@ TEST(Npy, UnicodeStringArrays) {
 
 TEST(Npy, BadInputsGiveNamedErrors) {
     const std::vector<float> f = {1, 2, 3, 4};
-    const auto good = handMade("{'descr': '<f4', 'fortran_order': False, 'shape': (4,), }", bytesOf(f));
+    const auto good =
+        handMade("{'descr': '<f4', 'fortran_order': False, 'shape': (4,), }", bytesOf(f));
     struct Case {
         const char* what;
         std::vector<uint8_t> bytes;
@@ -120,23 +133,28 @@ TEST(Npy, BadInputsGiveNamedErrors) {
         {"truncated payload", truncated, ErrorCode::Format, "truncated"},
         {"trailing bytes", trailing, ErrorCode::Format, "trailing"},
         {"header cut", headerCut, ErrorCode::Format, "truncated"},
-        {"header lies", handMade("{'descr': '<f4', 'fortran_order': False, 'shape': (5,), }", bytesOf(f)),
+        {"header lies",
+         handMade("{'descr': '<f4', 'fortran_order': False, 'shape': (5,), }", bytesOf(f)),
          ErrorCode::Format, "promises"},
         {"huge shape",
-         handMade("{'descr': '<f4', 'fortran_order': False, 'shape': (100000, 100000, 100000), }", bytesOf(f)),
+         handMade("{'descr': '<f4', 'fortran_order': False, 'shape': (100000, 100000, 100000), }",
+                  bytesOf(f)),
          ErrorCode::Shape, "shape"},
         {"overflowing shape",
-         handMade("{'descr': '<f4', 'fortran_order': False, 'shape': (99999999999999999999999,), }", bytesOf(f)),
+         handMade("{'descr': '<f4', 'fortran_order': False, 'shape': (99999999999999999999999,), }",
+                  bytesOf(f)),
          ErrorCode::Format, "overflow"},
-        {"object dtype", handMade("{'descr': '|O', 'fortran_order': False, 'shape': (4,), }", bytesOf(f)),
+        {"object dtype",
+         handMade("{'descr': '|O', 'fortran_order': False, 'shape': (4,), }", bytesOf(f)),
          ErrorCode::Unsupported, "dtype"},
-        {"complex dtype", handMade("{'descr': '<c8', 'fortran_order': False, 'shape': (2,), }", bytesOf(f)),
+        {"complex dtype",
+         handMade("{'descr': '<c8', 'fortran_order': False, 'shape': (2,), }", bytesOf(f)),
          ErrorCode::Unsupported, "dtype"},
         {"structured dtype",
          handMade("{'descr': [('a', '<f4')], 'fortran_order': False, 'shape': (4,), }", bytesOf(f)),
          ErrorCode::Format, "header"},
-        {"missing shape", handMade("{'descr': '<f4', 'fortran_order': False, }", bytesOf(f)), ErrorCode::Format,
-         "shape"},
+        {"missing shape", handMade("{'descr': '<f4', 'fortran_order': False, }", bytesOf(f)),
+         ErrorCode::Format, "shape"},
         {"garbage header", handMade("hello", bytesOf(f)), ErrorCode::Format, "header"},
     };
     for (const Case& c : cases) {
@@ -144,7 +162,8 @@ TEST(Npy, BadInputsGiveNamedErrors) {
         ASSERT_FALSE(r.ok()) << c.what;
         EXPECT_EQ(r.error().code, c.code) << c.what << ": " << r.error().message;
         EXPECT_NE(r.error().message.find("x.npy"), std::string::npos) << c.what;
-        EXPECT_NE(r.error().message.find(c.needle), std::string::npos) << c.what << ": " << r.error().message;
+        EXPECT_NE(r.error().message.find(c.needle), std::string::npos)
+            << c.what << ": " << r.error().message;
     }
 }
 

@@ -17,9 +17,10 @@ ExternalProject_Add(ls_fuzzers
 
 set(LS_FUZZ_SECONDS 30 CACHE STRING "Seconds each fuzzer runs under ctest")
 foreach(target fuzz_npy fuzz_npz)
+  # libFuzzer writes new inputs into its first corpus folder: a scratch one in the build tree;
+  # the committed seeds are only read.
+  set(corpus ${CMAKE_CURRENT_BINARY_DIR}/corpus-${target})
   add_test(NAME ${target}
-    COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
-            ${LS_FUZZ_BIN}/${target} -max_total_time=${LS_FUZZ_SECONDS} -rss_limit_mb=2048
-            -timeout=10 -print_final_stats=1 ${CMAKE_CURRENT_SOURCE_DIR}/seeds)
+    COMMAND sh -c "mkdir -p '${corpus}' && exec '${LS_FUZZ_BIN}/${target}' -max_total_time=${LS_FUZZ_SECONDS} -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 '${corpus}' '${CMAKE_CURRENT_SOURCE_DIR}/seeds'")
   set_tests_properties(${target} PROPERTIES LABELS fuzz TIMEOUT 600)
 endforeach()
