@@ -19,18 +19,24 @@ struct SynthOptions {
     double seconds = -1;
     bool force = false;
     bool printConfig = false;
+    bool seedGiven = false;
 };
 
 int runSynth(const SynthOptions& o) {
     SynthConfig config;
     uint64_t seed = o.seed;
     if (!o.configPath.empty()) {
-        auto loaded = loadSynthConfig(o.configPath);
+        // A synth_config.json written by an earlier run carries its seed: rerunning from it
+        // reproduces that corpus unless --seed says otherwise.
+        uint64_t fileSeed = o.seed;
+        auto loaded = loadSynthConfig(o.configPath, &fileSeed);
         if (!loaded.ok()) {
             std::fprintf(stderr, "listener-cli synth: %s\n", loaded.error().message.c_str());
             return 1;
         }
         config = *loaded;
+        if (!o.seedGiven)
+            seed = fileSeed;
     }
     if (o.train >= 0)
         config.trainConversations = o.train;
@@ -82,9 +88,10 @@ void addSynthCommand(CLI::App& app, int& exitCode) {
         "dataset folder (train/, test/), long raw conversations and the event log");
     cmd->add_option("-o,--out", options->out,
                     "Output folder (created; must be empty unless --force)");
-    cmd->add_option("-s,--seed", options->seed,
-                    "Random seed; the same config and seed give identical bytes")
-        ->capture_default_str();
+    CLI::Option* seed = cmd->add_option(
+        "-s,--seed", options->seed,
+        "Random seed (default 1, or the seed stored in a --config written by synth); "
+        "the same config and seed give identical bytes");
     cmd->add_option("-c,--config", options->configPath,
                     "Synth config JSON (see docs/synthetic.md; --print-config shows the defaults)")
         ->check(CLI::ExistingFile);
@@ -99,7 +106,10 @@ void addSynthCommand(CLI::App& app, int& exitCode) {
     cmd->add_flag("--force", options->force, "Write into a non-empty output folder");
     cmd->add_flag("--print-config", options->printConfig,
                   "Print the effective config as JSON and exit");
-    cmd->callback([options, &exitCode]() { exitCode = runSynth(*options); });
+    cmd->callback([options, seed, &exitCode]() {
+        options->seedGiven = seed->count() > 0;
+        exitCode = runSynth(*options);
+    });
 }
 
 }  // namespace ls::cli
