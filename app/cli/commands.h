@@ -8,5 +8,6 @@ namespace ls::cli {
 // callback stores the process exit code in `exitCode` (0 success, 1 failure, 2 usage).
 void addSynthCommand(CLI::App& app, int& exitCode);
 void addInfoCommand(CLI::App& app, int& exitCode);
+void addTrainCommand(CLI::App& app, int& exitCode);
 
 }  // namespace ls::cli

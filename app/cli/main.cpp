@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
     int exitCode = 0;
     ls::cli::addSynthCommand(app, exitCode);
     ls::cli::addInfoCommand(app, exitCode);
+    ls::cli::addTrainCommand(app, exitCode);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -1,0 +1,59 @@
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "core/base/json.h"
+#include "core/base/result.h"
+#include "core/model/modelconfig.h"
+#include "core/motion/normstats.h"
+
+namespace ls {
+
+namespace nn {
+struct ModelState;
+}
+
+inline constexpr int kBundleFormatVersion = 1;
+
+// One trained model in one file (docs/model.md, "Model bundle"): config, normalisation stats,
+// VQ-VAE, predictor, a pairing hash and provenance. The file is a zip (npz layout) of float32
+// arrays plus a JSON member, so numpy can read it too.
+class ModelBundle final {
+public:
+    ~ModelBundle();
+    ModelBundle(const ModelBundle&) = delete;
+    ModelBundle& operator=(const ModelBundle&) = delete;
+
+    // A freshly initialised (untrained) model of `config`, seeded.
+    static std::shared_ptr<ModelBundle> create(const ModelConfig& config, uint64_t seed);
+    // Loads and verifies. Errors name the file: not a bundle / truncated (Format), another
+    // format version (Unsupported), a tensor missing or of the wrong shape for the stored
+    // config (Shape), weights that do not hash to the stored value (Format: corrupted), or a
+    // predictor trained against another VQ-VAE (Mismatch).
+    static Result<std::shared_ptr<ModelBundle>> load(const std::string& path);
+    Status save(const std::string& path) const;
+
+    const ModelConfig& config() const;
+    const NormStats& listenerStats() const;
+    const NormStats& speakerStats() const;
+    const NormStats& audioStats() const;
+    // Hex hash of the VQ-VAE weights, and the VQ-VAE hash the predictor was trained against.
+    std::string vqHash() const;
+    std::string predictorPairedWith() const;
+    const Json& provenance() const;
+    void setProvenance(Json provenance);
+    int64_t vqParameterCount() const;
+    int64_t predictorParameterCount() const;
+    // A short id for display: "<name>-<first 8 hex of the VQ hash>".
+    std::string id() const;
+
+    nn::ModelState& state();
+    const nn::ModelState& state() const;
+
+private:
+    explicit ModelBundle(std::unique_ptr<nn::ModelState> state);
+    std::unique_ptr<nn::ModelState> m_state;
+};
+
+}  // namespace ls

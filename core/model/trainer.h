@@ -1,0 +1,52 @@
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "core/base/progress.h"
+#include "core/base/result.h"
+#include "core/model/modelconfig.h"
+
+namespace ls {
+
+struct TrainOptions {
+    std::string dataDir;     // an L2L channel folder (train/ is used; seeded train/val split)
+    ModelConfig config;
+    std::string outPath;     // the final bundle; checkpoints go to <outPath>.ckpt
+    std::string resumePath;  // a checkpoint or bundle written by an earlier run (optional)
+    int maxSteps = -1;       // caps the steps of each stage (-1: the config's counts)
+    double maxMinutes = -1;  // wall-clock budget for the whole run, split evenly between stages
+    std::string command;     // recorded in provenance
+    bool quiet = false;
+};
+
+// One line of training progress.
+struct TrainReport {
+    std::string stage;  // "vq" or "predictor"
+    int step = 0, totalSteps = 0;
+    double loss = 0;             // training loss (running mean since the last report)
+    double validationLoss = -1;  // < 0: not evaluated at this step
+    double stepsPerSecond = 0;
+    double sequencesPerSecond = 0;
+    double etaSeconds = 0;
+    bool checkpointSaved = false;
+};
+
+struct TrainSummary {
+    int vqSteps = 0, predictorSteps = 0;
+    double vqValidationLoss = 0, predictorValidationLoss = 0;
+    double predictorValidationAccuracy = 0;
+    double wallSeconds = 0;
+    int codesUsed = 0;  // distinct codes the VQ-VAE assigns to the validation set
+    bool interrupted = false;
+};
+
+// Two-stage training: stage 1 the VQ-VAE on listener motion, stage 2 the predictor with the
+// VQ-VAE frozen. Reports through `onReport` (about every validateEvery / 10 steps), polls
+// `progress` for cancellation (Ctrl-C): a cancelled run saves a checkpoint and returns with
+// `interrupted` set. Checkpoints every config.train.checkpointEvery steps; `resumePath`
+// continues from one (same architecture required, else a Mismatch error).
+Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
+                                const std::function<void(const TrainReport&)>& onReport);
+
+}  // namespace ls
