@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
     ls::cli::addSynthCommand(app, exitCode);
     ls::cli::addInfoCommand(app, exitCode);
     ls::cli::addTrainCommand(app, exitCode);
+    ls::cli::addGenerateCommand(app, exitCode);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -94,6 +94,7 @@ ModelConfig ModelConfig::studio() {
     c.vq.ffn = 256;
     c.vq.codebookSize = 128;
     c.vq.codeDim = 64;
+    c.vq.restartEvery = 50;
     c.predictor.speakerHidden = 128;
     c.predictor.speakerLayers = 2;
     c.predictor.speakerHeads = 4;
@@ -104,7 +105,7 @@ ModelConfig ModelConfig::studio() {
     c.predictor.fusionFfn = 256;
     c.train.vqSteps = 3000;
     c.train.predictorSteps = 3000;
-    c.train.vqPeakLr = 1e-3;
+    c.train.vqPeakLr = 5e-4;
     c.train.vqWarmupSteps = 300;
     c.train.predictorPeakLr = 5e-4;
     c.train.predictorWarmupSteps = 300;
@@ -145,7 +146,8 @@ Json ModelConfig::toJson() const {
           {"codebook_size", vq.codebookSize},
           {"code_dim", vq.codeDim},
           {"span_frames", vq.spanFrames},
-          {"commitment", vq.commitment}}},
+          {"commitment", vq.commitment},
+          {"restart_every", vq.restartEvery}}},
         {"predictor",
          {{"speaker_input", speakerInputName(predictor.speakerInput)},
           {"no_vq", predictor.noVq},
@@ -204,6 +206,7 @@ Result<ModelConfig> ModelConfig::fromJson(const Json& json, const std::string& w
     c.vq.codeDim = v["code_dim"];
     c.vq.spanFrames = v["span_frames"];
     c.vq.commitment = v["commitment"];
+    c.vq.restartEvery = v["restart_every"];
     const Json& p = merged["predictor"];
     LS_ASSIGN_OR_RETURN(c.predictor.speakerInput,
                         parseSpeakerInput(p["speaker_input"].get<std::string>(),

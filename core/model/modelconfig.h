@@ -30,6 +30,9 @@ struct VqVaeConfig {
     int codeDim = 256;       // d_z
     int spanFrames = 32;
     double commitment = 0.25;
+    // Our fix for codebook collapse (off in the reference config): every `restartEvery` steps,
+    // codes unused since the last check move onto random encoder outputs of the current batch.
+    int restartEvery = 0;
 
     int tokensPerSpan() const;
 };

@@ -10,7 +10,7 @@
 namespace ls {
 
 struct TrainOptions {
-    std::string dataDir;     // an L2L channel folder (train/ is used; seeded train/val split)
+    std::string dataDir;  // an L2L channel folder (train/ is used; seeded train/val split)
     ModelConfig config;
     std::string outPath;     // the final bundle; checkpoints go to <outPath>.ckpt
     std::string resumePath;  // a checkpoint or bundle written by an earlier run (optional)

@@ -21,9 +21,12 @@ ModelState::ModelState(const ModelConfig& c) : config(c) {
 
 std::vector<std::pair<std::string, torch::Tensor>> namedTensors(torch::nn::Module& module) {
     std::vector<std::pair<std::string, torch::Tensor>> out;
-    for (const auto& p : module.named_parameters()) out.emplace_back(p.key(), p.value());
-    for (const auto& b : module.named_buffers()) out.emplace_back(b.key(), b.value());
-    std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& p : module.named_parameters())
+        out.emplace_back(p.key(), p.value());
+    for (const auto& b : module.named_buffers())
+        out.emplace_back(b.key(), b.value());
+    std::sort(out.begin(), out.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
     return out;
 }
 
@@ -31,11 +34,13 @@ std::string tensorHash(torch::nn::Module& module) {
     uint64_t h = 1469598103934665603ull;
     auto mix = [&h](const void* data, size_t size) {
         const auto* p = static_cast<const uint8_t*>(data);
-        for (size_t i = 0; i < size; ++i) h = (h ^ p[i]) * 1099511628211ull;
+        for (size_t i = 0; i < size; ++i)
+            h = (h ^ p[i]) * 1099511628211ull;
     };
     for (const auto& [name, tensor] : namedTensors(module)) {
         mix(name.data(), name.size());
-        for (int64_t s : tensor.sizes()) mix(&s, sizeof(s));
+        for (int64_t s : tensor.sizes())
+            mix(&s, sizeof(s));
         const torch::Tensor t = tensor.detach().to(torch::kFloat32).contiguous();
         mix(t.data_ptr<float>(), size_t(t.numel()) * sizeof(float));
     }
@@ -63,7 +68,8 @@ NpyArray tensorToNpy(const torch::Tensor& tensor) {
 }
 
 NpyArray vectorToNpy(const Eigen::VectorXf& v) {
-    return NpyArray::fromFloats({size_t(v.size())}, std::vector<float>(v.data(), v.data() + v.size()));
+    return NpyArray::fromFloats({size_t(v.size())},
+                                std::vector<float>(v.data(), v.data() + v.size()));
 }
 
 Status loadTensors(torch::nn::Module& module, const NpzArchive& archive, const std::string& prefix,
@@ -73,17 +79,20 @@ Status loadTensors(torch::nn::Module& module, const NpzArchive& archive, const s
         const std::string key = prefix + name;
         auto it = archive.find(key);
         if (it == archive.end())
-            return makeError(ErrorCode::Shape, path + ": tensor '" + key +
-                                                   "' missing (a bundle of another configuration or version?)");
+            return makeError(ErrorCode::Shape,
+                             path + ": tensor '" + key +
+                                 "' missing (a bundle of another configuration or version?)");
         const NpyArray& a = it->second;
         std::vector<size_t> expected(tensor.sizes().begin(), tensor.sizes().end());
         if (a.shape != expected) {
             NpyArray e;
             e.shape = expected;
-            return makeError(ErrorCode::Shape, path + ": tensor '" + key + "': expected shape " + e.shapeString() +
-                                                   " for the stored config, found " + a.shapeString());
+            return makeError(ErrorCode::Shape,
+                             path + ": tensor '" + key + "': expected shape " + e.shapeString() +
+                                 " for the stored config, found " + a.shapeString());
         }
-        if (!a.isNumeric()) return makeError(ErrorCode::Format, path + ": tensor '" + key + "' is not numeric");
+        if (!a.isNumeric())
+            return makeError(ErrorCode::Format, path + ": tensor '" + key + "' is not numeric");
         if (tensor.scalar_type() == torch::kLong) {
             LS_ASSIGN_OR_RETURN(std::vector<int64_t> v, a.toInt64s());
             tensor.copy_(torch::from_blob(v.data(), tensor.sizes(), torch::kLong));
@@ -91,7 +100,8 @@ Status loadTensors(torch::nn::Module& module, const NpzArchive& archive, const s
             LS_ASSIGN_OR_RETURN(std::vector<float> v, a.toFloats());
             for (size_t i = 0; i < v.size(); ++i)
                 if (!std::isfinite(v[i]))
-                    return makeError(ErrorCode::Value, path + ": tensor '" + key + "' holds non-finite values");
+                    return makeError(ErrorCode::Value,
+                                     path + ": tensor '" + key + "' holds non-finite values");
             tensor.copy_(torch::from_blob(v.data(), tensor.sizes(), torch::kFloat32));
         }
     }
@@ -101,10 +111,12 @@ Status loadTensors(torch::nn::Module& module, const NpzArchive& archive, const s
 Result<Eigen::VectorXf> statsVector(const NpzArchive& archive, const std::string& key, int dims,
                                     const std::string& path) {
     auto it = archive.find(key);
-    if (it == archive.end()) return makeError(ErrorCode::Shape, path + ": stats '" + key + "' missing");
+    if (it == archive.end())
+        return makeError(ErrorCode::Shape, path + ": stats '" + key + "' missing");
     if (it->second.shape != std::vector<size_t>{size_t(dims)})
-        return makeError(ErrorCode::Shape, path + ": stats '" + key + "': expected (" + std::to_string(dims) +
-                                               ",), found " + it->second.shapeString());
+        return makeError(ErrorCode::Shape, path + ": stats '" + key + "': expected (" +
+                                               std::to_string(dims) + ",), found " +
+                                               it->second.shapeString());
     LS_ASSIGN_OR_RETURN(std::vector<float> v, it->second.toFloats());
     return Eigen::VectorXf(Eigen::Map<Eigen::VectorXf>(v.data(), dims));
 }
@@ -124,8 +136,10 @@ std::shared_ptr<ModelBundle> ModelBundle::create(const ModelConfig& config, uint
 Status ModelBundle::save(const std::string& path) const {
     NpzArchive archive;
     nn::ModelState& s = *m_state;
-    for (const auto& [name, t] : nn::namedTensors(*s.vq)) archive["vq/" + name] = tensorToNpy(t);
-    for (const auto& [name, t] : nn::namedTensors(*s.predictor)) archive["predictor/" + name] = tensorToNpy(t);
+    for (const auto& [name, t] : nn::namedTensors(*s.vq))
+        archive["vq/" + name] = tensorToNpy(t);
+    for (const auto& [name, t] : nn::namedTensors(*s.predictor))
+        archive["predictor/" + name] = tensorToNpy(t);
     archive["stats/listener_mean"] = vectorToNpy(s.listenerStats.mean);
     archive["stats/listener_std"] = vectorToNpy(s.listenerStats.std);
     archive["stats/speaker_mean"] = vectorToNpy(s.speakerStats.mean);
@@ -139,10 +153,13 @@ Status ModelBundle::save(const std::string& path) const {
         a.bytes.assign(bytes.begin(), bytes.end());
         archive["blob/" + name] = std::move(a);
     }
-    const Json meta = {{"format", kBundleFormat},         {"version", kBundleFormatVersion},
-                       {"config", s.config.toJson()},     {"vq_hash", vqHash()},
+    const Json meta = {{"format", kBundleFormat},
+                       {"version", kBundleFormatVersion},
+                       {"config", s.config.toJson()},
+                       {"vq_hash", vqHash()},
                        {"predictor_paired_with", s.predictorPairedWith},
-                       {"provenance", s.provenance},      {"training", s.training}};
+                       {"provenance", s.provenance},
+                       {"training", s.training}};
     archive["meta"] = NpyArray::fromStrings({1}, {meta.dump()});
     return writeNpz(path, archive);
 }
@@ -150,60 +167,101 @@ Status ModelBundle::save(const std::string& path) const {
 Result<std::shared_ptr<ModelBundle>> ModelBundle::load(const std::string& path) {
     auto read = readNpz(path);
     if (!read.ok())
-        return Error{read.error().code, read.error().message + " (expected a model bundle written by listener-cli train)"};
+        return Error{
+            read.error().code,
+            read.error().message + " (expected a model bundle written by listener-cli train)"};
     const NpzArchive& archive = *read;
     auto metaIt = archive.find("meta");
-    if (metaIt == archive.end() || metaIt->second.dtype != DType::Unicode || metaIt->second.strings.size() != 1)
+    if (metaIt == archive.end() || metaIt->second.dtype != DType::Unicode ||
+        metaIt->second.strings.size() != 1)
         return makeError(ErrorCode::Format, path + ": not a model bundle (no 'meta' member)");
     LS_ASSIGN_OR_RETURN(Json meta, parseJson(metaIt->second.strings[0], path + ": meta"));
     if (!meta.is_object() || meta.value("format", "") != kBundleFormat)
         return makeError(ErrorCode::Format, path + ": not a model bundle (meta.format is not \"" +
                                                 std::string(kBundleFormat) + "\")");
     if (meta.value("version", 0) != kBundleFormatVersion)
-        return makeError(ErrorCode::Unsupported, path + ": bundle format version " + meta.value("version", Json()).dump() +
-                                                     ", this build reads version " + std::to_string(kBundleFormatVersion));
-    if (!meta.contains("config")) return makeError(ErrorCode::Format, path + ": meta has no config");
-    LS_ASSIGN_OR_RETURN(ModelConfig config, ModelConfig::fromJson(meta["config"], path + ": config"));
+        return makeError(ErrorCode::Unsupported,
+                         path + ": bundle format version " + meta.value("version", Json()).dump() +
+                             ", this build reads version " + std::to_string(kBundleFormatVersion));
+    if (!meta.contains("config"))
+        return makeError(ErrorCode::Format, path + ": meta has no config");
+    LS_ASSIGN_OR_RETURN(ModelConfig config,
+                        ModelConfig::fromJson(meta["config"], path + ": config"));
     auto state = std::make_unique<nn::ModelState>(config);
     LS_TRY(loadTensors(*state->vq, archive, "vq/", path));
     LS_TRY(loadTensors(*state->predictor, archive, "predictor/", path));
-    LS_ASSIGN_OR_RETURN(state->listenerStats.mean, statsVector(archive, "stats/listener_mean", 56, path));
-    LS_ASSIGN_OR_RETURN(state->listenerStats.std, statsVector(archive, "stats/listener_std", 56, path));
-    LS_ASSIGN_OR_RETURN(state->speakerStats.mean, statsVector(archive, "stats/speaker_mean", 56, path));
-    LS_ASSIGN_OR_RETURN(state->speakerStats.std, statsVector(archive, "stats/speaker_std", 56, path));
-    LS_ASSIGN_OR_RETURN(state->audioStats.mean, statsVector(archive, "stats/audio_mean", 128, path));
+    LS_ASSIGN_OR_RETURN(state->listenerStats.mean,
+                        statsVector(archive, "stats/listener_mean", 56, path));
+    LS_ASSIGN_OR_RETURN(state->listenerStats.std,
+                        statsVector(archive, "stats/listener_std", 56, path));
+    LS_ASSIGN_OR_RETURN(state->speakerStats.mean,
+                        statsVector(archive, "stats/speaker_mean", 56, path));
+    LS_ASSIGN_OR_RETURN(state->speakerStats.std,
+                        statsVector(archive, "stats/speaker_std", 56, path));
+    LS_ASSIGN_OR_RETURN(state->audioStats.mean,
+                        statsVector(archive, "stats/audio_mean", 128, path));
     LS_ASSIGN_OR_RETURN(state->audioStats.std, statsVector(archive, "stats/audio_std", 128, path));
     for (const auto& [name, a] : archive)
-        if (name.rfind("blob/", 0) == 0) state->blobs[name.substr(5)] = std::string(a.bytes.begin(), a.bytes.end());
+        if (name.rfind("blob/", 0) == 0)
+            state->blobs[name.substr(5)] = std::string(a.bytes.begin(), a.bytes.end());
     state->provenance = meta.value("provenance", Json::object());
     state->training = meta.value("training", Json::object());
     state->predictorPairedWith = meta.value("predictor_paired_with", "");
     const std::string stored = meta.value("vq_hash", "");
     const std::string actual = nn::tensorHash(*state->vq);
     if (stored != actual)
-        return makeError(ErrorCode::Format, path + ": VQ-VAE weights do not match their stored hash (file corrupted?)");
+        return makeError(
+            ErrorCode::Format,
+            path + ": VQ-VAE weights do not match their stored hash (file corrupted?)");
     if (state->predictorPairedWith != actual)
-        return makeError(ErrorCode::Mismatch, path + ": the predictor was trained against VQ-VAE " +
-                                                  state->predictorPairedWith + " but the bundle's VQ-VAE is " + actual +
-                                                  "; retrain the predictor (listener-cli train --resume) or use the "
-                                                  "bundle they came from");
+        return makeError(ErrorCode::Mismatch,
+                         path + ": the predictor was trained against VQ-VAE " +
+                             state->predictorPairedWith + " but the bundle's VQ-VAE is " + actual +
+                             "; retrain the predictor (listener-cli train --resume) or use the "
+                             "bundle they came from");
     state->vq->eval();
     state->predictor->eval();
     return std::shared_ptr<ModelBundle>(new ModelBundle(std::move(state)));
 }
 
-const ModelConfig& ModelBundle::config() const { return m_state->config; }
-const NormStats& ModelBundle::listenerStats() const { return m_state->listenerStats; }
-const NormStats& ModelBundle::speakerStats() const { return m_state->speakerStats; }
-const NormStats& ModelBundle::audioStats() const { return m_state->audioStats; }
-std::string ModelBundle::vqHash() const { return nn::tensorHash(*m_state->vq); }
-std::string ModelBundle::predictorPairedWith() const { return m_state->predictorPairedWith; }
-const Json& ModelBundle::provenance() const { return m_state->provenance; }
-void ModelBundle::setProvenance(Json provenance) { m_state->provenance = std::move(provenance); }
-int64_t ModelBundle::vqParameterCount() const { return nn::parameterCount(*m_state->vq); }
-int64_t ModelBundle::predictorParameterCount() const { return nn::parameterCount(*m_state->predictor); }
-std::string ModelBundle::id() const { return m_state->config.name + "-" + vqHash().substr(0, 8); }
-nn::ModelState& ModelBundle::state() { return *m_state; }
-const nn::ModelState& ModelBundle::state() const { return *m_state; }
+const ModelConfig& ModelBundle::config() const {
+    return m_state->config;
+}
+const NormStats& ModelBundle::listenerStats() const {
+    return m_state->listenerStats;
+}
+const NormStats& ModelBundle::speakerStats() const {
+    return m_state->speakerStats;
+}
+const NormStats& ModelBundle::audioStats() const {
+    return m_state->audioStats;
+}
+std::string ModelBundle::vqHash() const {
+    return nn::tensorHash(*m_state->vq);
+}
+std::string ModelBundle::predictorPairedWith() const {
+    return m_state->predictorPairedWith;
+}
+const Json& ModelBundle::provenance() const {
+    return m_state->provenance;
+}
+void ModelBundle::setProvenance(Json provenance) {
+    m_state->provenance = std::move(provenance);
+}
+int64_t ModelBundle::vqParameterCount() const {
+    return nn::parameterCount(*m_state->vq);
+}
+int64_t ModelBundle::predictorParameterCount() const {
+    return nn::parameterCount(*m_state->predictor);
+}
+std::string ModelBundle::id() const {
+    return m_state->config.name + "-" + vqHash().substr(0, 8);
+}
+nn::ModelState& ModelBundle::state() {
+    return *m_state;
+}
+const nn::ModelState& ModelBundle::state() const {
+    return *m_state;
+}
 
 }  // namespace ls

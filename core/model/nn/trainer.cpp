@@ -28,7 +28,8 @@ double noamRate(double peak, int warmup, int step) {
 
 template <typename Options>
 void setRate(torch::optim::Optimizer& optimizer, double lr) {
-    for (auto& group : optimizer.param_groups()) static_cast<Options&>(group.options()).lr(lr);
+    for (auto& group : optimizer.param_groups())
+        static_cast<Options&>(group.options()).lr(lr);
 }
 
 std::string saveOptimizer(torch::optim::Optimizer& optimizer) {
@@ -56,19 +57,25 @@ torch::Tensor toTensor(std::vector<float>& values, std::vector<int64_t> shape) {
     return torch::from_blob(values.data(), shape, torch::kFloat32).clone();
 }
 
-Result<Data> loadData(const std::string& dir, nn::ModelState& state, const TrainConfig& train, bool computeStats) {
+Result<Data> loadData(const std::string& dir, nn::ModelState& state, const TrainConfig& train,
+                      bool computeStats) {
     LS_ASSIGN_OR_RETURN(L2LSplit split, readL2LSplit(dir, "train"));
     if (split.count < 2)
-        return makeError(ErrorCode::Value, dir + "/train: needs at least 2 sequences to split train/validation, found " +
-                                               std::to_string(split.count));
+        return makeError(
+            ErrorCode::Value,
+            dir + "/train: needs at least 2 sequences to split train/validation, found " +
+                std::to_string(split.count));
     for (const std::vector<float>* v : {&split.listener, &split.speaker, &split.audio})
         for (float x : *v)
-            if (!std::isfinite(x)) return makeError(ErrorCode::Value, dir + "/train: the arrays hold NaN or Inf values");
+            if (!std::isfinite(x))
+                return makeError(ErrorCode::Value,
+                                 dir + "/train: the arrays hold NaN or Inf values");
     const SplitIndices indices = seededSplit(split.count, train.validationFraction, train.seed);
     Data data;
     data.train.assign(indices.train.begin(), indices.train.end());
     data.validation.assign(indices.validation.begin(), indices.validation.end());
-    if (data.validation.empty()) data.validation.push_back(data.train.back());
+    if (data.validation.empty())
+        data.validation.push_back(data.train.back());
     const int64_t n = split.count, t = split.frames;
     if (computeStats) {
         // Stats from the training part only, so validation stays unseen.
@@ -76,7 +83,8 @@ Result<Data> loadData(const std::string& dir, nn::ModelState& state, const Train
             std::vector<float> rows;
             rows.reserve(data.train.size() * size_t(perSeq * dims));
             for (int64_t i : data.train)
-                rows.insert(rows.end(), all.begin() + i * perSeq * dims, all.begin() + (i + 1) * perSeq * dims);
+                rows.insert(rows.end(), all.begin() + i * perSeq * dims,
+                            all.begin() + (i + 1) * perSeq * dims);
             return rows;
         };
         state.listenerStats = NormStats::compute(rowsOf(split.listener, t, 56), 56, 1e-3f);
@@ -94,8 +102,13 @@ Result<Data> loadData(const std::string& dir, nn::ModelState& state, const Train
 
 class Reporter {
 public:
-    Reporter(std::string stage, int total, int batch, const std::function<void(const TrainReport&)>& sink)
-        : m_stage(std::move(stage)), m_total(total), m_batch(batch), m_sink(sink), m_start(Clock::now()) {}
+    Reporter(std::string stage, int total, int batch,
+             const std::function<void(const TrainReport&)>& sink)
+        : m_stage(std::move(stage)),
+          m_total(total),
+          m_batch(batch),
+          m_sink(sink),
+          m_start(Clock::now()) {}
     void add(double loss) {
         m_sum += loss;
         ++m_count;
@@ -113,7 +126,8 @@ public:
         r.sequencesPerSecond = r.stepsPerSecond * m_batch;
         r.etaSeconds = r.stepsPerSecond > 0 ? (m_total - step) / r.stepsPerSecond : 0.0;
         r.checkpointSaved = checkpoint;
-        if (m_sink) m_sink(r);
+        if (m_sink)
+            m_sink(r);
         m_sum = 0;
         m_count = 0;
     }
@@ -132,7 +146,8 @@ torch::Tensor gatherCrops(const torch::Tensor& source, const std::vector<int64_t
                           const std::vector<int64_t>& start, int64_t length) {
     std::vector<torch::Tensor> crops;
     crops.reserve(seq.size());
-    for (size_t i = 0; i < seq.size(); ++i) crops.push_back(source[seq[i]].narrow(0, start[i], length));
+    for (size_t i = 0; i < seq.size(); ++i)
+        crops.push_back(source[seq[i]].narrow(0, start[i], length));
     return torch::stack(crops);
 }
 
@@ -155,7 +170,8 @@ double validateVq(nn::VqVae& vq, const Data& data, int span, std::set<int64_t>* 
         ++batches;
         if (codes) {
             const torch::Tensor idx = out.indices.flatten().contiguous();
-            for (int64_t i = 0; i < idx.numel(); ++i) codes->insert(idx[i].item<int64_t>());
+            for (int64_t i = 0; i < idx.numel(); ++i)
+                codes->insert(idx[i].item<int64_t>());
         }
     }
     vq->train();
@@ -183,24 +199,30 @@ Batch makeBatch(const Data& data, const torch::Tensor& tokens, const PredictorCo
             target.push_back(tokens[seq[i]][k[i]]);
         }
     }
-    Batch b{torch::stack(audio), torch::stack(motion), torch::stack(past), {}, torch::stack(target)};
+    Batch b{
+        torch::stack(audio), torch::stack(motion), torch::stack(past), {}, torch::stack(target)};
     // The reference's masking: 0 = no past, 1..P-1 = only the last m windows, >= P = all.
     torch::Tensor visible = torch::zeros({int64_t(seq.size()), p}, torch::kBool);
     for (int64_t j = 0; j < p; ++j)
-        if (maskIndex >= p || (maskIndex > 0 && j >= p - maskIndex)) visible.select(1, j).fill_(true);
+        if (maskIndex >= p || (maskIndex > 0 && j >= p - maskIndex))
+            visible.select(1, j).fill_(true);
     b.visible = visible;
     return b;
 }
 
-torch::Tensor predictorLoss(nn::Predictor& predictor, const Batch& b, const PredictorConfig& pc, torch::Tensor* logitsOut) {
+torch::Tensor predictorLoss(nn::Predictor& predictor, const Batch& b, const PredictorConfig& pc,
+                            torch::Tensor* logitsOut) {
     const torch::Tensor speaker = predictor->speakerEncoder()(b.audio, b.motion);
     const torch::Tensor out = predictor(speaker, b.past, b.visible);
-    if (logitsOut) *logitsOut = out;
-    if (pc.noVq) return (out - b.target).abs().mean();
+    if (logitsOut)
+        *logitsOut = out;
+    if (pc.noVq)
+        return (out - b.target).abs().mean();
     return torch::nn::functional::cross_entropy(out, b.target);
 }
 
-std::pair<double, double> validatePredictor(nn::Predictor& predictor, const Data& data, const torch::Tensor& tokens,
+std::pair<double, double> validatePredictor(nn::Predictor& predictor, const Data& data,
+                                            const torch::Tensor& tokens,
                                             const PredictorConfig& pc) {
     torch::NoGradGuard noGrad;
     predictor->eval();
@@ -243,8 +265,10 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
     if (!options.resumePath.empty()) {
         LS_ASSIGN_OR_RETURN(bundle, ModelBundle::load(options.resumePath));
         if (bundle->config().architectureJson() != config.architectureJson())
-            return makeError(ErrorCode::Mismatch, options.resumePath + ": was trained with another architecture than config '" +
-                                                      config.name + "'; pass the config it was trained with");
+            return makeError(ErrorCode::Mismatch,
+                             options.resumePath +
+                                 ": was trained with another architecture than config '" +
+                                 config.name + "'; pass the config it was trained with");
         const Json& training = bundle->state().training;
         stage = training.value("stage", "done");
         startStep = training.value("step", 0);
@@ -253,36 +277,46 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
         bundle = ModelBundle::create(config, config.train.seed);
     }
     nn::ModelState& state = bundle->state();
-    LS_ASSIGN_OR_RETURN(Data data, loadData(options.dataDir, state, config.train, options.resumePath.empty()));
+    LS_ASSIGN_OR_RETURN(Data data,
+                        loadData(options.dataDir, state, config.train, options.resumePath.empty()));
 
     const int batch = config.train.batchSize;
-    const int vqTotal = options.maxSteps >= 0 ? std::min(options.maxSteps, config.train.vqSteps) : config.train.vqSteps;
-    const int predTotal = options.maxSteps >= 0 ? std::min(options.maxSteps, config.train.predictorSteps)
-                                                : config.train.predictorSteps;
+    const int vqTotal = options.maxSteps >= 0 ? std::min(options.maxSteps, config.train.vqSteps)
+                                              : config.train.vqSteps;
+    const int predTotal = options.maxSteps >= 0
+                              ? std::min(options.maxSteps, config.train.predictorSteps)
+                              : config.train.predictorSteps;
     const double budgetSeconds = options.maxMinutes > 0 ? options.maxMinutes * 60.0 : -1.0;
     const std::string checkpointPath = options.outPath + ".ckpt";
     TrainSummary summary;
 
-    auto saveCheckpoint = [&](const std::string& stageName, int step, torch::optim::Optimizer* optimizer) -> Status {
+    auto saveCheckpoint = [&](const std::string& stageName, int step,
+                              torch::optim::Optimizer* optimizer) -> Status {
         state.training = {{"stage", stageName}, {"step", step}};
-        if (stageName == "vq") state.predictorPairedWith = nn::tensorHash(*state.vq);
+        if (stageName == "vq")
+            state.predictorPairedWith = nn::tensorHash(*state.vq);
         state.blobs.clear();
-        if (optimizer) state.blobs[stageName + "_optimizer"] = saveOptimizer(*optimizer);
+        if (optimizer)
+            state.blobs[stageName + "_optimizer"] = saveOptimizer(*optimizer);
         return bundle->save(checkpointPath);
     };
     const int reportEvery = std::max(1, config.train.validateEvery / 10);
     const int64_t span = config.vq.spanFrames, frames = data.listener.size(1);
     if (span > frames)
-        return makeError(ErrorCode::Shape, options.dataDir + ": sequences of " + std::to_string(frames) +
-                                               " frames are shorter than the VQ span of " + std::to_string(span));
+        return makeError(ErrorCode::Shape,
+                         options.dataDir + ": sequences of " + std::to_string(frames) +
+                             " frames are shorter than the VQ span of " + std::to_string(span));
 
     // Stage 1: the VQ-VAE.
     if (stage == "vq") {
         state.vq->train();
-        torch::optim::AdamW optimizer(state.vq->parameters(),
-                                      torch::optim::AdamWOptions(config.train.vqPeakLr).betas({0.9, 0.98}).eps(1e-9));
-        if (auto it = state.blobs.find("vq_optimizer"); it != state.blobs.end()) loadOptimizer(optimizer, it->second);
+        torch::optim::AdamW optimizer(
+            state.vq->parameters(),
+            torch::optim::AdamWOptions(config.train.vqPeakLr).betas({0.9, 0.98}).eps(1e-9));
+        if (auto it = state.blobs.find("vq_optimizer"); it != state.blobs.end())
+            loadOptimizer(optimizer, it->second);
         Reporter reporter("vq", vqTotal, batch, onReport);
+        torch::Tensor usage = torch::zeros({config.vq.codebookSize}, torch::kLong);
         const double stageBudget = budgetSeconds > 0 ? budgetSeconds / 2 : -1;
         int step = startStep;
         bool stop = false;
@@ -291,10 +325,12 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
             const size_t n = static_cast<size_t>(batch);
             std::vector<int64_t> seq(n), start(n);
             for (int b = 0; b < batch; ++b) {
-                seq[size_t(b)] = data.train[size_t(rng.uniformInt(0, int64_t(data.train.size()) - 1))];
+                seq[size_t(b)] =
+                    data.train[size_t(rng.uniformInt(0, int64_t(data.train.size()) - 1))];
                 start[size_t(b)] = rng.uniformInt(0, frames - span);
             }
-            setRate<torch::optim::AdamWOptions>(optimizer, noamRate(config.train.vqPeakLr, config.train.vqWarmupSteps, step + 1));
+            setRate<torch::optim::AdamWOptions>(
+                optimizer, noamRate(config.train.vqPeakLr, config.train.vqWarmupSteps, step + 1));
             const torch::Tensor x = gatherCrops(data.listener, seq, start, span);
             const nn::VqOutput out = state.vq(x);
             const torch::Tensor loss = nn::motionL1Loss(out.reconstruction, x) + out.quantLoss;
@@ -303,19 +339,34 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
             optimizer.step();
             reporter.add(loss.item<double>());
             ++step;
+            if (config.vq.restartEvery > 0) {
+                usage.index_add_(0, out.indices.flatten(),
+                                 torch::ones({out.indices.numel()}, torch::kLong));
+                if (step % config.vq.restartEvery == 0) {
+                    state.vq->quantizer()->restartDeadCodes(
+                        usage, out.latents.detach().reshape({-1, config.vq.codeDim}));
+                    usage.zero_();
+                }
+            }
             progress.update(step, vqTotal + predTotal, "vq");
             const bool cancelled = progress.isCancelled();
             const bool outOfTime = stageBudget > 0 && reporter.elapsed() > stageBudget;
-            const bool validate = step % config.train.validateEvery == 0 || step == vqTotal || cancelled || outOfTime;
+            const bool validate =
+                step % config.train.validateEvery == 0 || step == vqTotal || cancelled || outOfTime;
             const bool checkpoint = step % config.train.checkpointEvery == 0 || cancelled;
             double validation = -1;
-            if (validate) validation = summary.vqValidationLoss = validateVq(state.vq, data, int(span), nullptr);
-            if (checkpoint) LS_TRY(saveCheckpoint("vq", step, &optimizer));
-            if (validate || checkpoint || step % reportEvery == 0) reporter.emit(step, validation, checkpoint);
+            if (validate)
+                validation = summary.vqValidationLoss =
+                    validateVq(state.vq, data, int(span), nullptr);
+            if (checkpoint)
+                LS_TRY(saveCheckpoint("vq", step, &optimizer));
+            if (validate || checkpoint || step % reportEvery == 0)
+                reporter.emit(step, validation, checkpoint);
             if (cancelled) {
                 summary.interrupted = true;
                 summary.vqSteps = step;
-                summary.wallSeconds = std::chrono::duration<double>(Clock::now() - runStart).count();
+                summary.wallSeconds =
+                    std::chrono::duration<double>(Clock::now() - runStart).count();
                 return summary;
             }
             stop = outOfTime;
@@ -334,7 +385,8 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
     // Stage 2: the predictor, VQ-VAE frozen.
     if (stage == "predictor") {
         state.vq->eval();
-        for (auto& p : state.vq->parameters()) p.set_requires_grad(false);
+        for (auto& p : state.vq->parameters())
+            p.set_requires_grad(false);
         torch::Tensor tokens;
         {
             torch::NoGradGuard noGrad;
@@ -349,9 +401,11 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
             return makeError(ErrorCode::Shape, options.dataDir + ": sequences too short for " +
                                                    std::to_string(pc.pastTokens) + " past windows");
         state.predictor->train();
-        torch::optim::Adam optimizer(state.predictor->parameters(),
-                                     torch::optim::AdamOptions(config.train.predictorPeakLr).betas({0.9, 0.98}).eps(1e-9));
-        if (auto it = state.blobs.find("predictor_optimizer"); it != state.blobs.end()) loadOptimizer(optimizer, it->second);
+        torch::optim::Adam optimizer(
+            state.predictor->parameters(),
+            torch::optim::AdamOptions(config.train.predictorPeakLr).betas({0.9, 0.98}).eps(1e-9));
+        if (auto it = state.blobs.find("predictor_optimizer"); it != state.blobs.end())
+            loadOptimizer(optimizer, it->second);
         Reporter reporter("predictor", predTotal, batch, onReport);
         const double elapsedSoFar = std::chrono::duration<double>(Clock::now() - runStart).count();
         const double stageBudget = budgetSeconds > 0 ? budgetSeconds - elapsedSoFar : -1;
@@ -361,13 +415,16 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
             const size_t n = static_cast<size_t>(batch);
             std::vector<int64_t> seq(n), k(n);
             for (int b = 0; b < batch; ++b) {
-                seq[size_t(b)] = data.train[size_t(rng.uniformInt(0, int64_t(data.train.size()) - 1))];
+                seq[size_t(b)] =
+                    data.train[size_t(rng.uniformInt(0, int64_t(data.train.size()) - 1))];
                 k[size_t(b)] = rng.uniformInt(pc.pastTokens, windows - 1);
             }
             const int mask = int(rng.uniformInt(0, 20));
-            setRate<torch::optim::AdamOptions>(optimizer, noamRate(config.train.predictorPeakLr,
-                                                                   config.train.predictorWarmupSteps, step + 1));
-            const torch::Tensor loss = predictorLoss(state.predictor, makeBatch(data, tokens, pc, seq, k, mask), pc, nullptr);
+            setRate<torch::optim::AdamOptions>(
+                optimizer, noamRate(config.train.predictorPeakLr, config.train.predictorWarmupSteps,
+                                    step + 1));
+            const torch::Tensor loss = predictorLoss(
+                state.predictor, makeBatch(data, tokens, pc, seq, k, mask), pc, nullptr);
             optimizer.zero_grad();
             loss.backward();
             optimizer.step();
@@ -376,7 +433,8 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
             progress.update(vqTotal + step, vqTotal + predTotal, "predictor");
             const bool cancelled = progress.isCancelled();
             const bool outOfTime = stageBudget > 0 && reporter.elapsed() > stageBudget;
-            const bool validate = step % config.train.validateEvery == 0 || step == predTotal || cancelled || outOfTime;
+            const bool validate = step % config.train.validateEvery == 0 || step == predTotal ||
+                                  cancelled || outOfTime;
             const bool checkpoint = step % config.train.checkpointEvery == 0 || cancelled;
             double validation = -1;
             if (validate) {
@@ -384,15 +442,19 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
                 validation = summary.predictorValidationLoss = loss;
                 summary.predictorValidationAccuracy = accuracy;
             }
-            if (checkpoint) LS_TRY(saveCheckpoint("predictor", step, &optimizer));
-            if (validate || checkpoint || step % reportEvery == 0) reporter.emit(step, validation, checkpoint);
+            if (checkpoint)
+                LS_TRY(saveCheckpoint("predictor", step, &optimizer));
+            if (validate || checkpoint || step % reportEvery == 0)
+                reporter.emit(step, validation, checkpoint);
             if (cancelled) {
                 summary.interrupted = true;
                 summary.predictorSteps = step;
-                summary.wallSeconds = std::chrono::duration<double>(Clock::now() - runStart).count();
+                summary.wallSeconds =
+                    std::chrono::duration<double>(Clock::now() - runStart).count();
                 return summary;
             }
-            if (outOfTime) break;
+            if (outOfTime)
+                break;
         }
         summary.predictorSteps = step;
         auto [loss, accuracy] = validatePredictor(state.predictor, data, tokens, pc);
@@ -402,18 +464,19 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
 
     summary.wallSeconds = std::chrono::duration<double>(Clock::now() - runStart).count();
     Json previous = state.provenance.is_object() ? state.provenance : Json::object();
-    state.provenance = {{"data", options.dataDir},
-                        {"command", options.command},
-                        {"config", config.name},
-                        {"vq_steps", summary.vqSteps ? summary.vqSteps : previous.value("vq_steps", 0)},
-                        {"predictor_steps", summary.predictorSteps},
-                        {"wall_seconds", summary.wallSeconds + previous.value("wall_seconds", 0.0)},
-                        {"vq_validation_l1", summary.vqValidationLoss},
-                        {"predictor_validation_loss", summary.predictorValidationLoss},
-                        {"predictor_validation_accuracy", summary.predictorValidationAccuracy},
-                        {"commit", LS_GIT_COMMIT},
-                        {"threads", config.train.threads},
-                        {"seed", config.train.seed}};
+    state.provenance = {
+        {"data", options.dataDir},
+        {"command", options.command},
+        {"config", config.name},
+        {"vq_steps", summary.vqSteps ? summary.vqSteps : previous.value("vq_steps", 0)},
+        {"predictor_steps", summary.predictorSteps},
+        {"wall_seconds", summary.wallSeconds + previous.value("wall_seconds", 0.0)},
+        {"vq_validation_l1", summary.vqValidationLoss},
+        {"predictor_validation_loss", summary.predictorValidationLoss},
+        {"predictor_validation_accuracy", summary.predictorValidationAccuracy},
+        {"commit", LS_GIT_COMMIT},
+        {"threads", config.train.threads},
+        {"seed", config.train.seed}};
     state.training = {{"stage", "done"}, {"step", summary.predictorSteps}};
     state.blobs.clear();
     state.vq->eval();

@@ -86,6 +86,19 @@ Quantized QuantizerImpl::forward(const torch::Tensor& z) {
     return out;
 }
 
+int QuantizerImpl::restartDeadCodes(const torch::Tensor& usage, const torch::Tensor& latents) {
+    torch::NoGradGuard noGrad;
+    const torch::Tensor dead = (usage == 0).nonzero().flatten();
+    const int64_t n = dead.numel();
+    if (n == 0 || latents.size(0) == 0)
+        return 0;
+    const torch::Tensor pick = torch::randint(latents.size(0), {n}, torch::kLong);
+    const torch::Tensor fresh =
+        latents.index_select(0, pick) + 0.01 * torch::randn({n, latents.size(1)});
+    m_codebook.index_copy_(0, dead, fresh);
+    return int(n);
+}
+
 VqVaeImpl::VqVaeImpl(const VqVaeConfig& config) : m_config(config) {
     m_encoder = register_module("encoder", MotionEncoder(config));
     m_quantizer = register_module(
@@ -94,8 +107,9 @@ VqVaeImpl::VqVaeImpl(const VqVaeConfig& config) : m_config(config) {
 }
 
 VqOutput VqVaeImpl::forward(const torch::Tensor& motion) {
-    const Quantized q = m_quantizer(m_encoder(motion));
-    return VqOutput{m_decoder(q.codes), q.indices, q.loss};
+    const torch::Tensor z = m_encoder(motion);
+    const Quantized q = m_quantizer(z);
+    return VqOutput{m_decoder(q.codes), q.indices, q.loss, z};
 }
 
 torch::Tensor VqVaeImpl::encodeIndices(const torch::Tensor& motion) {

@@ -55,6 +55,9 @@ public:
     torch::Tensor lookup(const torch::Tensor& indices);           // [B, N] -> [B, N, d]
     torch::Tensor nearest(const torch::Tensor& z);                // [B, N, d] -> [B, N]
     const torch::Tensor& codebook() const { return m_codebook; }  // [K, d]
+    // Moves the codes whose `usage` count is zero onto randomly chosen latents of `latents`
+    // [M, d] (our fix for codebook collapse; the reference has none). Returns how many moved.
+    int restartDeadCodes(const torch::Tensor& usage, const torch::Tensor& latents);
 
 private:
     torch::Tensor m_codebook;
@@ -66,6 +69,7 @@ struct VqOutput {
     torch::Tensor reconstruction;  // [B, T, 56]
     torch::Tensor indices;         // [B, T/8]
     torch::Tensor quantLoss;       // scalar
+    torch::Tensor latents;         // [B, T/8, d] encoder outputs before quantisation
 };
 
 class VqVaeImpl : public torch::nn::Module {

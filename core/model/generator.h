@@ -1,0 +1,98 @@
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/base/progress.h"
+#include "core/base/result.h"
+#include "core/model/modelbundle.h"
+#include "core/motion/motionsequence.h"
+
+namespace ls {
+
+// Where a window's token came from.
+enum class TokenOrigin { Sampled, Take, Manual };
+
+// One window (8 frames) of the listener performance.
+struct TokenEntry {
+    int code = -1;             // codebook index (-1 before generation, and for NoVQ models)
+    float probability = 0.0f;  // p(code) under the window's distribution after temperature
+    bool pinned = false;       // pinned windows never change
+    uint64_t seed = 0;         // the window's own seed; its uniform draw follows from it
+    TokenOrigin origin = TokenOrigin::Sampled;
+};
+
+struct SamplingParams {
+    double temperature = 0.7;
+    double topP = 0.9;
+};
+
+// A candidate for one window, not committed.
+struct Take {
+    int code = -1;
+    float probability = 0.0f;
+    uint64_t seed = 0;
+};
+
+// The generation engine the studio and CLI drive (ARCHITECTURE.md, "Generation semantics").
+// Left to right over windows; window k is sampled from p(s_k | speaker context, previous
+// tokens) with temperature + top-p, by inverse CDF (in code-id order over the nucleus) from one
+// uniform number fixed by (project seed, window seed). The speaker side is encoded once per clip,
+// batched. Everything is deterministic for the same inputs, seeds and edits.
+class Generator final {
+public:
+    ~Generator();
+    Generator(Generator&&) noexcept;
+    Generator& operator=(Generator&&) noexcept;
+
+    // `mel`: (4 * frames) x 128 features from MelSpectrogram::computeForMotion with the
+    // bundle's config().audio; `speakerMotion` may be null for audio-only models (others fail
+    // with NotFound). Motion longer/shorter than the audio by over a second: Mismatch.
+    static Result<Generator> create(std::shared_ptr<const ModelBundle> bundle,
+                                    const Eigen::MatrixXf& mel, const MotionSequence* speakerMotion,
+                                    uint64_t projectSeed, Progress& progress = nullProgress());
+
+    int windowCount() const;
+    int frameCount() const;
+    uint64_t projectSeed() const;
+    const std::vector<TokenEntry>& tokens() const;
+    const ModelBundle& bundle() const;
+
+    // Derives every unpinned window left to right. Cancellable.
+    Status generate(Progress& progress = nullProgress());
+    // Gives window k a new seed and re-derives the unpinned windows after it (stopping early once
+    // pastTokens consecutive re-derived tokens are unchanged). Returns the windows that changed.
+    // A pinned window is left alone (returns {}).
+    std::vector<int> resample(int k);
+    // Pins or unpins window k (its token stays as it is).
+    void setPinned(int k, bool pinned);
+    // Sets window k to `code` by hand (pinned) and re-derives what follows. Returns changed
+    // windows.
+    std::vector<int> setToken(int k, int code);
+    // n candidates for window k under its current context, each from its own seed; nothing changes.
+    std::vector<Take> takes(int k, int n, uint64_t salt = 1) const;
+    // Commits a take: window k gets its seed and code (pinned), later windows re-derive.
+    std::vector<int> applyTake(int k, const Take& take);
+    // Sampling settings for windows [begin, end); re-derives from `begin`. Returns changed windows.
+    std::vector<int> setSampling(int begin, int end, const SamplingParams& params);
+    SamplingParams sampling(int k) const;
+    // Restores a saved window exactly (project files): seed, code, pin and origin.
+    void restoreWindow(int k, const TokenEntry& entry);
+
+    // The full distribution of window k (after temperature, before top-p), K values summing to 1.
+    std::vector<float> distribution(int k) const;
+
+    // The decoded listener motion (denormalised, frameCount() frames at the model's 30 fps).
+    // Decodes overlapping spans of tokens and cross-fades them; only spans touched since the
+    // last call are decoded again.
+    const MotionSequence& motion();
+
+private:
+    struct Impl;
+    explicit Generator(std::unique_ptr<Impl> impl);
+    std::unique_ptr<Impl> m_impl;
+};
+
+}  // namespace ls

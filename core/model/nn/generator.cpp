@@ -1,0 +1,436 @@
+#include "core/model/generator.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/base/rng.h"
+#include "core/model/nn/modelstate.h"
+
+namespace ls {
+
+namespace {
+constexpr int64_t kEncodeChunk = 128;  // windows per batched speaker-encoder call
+constexpr uint64_t kResampleSalt = 0x7f4a7c159e3779b9ull;
+}  // namespace
+
+struct Generator::Impl {
+    std::shared_ptr<const ModelBundle> bundle;
+    // Module handles are called from const queries (takes, distribution): forward is logically
+    // const.
+    mutable nn::VqVae vq{nullptr};
+    mutable nn::Predictor predictor{nullptr};
+    ModelConfig config;
+    uint64_t projectSeed = 0;
+    int frames = 0, windows = 0, past = 4, codes = 0;
+    torch::Tensor speakerTokens;  // [K, P+1, Df]
+    std::vector<TokenEntry> entries;
+    std::vector<SamplingParams> params;
+    std::vector<std::vector<float>> probabilities;  // per window, after temperature
+    std::vector<uint64_t> resampleCount;
+    // Decoding cache: spans of `span` tokens every `stride` tokens.
+    int span = 4, stride = 2;
+    std::vector<int> spanStarts;
+    std::vector<torch::Tensor> spanMotion;  // [span * 8, 56] normalised
+    std::vector<char> spanDirty;
+    std::vector<torch::Tensor> windowMotion;  // NoVQ: [8, 56] per window
+    MotionSequence motion;
+    bool motionDirty = true;
+
+    double uniformFor(const TokenEntry& e) const {
+        return Rng(mixSeed(projectSeed, e.seed)).uniform();
+    }
+
+    // Logits for window k from the current tokens ([K] codes, or NoVQ window motion).
+    torch::Tensor logits(int k) const {
+        torch::NoGradGuard noGrad;
+        const bool noVq = config.predictor.noVq;
+        torch::Tensor pastInput = noVq ? torch::zeros({1, past, kWindowFrames * 56})
+                                       : torch::zeros({1, past}, torch::kLong);
+        torch::Tensor visible = torch::zeros({1, past}, torch::kBool);
+        for (int j = 0; j < past; ++j) {
+            const int w = k - past + j;
+            if (w < 0)
+                continue;
+            if (noVq) {
+                if (!windowMotion[size_t(w)].defined())
+                    continue;
+                pastInput[0][j] = windowMotion[size_t(w)].reshape({-1});
+            } else {
+                if (entries[size_t(w)].code < 0)
+                    continue;
+                pastInput[0][j] = entries[size_t(w)].code;
+            }
+            visible[0][j] = true;
+        }
+        return predictor(speakerTokens.narrow(0, k, 1), pastInput, visible)[0];  // [K] or [8*56]
+    }
+
+    std::vector<float> distributionFromLogits(const torch::Tensor& l, double temperature) const {
+        const torch::Tensor p =
+            torch::softmax(l.to(torch::kFloat64) / std::max(temperature, 1e-4), 0)
+                .to(torch::kFloat32)
+                .contiguous();
+        return std::vector<float>(p.data_ptr<float>(), p.data_ptr<float>() + p.numel());
+    }
+
+    // Nucleus + inverse CDF in code-id order, so that a slightly moved distribution keeps the code.
+    static int pick(const std::vector<float>& p, double topP, double u) {
+        std::vector<int> order(p.size());
+        for (size_t i = 0; i < p.size(); ++i)
+            order[i] = int(i);
+        std::stable_sort(order.begin(), order.end(),
+                         [&](int a, int b) { return p[size_t(a)] > p[size_t(b)]; });
+        std::vector<char> inNucleus(p.size(), 0);
+        double mass = 0;
+        for (int c : order) {
+            inNucleus[size_t(c)] = 1;
+            mass += p[size_t(c)];
+            if (mass >= topP)
+                break;
+        }
+        double cumulative = 0;
+        int last = order.front();
+        for (size_t c = 0; c < p.size(); ++c) {
+            if (!inNucleus[c])
+                continue;
+            cumulative += p[c] / mass;
+            last = int(c);
+            if (u < cumulative)
+                return int(c);
+        }
+        return last;
+    }
+
+    void markDirty(int k) {
+        motionDirty = true;
+        for (size_t s = 0; s < spanStarts.size(); ++s)
+            if (k >= spanStarts[s] && k < spanStarts[s] + span)
+                spanDirty[s] = 1;
+    }
+
+    // Re-derives windows from `from`; stops once `past` consecutive windows past `until` kept
+    // their token. Returns the windows whose token changed.
+    std::vector<int> derive(int from, int until, bool stopEarly, Progress* progress = nullptr) {
+        std::vector<int> changed;
+        int unchangedRun = 0;
+        for (int k = std::max(from, 0); k < windows; ++k) {
+            if (progress) {
+                if (k % 8 == 0)
+                    progress->update(k, windows, "generating");
+                if (progress->isCancelled())
+                    break;
+            }
+            TokenEntry& e = entries[size_t(k)];
+            if (config.predictor.noVq) {
+                const torch::Tensor out = logits(k).view({kWindowFrames, 56});
+                windowMotion[size_t(k)] = out;
+                changed.push_back(k);
+                motionDirty = true;
+                continue;
+            }
+            const torch::Tensor l = logits(k);
+            probabilities[size_t(k)] = distributionFromLogits(l, params[size_t(k)].temperature);
+            const std::vector<float>& p = probabilities[size_t(k)];
+            const int old = e.code;
+            if (!e.pinned)
+                e.code = pick(p, params[size_t(k)].topP, uniformFor(e));
+            e.probability = p[size_t(e.code)];
+            if (e.code != old) {
+                changed.push_back(k);
+                markDirty(k);
+                unchangedRun = 0;
+            } else {
+                ++unchangedRun;
+            }
+            // The predictor sees only `past` earlier tokens: once that many in a row are as before,
+            // every later window has exactly its old context.
+            if (stopEarly && k >= until && unchangedRun >= past)
+                break;
+        }
+        return changed;
+    }
+
+    void decodeDirtySpans() {
+        std::vector<size_t> dirty;
+        for (size_t s = 0; s < spanStarts.size(); ++s)
+            if (spanDirty[s])
+                dirty.push_back(s);
+        if (dirty.empty())
+            return;
+        torch::NoGradGuard noGrad;
+        torch::Tensor idx = torch::zeros({int64_t(dirty.size()), span}, torch::kLong);
+        for (size_t i = 0; i < dirty.size(); ++i)
+            for (int j = 0; j < span; ++j) {
+                const int w =
+                    std::min(spanStarts[dirty[i]] + j, windows - 1);  // short clips repeat the last
+                idx[int64_t(i)][j] = std::max(entries[size_t(w)].code, 0);
+            }
+        const torch::Tensor out = vq->decodeIndices(idx);  // [n, span*8, 56]
+        for (size_t i = 0; i < dirty.size(); ++i) {
+            spanMotion[dirty[i]] = out[int64_t(i)].clone();
+            spanDirty[dirty[i]] = 0;
+        }
+    }
+
+    void rebuildMotion() {
+        const NormStats& stats = bundle->listenerStats();
+        const int paddedFrames = windows * kWindowFrames;
+        MotionMatrix m = MotionMatrix::Zero(paddedFrames, kMotionDims);
+        if (config.predictor.noVq) {
+            for (int k = 0; k < windows; ++k) {
+                if (!windowMotion[size_t(k)].defined())
+                    continue;
+                const torch::Tensor t = windowMotion[size_t(k)].contiguous();
+                std::copy_n(t.data_ptr<float>(), kWindowFrames * kMotionDims,
+                            m.data() + size_t(k) * kWindowFrames * kMotionDims);
+            }
+        } else {
+            decodeDirtySpans();
+            // Cross-fade: each span weighs its frames with sin^2, heavy in the middle, light at the
+            // edges, so window boundaries inside a span and span seams both blend smoothly.
+            const int spanFrames = span * kWindowFrames;
+            std::vector<double> weight(static_cast<size_t>(spanFrames));
+            for (int t = 0; t < spanFrames; ++t)
+                weight[size_t(t)] = std::pow(std::sin(M_PI * (t + 0.5) / spanFrames), 2) + 1e-3;
+            std::vector<double> total(static_cast<size_t>(paddedFrames), 0.0);
+            Eigen::MatrixXd acc = Eigen::MatrixXd::Zero(paddedFrames, kMotionDims);
+            for (size_t s = 0; s < spanStarts.size(); ++s) {
+                const torch::Tensor t = spanMotion[s].contiguous();
+                const float* p = t.data_ptr<float>();
+                for (int f = 0; f < spanFrames; ++f) {
+                    const int frame = spanStarts[s] * kWindowFrames + f;
+                    if (frame >= paddedFrames)
+                        break;
+                    const double w = weight[size_t(f)];
+                    total[size_t(frame)] += w;
+                    for (int c = 0; c < kMotionDims; ++c)
+                        acc(frame, c) += w * p[f * kMotionDims + c];
+                }
+            }
+            for (int f = 0; f < paddedFrames; ++f)
+                if (total[size_t(f)] > 0)
+                    m.row(f) = (acc.row(f) / total[size_t(f)]).cast<float>();
+        }
+        stats.denormalize(m);
+        motion = MotionSequence(m.topRows(frames), kDefaultFps);
+        motionDirty = false;
+    }
+};
+
+Generator::Generator(std::unique_ptr<Impl> impl) : m_impl(std::move(impl)) {}
+Generator::~Generator() = default;
+Generator::Generator(Generator&&) noexcept = default;
+Generator& Generator::operator=(Generator&&) noexcept = default;
+
+Result<Generator> Generator::create(std::shared_ptr<const ModelBundle> bundle,
+                                    const Eigen::MatrixXf& mel, const MotionSequence* speakerMotion,
+                                    uint64_t projectSeed, Progress& progress) {
+    const ModelConfig& config = bundle->config();
+    const SpeakerInput input = config.predictor.speakerInput;
+    if (mel.cols() != 128 || mel.rows() % 4 != 0 || mel.rows() == 0)
+        return makeError(ErrorCode::Shape,
+                         "speaker audio features: expected (4 x frames) x 128, found " +
+                             std::to_string(mel.rows()) + " x " + std::to_string(mel.cols()));
+    for (Eigen::Index i = 0; i < mel.size(); ++i)
+        if (!std::isfinite(mel.data()[i]))
+            return makeError(ErrorCode::Value, "speaker audio features hold NaN or Inf");
+    const int frames = int(mel.rows() / 4);
+    if (input != SpeakerInput::Audio && !speakerMotion)
+        return makeError(ErrorCode::NotFound,
+                         "model " + bundle->id() + " (speaker input '" + speakerInputName(input) +
+                             "') needs speaker motion; give a speaker motion track or use an "
+                             "audio-only model");
+    if (speakerMotion && std::abs(speakerMotion->frames() - frames) > int(kDefaultFps))
+        return makeError(ErrorCode::Mismatch,
+                         "speaker motion has " + std::to_string(speakerMotion->frames()) +
+                             " frames but the audio covers " + std::to_string(frames));
+    if (speakerMotion)
+        LS_TRY(speakerMotion->checkFinite("speaker motion"));
+
+    auto impl = std::make_unique<Impl>();
+    impl->bundle = bundle;
+    const nn::ModelState& state = bundle->state();
+    impl->vq = state.vq;
+    impl->predictor = state.predictor;
+    impl->config = config;
+    impl->projectSeed = projectSeed;
+    impl->frames = frames;
+    impl->windows = (frames + kWindowFrames - 1) / kWindowFrames;
+    impl->past = config.predictor.pastTokens;
+    impl->codes = config.vq.codebookSize;
+    impl->span = config.vq.tokensPerSpan();
+    impl->stride = std::max(1, impl->span / 2);
+
+    // Speaker context, normalised and zero-padded (= the training mean) before the clip start
+    // and after its end, so every window has `past` windows of history and one of lookahead.
+    const int64_t w = kWindowFrames, p = impl->past, k = impl->windows;
+    const int64_t paddedFrames = (p + k + 1) * w;
+    torch::Tensor audio = torch::zeros({4 * paddedFrames, 128});
+    torch::Tensor motion = torch::zeros({paddedFrames, 56});
+    {
+        Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> a = mel;
+        bundle->audioStats().normalize(a);
+        audio.narrow(0, 4 * p * w, a.rows())
+            .copy_(torch::from_blob(a.data(), {a.rows(), 128}, torch::kFloat32));
+        if (speakerMotion) {
+            MotionMatrix m =
+                speakerMotion->data().topRows(std::min(speakerMotion->frames(), frames));
+            bundle->speakerStats().normalize(m);
+            motion.narrow(0, p * w, m.rows())
+                .copy_(torch::from_blob(m.data(), {m.rows(), 56}, torch::kFloat32));
+        }
+    }
+    {
+        torch::NoGradGuard noGrad;
+        const int64_t f = config.predictor.speakerFrames();
+        std::vector<torch::Tensor> chunks;
+        for (int64_t start = 0; start < k; start += kEncodeChunk) {
+            const int64_t n = std::min(kEncodeChunk, k - start);
+            std::vector<torch::Tensor> a, m;
+            for (int64_t i = start; i < start + n; ++i) {
+                a.push_back(audio.narrow(0, 4 * i * w, 4 * f));
+                m.push_back(motion.narrow(0, i * w, f));
+            }
+            chunks.push_back(impl->predictor->speakerEncoder()(torch::stack(a), torch::stack(m)));
+            progress.update(start + n, k, "encoding speaker");
+            if (progress.isCancelled())
+                return makeError(ErrorCode::Cancelled, "speaker encoding cancelled");
+        }
+        impl->speakerTokens = torch::cat(chunks, 0);  // [K, P+1, Df]
+    }
+    impl->entries.resize(size_t(k));
+    for (int64_t i = 0; i < k; ++i)
+        impl->entries[size_t(i)].seed = mixSeed(uint64_t(i), 0);
+    impl->params.assign(size_t(k),
+                        SamplingParams{config.sampling.temperature, config.sampling.topP});
+    impl->probabilities.assign(size_t(k), {});
+    impl->resampleCount.assign(size_t(k), 0);
+    impl->windowMotion.assign(size_t(k), torch::Tensor());
+    for (int s = 0;; s += impl->stride) {
+        const int start = std::min(s, std::max(0, impl->windows - impl->span));
+        impl->spanStarts.push_back(start);
+        if (start + impl->span >= impl->windows)
+            break;
+    }
+    impl->spanMotion.assign(impl->spanStarts.size(), torch::Tensor());
+    impl->spanDirty.assign(impl->spanStarts.size(), 1);
+    return Generator(std::move(impl));
+}
+
+int Generator::windowCount() const {
+    return m_impl->windows;
+}
+int Generator::frameCount() const {
+    return m_impl->frames;
+}
+uint64_t Generator::projectSeed() const {
+    return m_impl->projectSeed;
+}
+const std::vector<TokenEntry>& Generator::tokens() const {
+    return m_impl->entries;
+}
+const ModelBundle& Generator::bundle() const {
+    return *m_impl->bundle;
+}
+
+Status Generator::generate(Progress& progress) {
+    m_impl->derive(0, m_impl->windows, false, &progress);
+    if (progress.isCancelled())
+        return makeError(ErrorCode::Cancelled, "generation cancelled");
+    progress.update(m_impl->windows, m_impl->windows, "generating");
+    return {};
+}
+
+std::vector<int> Generator::resample(int k) {
+    if (k < 0 || k >= m_impl->windows || m_impl->entries[size_t(k)].pinned)
+        return {};
+    TokenEntry& e = m_impl->entries[size_t(k)];
+    e.seed = mixSeed(e.seed, kResampleSalt + ++m_impl->resampleCount[size_t(k)]);
+    e.origin = TokenOrigin::Sampled;
+    return m_impl->derive(k, k, true);
+}
+
+void Generator::setPinned(int k, bool pinned) {
+    if (k >= 0 && k < m_impl->windows)
+        m_impl->entries[size_t(k)].pinned = pinned;
+}
+
+std::vector<int> Generator::setToken(int k, int code) {
+    if (k < 0 || k >= m_impl->windows || code < 0 || code >= m_impl->codes)
+        return {};
+    TokenEntry& e = m_impl->entries[size_t(k)];
+    e.code = code;
+    e.pinned = true;
+    e.origin = TokenOrigin::Manual;
+    std::vector<int> changed = m_impl->derive(k, k, true);
+    if (std::find(changed.begin(), changed.end(), k) == changed.end())
+        changed.insert(changed.begin(), k);
+    m_impl->markDirty(k);
+    return changed;
+}
+
+std::vector<Take> Generator::takes(int k, int n, uint64_t salt) const {
+    std::vector<Take> out;
+    if (k < 0 || k >= m_impl->windows || m_impl->config.predictor.noVq)
+        return out;
+    const std::vector<float> p =
+        m_impl->distributionFromLogits(m_impl->logits(k), m_impl->params[size_t(k)].temperature);
+    for (int i = 0; i < n; ++i) {
+        Take t;
+        t.seed = mixSeed(m_impl->entries[size_t(k)].seed, mixSeed(salt, uint64_t(i) + 1));
+        TokenEntry probe;
+        probe.seed = t.seed;
+        t.code = Impl::pick(p, m_impl->params[size_t(k)].topP, m_impl->uniformFor(probe));
+        t.probability = p[size_t(t.code)];
+        out.push_back(t);
+    }
+    return out;
+}
+
+std::vector<int> Generator::applyTake(int k, const Take& take) {
+    if (k < 0 || k >= m_impl->windows)
+        return {};
+    TokenEntry& e = m_impl->entries[size_t(k)];
+    e.seed = take.seed;
+    e.pinned = false;
+    std::vector<int> changed = m_impl->derive(k, k, true);
+    e.pinned = true;
+    e.origin = TokenOrigin::Take;
+    return changed;
+}
+
+std::vector<int> Generator::setSampling(int begin, int end, const SamplingParams& params) {
+    begin = std::clamp(begin, 0, m_impl->windows);
+    end = std::clamp(end, begin, m_impl->windows);
+    for (int k = begin; k < end; ++k)
+        m_impl->params[size_t(k)] = params;
+    return m_impl->derive(begin, end - 1, true);
+}
+
+SamplingParams Generator::sampling(int k) const {
+    return m_impl->params.at(size_t(k));
+}
+
+void Generator::restoreWindow(int k, const TokenEntry& entry) {
+    if (k < 0 || k >= m_impl->windows)
+        return;
+    m_impl->entries[size_t(k)] = entry;
+    m_impl->markDirty(k);
+}
+
+std::vector<float> Generator::distribution(int k) const {
+    if (k < 0 || k >= m_impl->windows)
+        return {};
+    if (m_impl->probabilities[size_t(k)].empty() && !m_impl->config.predictor.noVq)
+        return m_impl->distributionFromLogits(m_impl->logits(k),
+                                              m_impl->params[size_t(k)].temperature);
+    return m_impl->probabilities[size_t(k)];
+}
+
+const MotionSequence& Generator::motion() {
+    if (m_impl->motionDirty)
+        m_impl->rebuildMotion();
+    return m_impl->motion;
+}
+
+}  // namespace ls
