@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
     ls::cli::addInfoCommand(app, exitCode);
     ls::cli::addTrainCommand(app, exitCode);
     ls::cli::addGenerateCommand(app, exitCode);
+    ls::cli::addEvaluateCommand(app, exitCode);
+    ls::cli::addBenchCommand(app, exitCode);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -25,7 +25,7 @@ public:
     ModelBundle(const ModelBundle&) = delete;
     ModelBundle& operator=(const ModelBundle&) = delete;
 
-    // A freshly initialised (untrained) model of `config`, seeded.
+    // A freshly initialised (untrained) model of `config`, seeded, in inference mode.
     static std::shared_ptr<ModelBundle> create(const ModelConfig& config, uint64_t seed);
     // Loads and verifies. Errors name the file: not a bundle / truncated (Format), another
     // format version (Unsupported), a tensor missing or of the wrong shape for the stored

@@ -103,8 +103,9 @@ ModelConfig ModelConfig::studio() {
     c.predictor.fusionLayers = 3;
     c.predictor.fusionHeads = 4;
     c.predictor.fusionFfn = 256;
-    c.train.vqSteps = 3000;
-    c.train.predictorSteps = 3000;
+    c.predictor.dropout = 0.1;
+    c.train.vqSteps = 6000;
+    c.train.predictorSteps = 4000;
     c.train.vqPeakLr = 5e-4;
     c.train.vqWarmupSteps = 300;
     c.train.predictorPeakLr = 5e-4;
@@ -159,7 +160,8 @@ Json ModelConfig::toJson() const {
           {"fusion_hidden", predictor.fusionHidden},
           {"fusion_layers", predictor.fusionLayers},
           {"fusion_heads", predictor.fusionHeads},
-          {"fusion_ffn", predictor.fusionFfn}}},
+          {"fusion_ffn", predictor.fusionFfn},
+          {"dropout", predictor.dropout}}},
         {"train",
          {{"batch_size", train.batchSize},
           {"vq_steps", train.vqSteps},
@@ -221,6 +223,7 @@ Result<ModelConfig> ModelConfig::fromJson(const Json& json, const std::string& w
     c.predictor.fusionLayers = p["fusion_layers"];
     c.predictor.fusionHeads = p["fusion_heads"];
     c.predictor.fusionFfn = p["fusion_ffn"];
+    c.predictor.dropout = p["dropout"];
     const Json& t = merged["train"];
     c.train.batchSize = t["batch_size"];
     c.train.vqSteps = t["vq_steps"];
@@ -263,6 +266,11 @@ Status ModelConfig::validate(const std::string& where) const {
     LS_TRY(divisible(predictor.fusionHidden, predictor.fusionHeads,
                      where + ".predictor.fusion_hidden/heads"));
     LS_TRY(positive(predictor.fusionFfn, where + ".predictor.fusion_ffn"));
+    if (!(predictor.dropout >= 0 && predictor.dropout < 1))
+        return makeError(ErrorCode::Value,
+                         where + ".predictor.dropout: expected a value in [0, 1)");
+    if (vq.restartEvery < 0)
+        return makeError(ErrorCode::Value, where + ".vq.restart_every: expected >= 0");
     LS_TRY(positive(train.batchSize, where + ".train.batch_size"));
     LS_TRY(positive(train.threads, where + ".train.threads"));
     if (train.vqSteps < 0 || train.predictorSteps < 0)

@@ -51,6 +51,9 @@ struct PredictorConfig {
     int fusionLayers = 5;
     int fusionHeads = 10;
     int fusionFfn = 128;
+    // Dropout in the predictor's transformers during training (0 in the reference; ours
+    // regularises the small studio model on a small corpus).
+    double dropout = 0.0;
 
     // Speaker context of one prediction: the past windows and one window of lookahead.
     int speakerFrames() const;

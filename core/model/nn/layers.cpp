@@ -31,7 +31,8 @@ torch::Tensor AttentionImpl::forward(const torch::Tensor& query, const torch::Te
     return m_out(attended.transpose(1, 2).reshape({b, tq, d}));
 }
 
-TransformerLayerImpl::TransformerLayerImpl(int64_t dim, int64_t heads, int64_t ffn) {
+TransformerLayerImpl::TransformerLayerImpl(int64_t dim, int64_t heads, int64_t ffn, double dropout)
+    : m_dropout(dropout) {
     m_norm1 = register_module("norm1", torch::nn::LayerNorm(torch::nn::LayerNormOptions({dim})));
     m_attention = register_module("attention", Attention(dim, heads));
     m_norm2 = register_module("norm2", torch::nn::LayerNorm(torch::nn::LayerNormOptions({dim})));
@@ -41,8 +42,15 @@ TransformerLayerImpl::TransformerLayerImpl(int64_t dim, int64_t heads, int64_t f
 
 torch::Tensor TransformerLayerImpl::forward(const torch::Tensor& x, const torch::Tensor& keyMask) {
     const torch::Tensor h = m_norm1(x);
-    torch::Tensor y = x + m_attention(h, h, keyMask);
-    return y + m_ff2(F::gelu(m_ff1(m_norm2(y))));
+    const bool drop = m_dropout > 0 && is_training();
+    torch::Tensor a = m_attention(h, h, keyMask);
+    if (drop)
+        a = torch::dropout(a, m_dropout, true);
+    torch::Tensor y = x + a;
+    torch::Tensor f = m_ff2(F::gelu(m_ff1(m_norm2(y))));
+    if (drop)
+        f = torch::dropout(f, m_dropout, true);
+    return y + f;
 }
 
 CrossModalLayerImpl::CrossModalLayerImpl(int64_t dim, int64_t heads, int64_t ffn) {
@@ -61,10 +69,11 @@ torch::Tensor CrossModalLayerImpl::forward(const torch::Tensor& query, const tor
     return y + m_ff2(F::gelu(m_ff1(m_normFf(y))));
 }
 
-TransformerImpl::TransformerImpl(int64_t layers, int64_t dim, int64_t heads, int64_t ffn) {
+TransformerImpl::TransformerImpl(int64_t layers, int64_t dim, int64_t heads, int64_t ffn,
+                                 double dropout) {
     m_layers = register_module("layers", torch::nn::ModuleList());
     for (int64_t i = 0; i < layers; ++i)
-        m_layers->push_back(TransformerLayer(dim, heads, ffn));
+        m_layers->push_back(TransformerLayer(dim, heads, ffn, dropout));
 }
 
 torch::Tensor TransformerImpl::forward(torch::Tensor x, const torch::Tensor& keyMask) {

@@ -24,10 +24,13 @@ TORCH_MODULE(Attention);
 // Pre-LayerNorm encoder layer: x += attn(LN(x)); x += FFN(LN(x)), GELU, no dropout.
 class TransformerLayerImpl : public torch::nn::Module {
 public:
-    TransformerLayerImpl(int64_t dim, int64_t heads, int64_t ffn);
+    // `dropout` applies to the attention and FFN outputs in training mode (0: none, as the
+    // reference).
+    TransformerLayerImpl(int64_t dim, int64_t heads, int64_t ffn, double dropout = 0.0);
     torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& keyMask = {});  // [B,T,D]
 
 private:
+    double m_dropout;
     torch::nn::LayerNorm m_norm1{nullptr}, m_norm2{nullptr};
     Attention m_attention{nullptr};
     torch::nn::Linear m_ff1{nullptr}, m_ff2{nullptr};
@@ -52,7 +55,7 @@ TORCH_MODULE(CrossModalLayer);
 // A stack of TransformerLayers.
 class TransformerImpl : public torch::nn::Module {
 public:
-    TransformerImpl(int64_t layers, int64_t dim, int64_t heads, int64_t ffn);
+    TransformerImpl(int64_t layers, int64_t dim, int64_t heads, int64_t ffn, double dropout = 0.0);
     torch::Tensor forward(torch::Tensor x, const torch::Tensor& keyMask = {});
 
 private:

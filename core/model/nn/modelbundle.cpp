@@ -130,6 +130,9 @@ std::shared_ptr<ModelBundle> ModelBundle::create(const ModelConfig& config, uint
     torch::manual_seed(seed);
     auto state = std::make_unique<nn::ModelState>(config);
     state->predictorPairedWith = nn::tensorHash(*state->vq);
+    // Inference mode by default (BatchNorm uses running stats); the trainer switches to train().
+    state->vq->eval();
+    state->predictor->eval();
     return std::shared_ptr<ModelBundle>(new ModelBundle(std::move(state)));
 }
 

@@ -35,7 +35,7 @@ SpeakerEncoderImpl::SpeakerEncoderImpl(const PredictorConfig& c) : m_config(c) {
         if (c.speakerInput == SpeakerInput::CrossAttention)
             m_layers->push_back(CrossModalLayer(h, c.speakerHeads, c.speakerFfn));
         else
-            m_layers->push_back(TransformerLayer(h, c.speakerHeads, c.speakerFfn));
+            m_layers->push_back(TransformerLayer(h, c.speakerHeads, c.speakerFfn, c.dropout));
     }
     m_compressor = register_module("compressor", torch::nn::ModuleList());
     for (int i = 0; i < 3; ++i)
@@ -87,8 +87,8 @@ PredictorImpl::PredictorImpl(const PredictorConfig& c, int64_t codebookSize) : m
     else
         m_tokens = register_module("tokens", torch::nn::Embedding(codebookSize, d));
     m_position = register_parameter("position", torch::randn({2 * p + 1, d}) * 0.02);
-    m_fusion =
-        register_module("fusion", Transformer(c.fusionLayers, d, c.fusionHeads, c.fusionFfn));
+    m_fusion = register_module(
+        "fusion", Transformer(c.fusionLayers, d, c.fusionHeads, c.fusionFfn, c.dropout));
     m_norm = register_module("norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({d})));
     m_head = register_module(
         "head", torch::nn::Linear(d, c.noVq ? kWindowFrames * kMotionChannels : codebookSize));
@@ -99,6 +99,8 @@ torch::Tensor PredictorImpl::forward(const torch::Tensor& speaker, const torch::
     torch::Tensor listener = m_config.noVq ? m_pastMotion(past) : m_tokens(past);  // [B, P, Df]
     listener =
         listener * visible.unsqueeze(-1).to(listener.dtype());  // masked windows: zero features
+    if (m_config.dropout > 0 && is_training())
+        listener = torch::dropout(listener, m_config.dropout, true);
     torch::Tensor x = torch::cat({listener, speaker}, 1) + m_position;  // [B, 2P+1, Df]
     x = m_norm(m_fusion(x));
     // The last speaker token covers the window being predicted; its output carries the logits.

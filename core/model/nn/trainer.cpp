@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -409,6 +410,14 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
         Reporter reporter("predictor", predTotal, batch, onReport);
         const double elapsedSoFar = std::chrono::duration<double>(Clock::now() - runStart).count();
         const double stageBudget = budgetSeconds > 0 ? budgetSeconds - elapsedSoFar : -1;
+        // The predictor overfits small corpora: keep the weights of the best validation loss.
+        double bestValidation = std::numeric_limits<double>::infinity();
+        std::vector<torch::Tensor> best;
+        auto snapshot = [&]() {
+            best.clear();
+            for (const auto& [name, t] : nn::namedTensors(*state.predictor))
+                best.push_back(t.detach().clone());
+        };
         int step = startStep;
         while (step < predTotal) {
             Rng rng(mixSeed(config.train.seed ^ 0x5eedull, uint64_t(step)));
@@ -441,6 +450,10 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
                 auto [loss, accuracy] = validatePredictor(state.predictor, data, tokens, pc);
                 validation = summary.predictorValidationLoss = loss;
                 summary.predictorValidationAccuracy = accuracy;
+                if (loss < bestValidation) {
+                    bestValidation = loss;
+                    snapshot();
+                }
             }
             if (checkpoint)
                 LS_TRY(saveCheckpoint("predictor", step, &optimizer));
@@ -457,6 +470,12 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
                 break;
         }
         summary.predictorSteps = step;
+        if (!best.empty()) {
+            torch::NoGradGuard noGrad;
+            size_t i = 0;
+            for (auto& [name, t] : nn::namedTensors(*state.predictor))
+                t.copy_(best[i++]);
+        }
         auto [loss, accuracy] = validatePredictor(state.predictor, data, tokens, pc);
         summary.predictorValidationLoss = loss;
         summary.predictorValidationAccuracy = accuracy;

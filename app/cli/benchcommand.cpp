@@ -1,0 +1,71 @@
+#include <cstdio>
+#include <memory>
+
+#include "app/cli/commands.h"
+#include "core/model/benchmark.h"
+
+namespace ls::cli {
+
+namespace {
+
+// The authors' PyTorch code on this 2-core machine (python3-torch 1.13, 2 threads, reference
+// config, batch 1; training at batch 32). See docs/model.md.
+constexpr double kRefVqEncodeMs = 5.5, kRefVqDecodeMs = 7.8, kRefPredictorMs = 6.1,
+                 kRefStepMs = 21.0;
+constexpr double kRef60sSeconds = 4.7, kRefVqTrain = 65.0, kRefPredictorTrain = 86.0;
+
+void print(const ModelBenchmark& b, bool reference) {
+    std::printf("\n== config %s (VQ-VAE %.2f M, predictor %.2f M parameters), %d threads ==\n",
+                b.config.c_str(), b.vqParamsMillions, b.predictorParamsMillions, b.threads);
+    auto row = [&](const char* what, double value, const char* unit, double anchor,
+                   bool lowerIsBetter) {
+        std::printf("  %-42s %9.2f %-6s", what, value, unit);
+        if (reference && anchor > 0)
+            std::printf("  (reference code %.2f: %.2fx %s)", anchor,
+                        lowerIsBetter ? anchor / value : value / anchor, "faster");
+        std::printf("\n");
+    };
+    row("VQ encode, 32 frames, batch 1", b.vqEncode32Ms, "ms", kRefVqEncodeMs, true);
+    row("VQ decode, 32 frames, batch 1", b.vqDecode32Ms, "ms", kRefVqDecodeMs, true);
+    row("predictor forward, batch 1", b.predictorForwardMs, "ms", kRefPredictorMs, true);
+    row("decode + re-encode + predict step", b.fullStepMs, "ms", kRefStepMs, true);
+    row("generate 60 s of listener motion", b.generate60sSeconds, "s", kRef60sSeconds, true);
+    row("resample one window + redecode, p50", b.resampleP50Ms, "ms", 0, true);
+    row("resample one window + redecode, p95", b.resampleP95Ms, "ms", 0, true);
+    row("VQ-VAE training, batch 32", b.vqTrainSequencesPerSecond, "seq/s", kRefVqTrain, false);
+    row("predictor training, batch 32", b.predictorTrainSequencesPerSecond, "seq/s",
+        kRefPredictorTrain, false);
+    row("peak RSS so far", b.peakRssMiB, "MiB", 0, true);
+}
+
+}  // namespace
+
+void addBenchCommand(CLI::App& app, int& exitCode) {
+    struct Options {
+        std::vector<std::string> configs{"reference", "studio"};
+        int threads = 2;
+        bool quick = false;
+    };
+    auto o = std::make_shared<Options>();
+    CLI::App* cmd = app.add_subcommand("bench",
+                                       "Measure generation, editing and training speed for the "
+                                       "model configs (run on an idle machine)");
+    cmd->add_option("-c,--config", o->configs, "Configs to measure")->capture_default_str();
+    cmd->add_option("--threads", o->threads, "Torch threads")
+        ->capture_default_str()
+        ->check(CLI::PositiveNumber);
+    cmd->add_flag("--quick", o->quick, "Short loops (rough figures; for smoke tests)");
+    cmd->callback([o, &exitCode]() {
+        for (const std::string& name : o->configs) {
+            auto config = ModelConfig::load(name);
+            if (!config.ok()) {
+                std::fprintf(stderr, "listener-cli bench: %s\n", config.error().message.c_str());
+                exitCode = 2;
+                return;
+            }
+            print(runModelBenchmark(*config, o->threads, o->quick), true);
+        }
+    });
+}
+
+}  // namespace ls::cli

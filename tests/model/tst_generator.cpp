@@ -1,0 +1,191 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "core/model/generator.h"
+#include "core/model/modelbundle.h"
+#include "core/model/nn/modelstate.h"
+
+using namespace ls;
+
+namespace {
+
+// The shipped default model when present (it is committed), else an untrained tiny one.
+std::shared_ptr<const ModelBundle> testModel() {
+    static std::shared_ptr<const ModelBundle> model = []() -> std::shared_ptr<const ModelBundle> {
+        auto shipped = ModelBundle::load(std::string(LS_SOURCE_DIR) + "/models/studio.lsm");
+        if (shipped.ok())
+            return *shipped;
+        ModelConfig c = ModelConfig::studio();
+        c.vq.layers = 1;
+        auto b = ModelBundle::create(c, 11);
+        b->state().vq->eval();
+        b->state().predictor->eval();
+        return b;
+    }();
+    return model;
+}
+
+struct Clip {
+    Eigen::MatrixXf mel;
+    MotionSequence speaker;
+};
+
+Clip clip(int frames, unsigned seed) {
+    std::srand(seed);
+    Clip c{Eigen::MatrixXf::Random(4 * frames, 128) * 20.0f -
+               Eigen::MatrixXf::Constant(4 * frames, 128, 40.0f),
+           MotionSequence(frames)};
+    for (int t = 0; t < frames; ++t)
+        c.speaker.data()(t, 0) = float(std::sin(t * 0.3));
+    return c;
+}
+
+Generator make(const Clip& c, uint64_t seed) {
+    auto g = Generator::create(testModel(), c.mel, &c.speaker, seed);
+    EXPECT_TRUE(g.ok()) << g.error().message;
+    EXPECT_TRUE(g->generate().ok());
+    return std::move(*g);
+}
+
+std::vector<int> codes(const Generator& g) {
+    std::vector<int> out;
+    for (const TokenEntry& e : g.tokens())
+        out.push_back(e.code);
+    return out;
+}
+
+}  // namespace
+
+TEST(Generator, DeterministicForTheSameInputsAndSeeds) {
+    const Clip c = clip(300, 1);
+    Generator a = make(c, 7), b = make(c, 7), other = make(c, 8);
+    EXPECT_EQ(a.windowCount(), 38);  // ceil(300 / 8)
+    EXPECT_EQ(codes(a), codes(b));
+    EXPECT_EQ(a.motion().frames(), 300);
+    EXPECT_EQ(a.motion().data(), b.motion().data());
+    EXPECT_NE(codes(a), codes(other));
+    for (const TokenEntry& e : a.tokens()) {
+        EXPECT_GE(e.code, 0);
+        EXPECT_GT(e.probability, 0.0f);
+    }
+    const std::vector<float> p = a.distribution(5);
+    double sum = 0;
+    for (float v : p)
+        sum += v;
+    EXPECT_NEAR(sum, 1.0, 1e-4);
+    EXPECT_TRUE(a.motion().checkFinite("motion").ok());
+}
+
+TEST(Generator, ResampleMatchesAFullRederivationAndKeepsPins) {
+    const Clip c = clip(400, 2);
+    Generator g = make(c, 3);
+    const std::vector<int> before = codes(g);
+    g.setPinned(20, true);
+    std::vector<int> changed;
+    int k = 10;
+    for (int attempt = 0; attempt < 20 && changed.empty(); ++attempt)
+        changed = g.resample(k);
+    ASSERT_FALSE(changed.empty()) << "resampling never changed window 10";
+    EXPECT_EQ(g.tokens()[20].code, before[20]) << "a pinned window changed";
+    for (int w = 0; w < k; ++w)
+        EXPECT_EQ(g.tokens()[size_t(w)].code, before[size_t(w)]) << "window " << w;
+    // Early stopping must give exactly what re-deriving everything from the same seeds gives.
+    auto fresh = Generator::create(testModel(), c.mel, &c.speaker, 3);
+    ASSERT_TRUE(fresh.ok());
+    for (int w = 0; w < g.windowCount(); ++w) {
+        TokenEntry e = g.tokens()[size_t(w)];
+        e.code = -1;
+        fresh->restoreWindow(w, e);
+    }
+    TokenEntry pinned = g.tokens()[20];
+    fresh->restoreWindow(20, pinned);
+    ASSERT_TRUE(fresh->generate().ok());
+    EXPECT_EQ(codes(*fresh), codes(g));
+    EXPECT_TRUE(g.resample(20).empty()) << "a pinned window resampled";
+}
+
+TEST(Generator, SetTokenTakesAndSampling) {
+    const Clip c = clip(200, 3);
+    Generator g = make(c, 4);
+    const int code = (g.tokens()[6].code + 1) % g.bundle().config().vq.codebookSize;
+    g.setToken(6, code);
+    EXPECT_EQ(g.tokens()[6].code, code);
+    EXPECT_TRUE(g.tokens()[6].pinned);
+    EXPECT_EQ(g.tokens()[6].origin, TokenOrigin::Manual);
+
+    const std::vector<int> before = codes(g);
+    const std::vector<Take> takes = g.takes(12, 4);
+    ASSERT_EQ(takes.size(), 4u);
+    EXPECT_EQ(codes(g), before) << "takes must not commit anything";
+    EXPECT_EQ(g.takes(12, 4)[2].code, takes[2].code) << "takes are deterministic";
+    g.applyTake(12, takes[1]);
+    EXPECT_EQ(g.tokens()[12].code, takes[1].code);
+    EXPECT_TRUE(g.tokens()[12].pinned);
+    EXPECT_EQ(g.tokens()[12].origin, TokenOrigin::Take);
+
+    // Near-zero temperature is greedy: every unpinned window takes its most likely code.
+    g.setSampling(0, g.windowCount(), SamplingParams{1e-3, 0.9});
+    for (int w = 0; w < g.windowCount(); ++w) {
+        if (g.tokens()[size_t(w)].pinned)
+            continue;
+        const std::vector<float> p = g.distribution(w);
+        EXPECT_EQ(g.tokens()[size_t(w)].code,
+                  int(std::max_element(p.begin(), p.end()) - p.begin()));
+    }
+}
+
+TEST(Generator, CrossFadeLeavesNoSeamsAtWindowBoundaries) {
+    const Clip c = clip(900, 4);
+    Generator g = make(c, 9);
+    const MotionMatrix& m = g.motion().data();
+    double boundary = 0, inside = 0;
+    int nb = 0, ni = 0;
+    for (int t = 1; t < m.rows(); ++t) {
+        const double jump = (m.row(t) - m.row(t - 1)).norm();
+        if (t % kWindowFrames == 0) {
+            boundary += jump;
+            ++nb;
+        } else {
+            inside += jump;
+            ++ni;
+        }
+    }
+    boundary /= nb;
+    inside /= ni;
+    std::printf(
+        "mean frame-to-frame jump: %.5f at window boundaries, %.5f inside windows (ratio %.2f)\n",
+        boundary, inside, boundary / inside);
+    EXPECT_LT(boundary, 1.5 * inside);
+}
+
+TEST(Generator, ModelsThatNeedSpeakerMotionSaySo) {
+    const Clip c = clip(64, 5);
+    auto g = Generator::create(testModel(), c.mel, nullptr, 1);
+    if (testModel()->config().predictor.speakerInput == SpeakerInput::Audio)
+        GTEST_SKIP() << "audio-only model";
+    ASSERT_FALSE(g.ok());
+    EXPECT_EQ(g.error().code, ErrorCode::NotFound);
+    EXPECT_NE(g.error().message.find("audio-only"), std::string::npos);
+    Eigen::MatrixXf bad = c.mel;
+    bad(3, 3) = std::nanf("");
+    EXPECT_FALSE(Generator::create(testModel(), bad, &c.speaker, 1).ok());
+    const MotionSequence longer(400);
+    auto mismatch = Generator::create(testModel(), c.mel, &longer, 1);
+    ASSERT_FALSE(mismatch.ok());
+    EXPECT_EQ(mismatch.error().code, ErrorCode::Mismatch);
+}
+
+TEST(Generator, AudioOnlyVariantNeedsNoSpeakerMotion) {
+    ModelConfig cfg = ModelConfig::studio();
+    cfg.vq.layers = 1;
+    cfg.predictor.speakerInput = SpeakerInput::Audio;
+    auto bundle = ModelBundle::create(cfg, 2);
+    bundle->state().vq->eval();
+    bundle->state().predictor->eval();
+    const Clip c = clip(100, 6);
+    auto g = Generator::create(bundle, c.mel, nullptr, 1);
+    ASSERT_TRUE(g.ok()) << g.error().message;
+    ASSERT_TRUE(g->generate().ok());
+    EXPECT_EQ(g->motion().frames(), 100);
+}

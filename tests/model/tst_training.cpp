@@ -1,0 +1,169 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "core/model/modelbundle.h"
+#include "core/model/nn/modelstate.h"
+#include "core/model/trainer.h"
+#include "core/motion/l2ldataset.h"
+#include "tests/testutil.h"
+
+using namespace ls;
+
+namespace {
+
+ModelConfig tinyConfig() {
+    ModelConfig c = ModelConfig::studio();
+    c.vq.layers = 1;
+    c.vq.hidden = 64;
+    c.vq.heads = 2;
+    c.vq.ffn = 64;
+    c.vq.codeDim = 32;
+    c.vq.codebookSize = 32;
+    c.predictor.speakerHidden = 32;
+    c.predictor.speakerHeads = 2;
+    c.predictor.speakerFfn = 32;
+    c.predictor.speakerLayers = 1;
+    c.predictor.fusionHidden = 32;
+    c.predictor.fusionHeads = 2;
+    c.predictor.fusionFfn = 32;
+    c.predictor.fusionLayers = 1;
+    c.train.batchSize = 8;
+    c.train.vqSteps = 30;
+    c.train.predictorSteps = 30;
+    c.train.validateEvery = 10;
+    c.train.checkpointEvery = 10;
+    c.train.vqWarmupSteps = 10;
+    c.train.predictorWarmupSteps = 10;
+    return c;
+}
+
+// A tiny L2L folder with structured (learnable) motion.
+std::string tinyDataset(const std::string& name) {
+    const std::string dir = test::scratchDir(name);
+    L2LSplit s;
+    s.count = 12;
+    s.listener.resize(size_t(s.count) * 64 * 56);
+    s.speaker.resize(s.listener.size());
+    s.audio.resize(size_t(s.count) * 256 * 128);
+    for (int i = 0; i < s.count; ++i)
+        for (int t = 0; t < 64; ++t)
+            for (int c = 0; c < 56; ++c) {
+                const size_t at = (size_t(i) * 64 + size_t(t)) * 56 + size_t(c);
+                s.listener[at] = float(std::sin(0.2 * t + 0.5 * i + c));
+                s.speaker[at] = float(std::cos(0.1 * t + i + 0.3 * c));
+            }
+    for (size_t a = 0; a < s.audio.size(); ++a)
+        s.audio[a] = float((a * 2654435761u) % 1000) / 100.0f;
+    EXPECT_TRUE(writeL2LSplit(dir, "train", s).ok());
+    return dir;
+}
+
+class CancelAfter final : public Progress {
+public:
+    explicit CancelAfter(int64_t n) : m_n(n) {}
+    void update(int64_t done, int64_t, std::string_view) override { m_done = done; }
+    bool isCancelled() const override { return m_done >= m_n; }
+
+private:
+    int64_t m_n, m_done = 0;
+};
+
+}  // namespace
+
+TEST(Training, TinyModelOverfitsATinyBatch) {
+    torch::manual_seed(0);
+    const ModelConfig c = tinyConfig();
+    nn::VqVae vq(c.vq);
+    const torch::Tensor x = torch::randn({4, 32, 56}).cumsum(1) * 0.2;  // smooth-ish motion
+    torch::optim::AdamW opt(vq->parameters(), torch::optim::AdamWOptions(3e-3));
+    double first = 0, last = 0;
+    for (int step = 0; step < 300; ++step) {
+        const nn::VqOutput out = vq(x);
+        const torch::Tensor loss = nn::motionL1Loss(out.reconstruction, x) + out.quantLoss;
+        opt.zero_grad();
+        loss.backward();
+        opt.step();
+        if (step == 0)
+            first = loss.item<double>();
+        last = loss.item<double>();
+    }
+    std::printf("VQ-VAE loss on a fixed batch: %.4f -> %.4f\n", first, last);
+    EXPECT_LT(last, first / 3.0);
+
+    nn::Predictor predictor(c.predictor, c.vq.codebookSize);
+    const torch::Tensor audio = torch::randn({16, 160, 128}), motion = torch::randn({16, 40, 56});
+    const torch::Tensor past = torch::randint(0, 32, {16, 4}), target = torch::randint(0, 32, {16});
+    const torch::Tensor visible = torch::ones({16, 4}, torch::kBool);
+    torch::optim::Adam popt(predictor->parameters(), torch::optim::AdamOptions(3e-3));
+    for (int step = 0; step < 200; ++step) {
+        const torch::Tensor logits =
+            predictor(predictor->speakerEncoder()(audio, motion), past, visible);
+        const torch::Tensor loss = torch::nn::functional::cross_entropy(logits, target);
+        popt.zero_grad();
+        loss.backward();
+        popt.step();
+        if (step == 0)
+            first = loss.item<double>();
+        last = loss.item<double>();
+    }
+    std::printf("predictor cross-entropy on a fixed batch: %.4f -> %.4f\n", first, last);
+    EXPECT_LT(last, first / 5.0);
+}
+
+TEST(Training, TwoStagesCheckpointResumeAndReproducibility) {
+    const std::string data = tinyDataset("train_data");
+    const std::string out = test::scratchDir("train_out");
+    TrainOptions o;
+    o.dataDir = data;
+    o.config = tinyConfig();
+    o.outPath = out + "/a.lsm";
+    int reports = 0;
+    auto a = trainModel(o, nullProgress(), [&](const TrainReport& r) { ++reports; });
+    ASSERT_TRUE(a.ok()) << a.error().message;
+    EXPECT_EQ(a->vqSteps, 30);
+    EXPECT_EQ(a->predictorSteps, 30);
+    EXPECT_GT(reports, 4);
+    auto bundle = ModelBundle::load(o.outPath);
+    ASSERT_TRUE(bundle.ok()) << bundle.error().message;
+    EXPECT_EQ((*bundle)->provenance()["vq_steps"], 30);
+    EXPECT_FALSE(std::filesystem::exists(o.outPath + ".ckpt"));
+
+    // The same seed again gives the same VQ-VAE (up to floating-point reduction order).
+    o.outPath = out + "/b.lsm";
+    ASSERT_TRUE(trainModel(o, nullProgress(), nullptr).ok());
+    auto again = ModelBundle::load(o.outPath);
+    ASSERT_TRUE(again.ok());
+    const torch::Tensor ca = (*bundle)->state().vq->quantizer()->codebook();
+    const torch::Tensor cb = (*again)->state().vq->quantizer()->codebook();
+    EXPECT_TRUE(torch::allclose(ca, cb, 1e-4, 1e-5));
+
+    // Cancelled mid-way (Ctrl-C): a checkpoint is saved; --resume finishes the run.
+    o.outPath = out + "/c.lsm";
+    CancelAfter cancel(15);
+    auto interrupted = trainModel(o, cancel, nullptr);
+    ASSERT_TRUE(interrupted.ok()) << interrupted.error().message;
+    EXPECT_TRUE(interrupted->interrupted);
+    ASSERT_TRUE(std::filesystem::exists(o.outPath + ".ckpt"));
+    o.resumePath = o.outPath + ".ckpt";
+    auto resumed = trainModel(o, nullProgress(), nullptr);
+    ASSERT_TRUE(resumed.ok()) << resumed.error().message;
+    EXPECT_TRUE(ModelBundle::load(o.outPath).ok());
+
+    // Resuming with another architecture is refused.
+    o.resumePath = out + "/a.lsm";
+    o.config.vq.hidden = 32;
+    auto wrong = trainModel(o, nullProgress(), nullptr);
+    ASSERT_FALSE(wrong.ok());
+    EXPECT_EQ(wrong.error().code, ErrorCode::Mismatch);
+}
+
+TEST(Training, BadDataGetsNamedErrors) {
+    TrainOptions o;
+    o.dataDir = test::scratchDir("train_empty");
+    o.config = tinyConfig();
+    o.outPath = o.dataDir + "/m.lsm";
+    auto r = trainModel(o, nullProgress(), nullptr);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().message.find("train"), std::string::npos);
+}
