@@ -3,6 +3,7 @@
 
 #include "app/cli/commands.h"
 #include "core/model/benchmark.h"
+#include "core/model/modelbundle.h"
 
 namespace ls::cli {
 
@@ -29,6 +30,7 @@ void print(const ModelBenchmark& b, bool reference) {
     row("VQ decode, 32 frames, batch 1", b.vqDecode32Ms, "ms", kRefVqDecodeMs, true);
     row("predictor forward, batch 1", b.predictorForwardMs, "ms", kRefPredictorMs, true);
     row("decode + re-encode + predict step", b.fullStepMs, "ms", kRefStepMs, true);
+    std::printf("  generation and resampling with model: %s\n", b.generationModel.c_str());
     row("generate 60 s of listener motion", b.generate60sSeconds, "s", kRef60sSeconds, true);
     row("resample one window + redecode, p50", b.resampleP50Ms, "ms", 0, true);
     row("resample one window + redecode, p95", b.resampleP95Ms, "ms", 0, true);
@@ -43,6 +45,7 @@ void print(const ModelBenchmark& b, bool reference) {
 void addBenchCommand(CLI::App& app, int& exitCode) {
     struct Options {
         std::vector<std::string> configs{"reference", "studio"};
+        std::vector<std::string> models{"studio=models/studio.lsm"};
         int threads = 2;
         bool quick = false;
     };
@@ -54,6 +57,10 @@ void addBenchCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--threads", o->threads, "Torch threads")
         ->capture_default_str()
         ->check(CLI::PositiveNumber);
+    cmd->add_option(
+           "--model", o->models,
+           "<config>=<bundle>: a trained bundle for the generation/resample figures of that config")
+        ->capture_default_str();
     cmd->add_flag("--quick", o->quick, "Short loops (rough figures; for smoke tests)");
     cmd->callback([o, &exitCode]() {
         for (const std::string& name : o->configs) {
@@ -63,7 +70,19 @@ void addBenchCommand(CLI::App& app, int& exitCode) {
                 exitCode = 2;
                 return;
             }
-            print(runModelBenchmark(*config, o->threads, o->quick), true);
+            std::shared_ptr<const ModelBundle> trained;
+            for (const std::string& m : o->models) {
+                const size_t eq = m.find('=');
+                if (eq == std::string::npos || m.substr(0, eq) != name)
+                    continue;
+                auto loaded = ModelBundle::load(m.substr(eq + 1));
+                if (loaded.ok())
+                    trained = *loaded;
+                else
+                    std::fprintf(stderr, "listener-cli bench: %s (using an untrained model)\n",
+                                 loaded.error().message.c_str());
+            }
+            print(runModelBenchmark(*config, o->threads, o->quick, trained), true);
         }
     });
 }

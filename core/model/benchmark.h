@@ -1,5 +1,6 @@
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include "core/model/modelconfig.h"
@@ -20,10 +21,15 @@ struct ModelBenchmark {
     // Training throughput at batch 32.
     double vqTrainSequencesPerSecond = 0, predictorTrainSequencesPerSecond = 0;
     double peakRssMiB = 0;
+    std::string
+        generationModel;  // the bundle id used for generation/resample ("untrained" if none)
 };
 
 // Runs the benchmark on an untrained model of `config` (timings do not depend on the weights).
 // `quick` shortens every loop (for tests); the figures are then rough.
-ModelBenchmark runModelBenchmark(const ModelConfig& config, int threads, bool quick = false);
+// `trained`, when given (and of the same architecture), is used for the generation and resample
+// figures, whose cost depends on how peaked the distributions are.
+ModelBenchmark runModelBenchmark(const ModelConfig& config, int threads, bool quick = false,
+                                 std::shared_ptr<const class ModelBundle> trained = nullptr);
 
 }  // namespace ls

@@ -37,7 +37,8 @@ double peakRssMiB() {
 
 }  // namespace
 
-ModelBenchmark runModelBenchmark(const ModelConfig& config, int threads, bool quick) {
+ModelBenchmark runModelBenchmark(const ModelConfig& config, int threads, bool quick,
+                                 std::shared_ptr<const ModelBundle> trained) {
     torch::set_num_threads(threads);
     ModelBenchmark r;
     r.config = config.name;
@@ -78,8 +79,14 @@ ModelBenchmark runModelBenchmark(const ModelConfig& config, int threads, bool qu
         const Eigen::MatrixXf mel = Eigen::MatrixXf::Random(4 * frames, 128) * 20.0f;
         MotionSequence speaker(frames);
         speaker.data().setRandom();
+        std::shared_ptr<const ModelBundle> model = bundle;
+        r.generationModel = "untrained";
+        if (trained && trained->config().architectureJson() == config.architectureJson()) {
+            model = trained;
+            r.generationModel = trained->id();
+        }
         const auto start = Clock::now();
-        auto g = Generator::create(bundle, mel, &speaker, 1);
+        auto g = Generator::create(model, mel, &speaker, 1);
         (void)g->generate();
         (void)g->motion();
         r.generate60sSeconds = std::chrono::duration<double>(Clock::now() - start).count();

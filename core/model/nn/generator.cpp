@@ -28,7 +28,7 @@ struct Generator::Impl {
     std::vector<std::vector<float>> probabilities;  // per window, after temperature
     std::vector<uint64_t> resampleCount;
     // Decoding cache: spans of `span` tokens every `stride` tokens.
-    int span = 4, stride = 2;
+    int span = 4, stride = 3;
     std::vector<int> spanStarts;
     std::vector<torch::Tensor> spanMotion;  // [span * 8, 56] normalised
     std::vector<char> spanDirty;
@@ -186,12 +186,17 @@ struct Generator::Impl {
             }
         } else {
             decodeDirtySpans();
-            // Cross-fade: each span weighs its frames with sin^2, heavy in the middle, light at the
-            // edges, so window boundaries inside a span and span seams both blend smoothly.
+            // Cross-fade: consecutive spans overlap by span - stride windows; inside the overlap
+            // one span's weight rises as the other's falls (sin^2 ramps), elsewhere it is 1.
             const int spanFrames = span * kWindowFrames;
-            std::vector<double> weight(static_cast<size_t>(spanFrames));
-            for (int t = 0; t < spanFrames; ++t)
-                weight[size_t(t)] = std::pow(std::sin(M_PI * (t + 0.5) / spanFrames), 2) + 1e-3;
+            const int overlap = std::max(1, (span - stride) * kWindowFrames);
+            std::vector<double> weight(static_cast<size_t>(spanFrames), 1.0);
+            for (int t = 0; t < std::min(overlap, spanFrames); ++t) {
+                const double ramp = std::pow(std::sin(0.5 * M_PI * (t + 0.5) / overlap), 2);
+                weight[size_t(t)] = std::min(weight[size_t(t)], ramp);
+                weight[size_t(spanFrames - 1 - t)] =
+                    std::min(weight[size_t(spanFrames - 1 - t)], ramp);
+            }
             std::vector<double> total(static_cast<size_t>(paddedFrames), 0.0);
             Eigen::MatrixXd acc = Eigen::MatrixXd::Zero(paddedFrames, kMotionDims);
             for (size_t s = 0; s < spanStarts.size(); ++s) {
@@ -259,7 +264,9 @@ Result<Generator> Generator::create(std::shared_ptr<const ModelBundle> bundle,
     impl->past = config.predictor.pastTokens;
     impl->codes = config.vq.codebookSize;
     impl->span = config.vq.tokensPerSpan();
-    impl->stride = std::max(1, impl->span / 2);
+    // Spans overlap by one window: enough to cross-fade the seam, at 4/3 of the decoding work
+    // of back-to-back spans.
+    impl->stride = std::max(1, impl->span - 1);
 
     // Speaker context, normalised and zero-padded (= the training mean) before the clip start
     // and after its end, so every window has `past` windows of history and one of lookahead.
