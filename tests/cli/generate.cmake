@@ -1,0 +1,48 @@
+# cmake -DCLI=<listener-cli> -DMODEL=<bundle> -DWORK=<dir> -P generate.cmake
+# The model issue's acceptance path: three takes from the shipped model differ from each other,
+# and the same command twice gives identical files.
+file(REMOVE_RECURSE ${WORK})
+file(MAKE_DIRECTORY ${WORK})
+execute_process(COMMAND ${CLI} synth --out ${WORK}/corpus --seed 3 --train-conversations 0 --test-conversations 1 --seconds 10
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "synth failed: ${err}")
+endif()
+set(conv ${WORK}/corpus/conversations/test/conv_000)
+foreach(run a b)
+  execute_process(COMMAND ${CLI} generate --model ${MODEL} --audio ${conv}/speaker.wav
+                          --speaker-motion ${conv}/speaker_motion.npy --out ${WORK}/${run}/listener.json
+                          --samples 3 --seed 7
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "generate failed (${rc}): ${err}")
+  endif()
+endforeach()
+foreach(take 1 2 3)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${WORK}/a/listener_take${take}.json
+                          ${WORK}/b/listener_take${take}.json RESULT_VARIABLE same)
+  if(NOT same EQUAL 0)
+    message(FATAL_ERROR "take ${take} differs between two identical runs")
+  endif()
+endforeach()
+file(READ ${WORK}/a/listener_take1.json t1)
+file(READ ${WORK}/a/listener_take2.json t2)
+file(READ ${WORK}/a/listener_take3.json t3)
+if(t1 STREQUAL t2 OR t2 STREQUAL t3 OR t1 STREQUAL t3)
+  message(FATAL_ERROR "takes are not different")
+endif()
+# The written takes are valid FLAME JSON that info can read back.
+execute_process(COMMAND ${CLI} info ${WORK}/a/listener_take2.json RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+string(FIND "${out}" "FLAME sequence JSON v1, 300 frames" at)
+if(NOT rc EQUAL 0 OR at EQUAL -1)
+  message(FATAL_ERROR "info on a take: ${out}")
+endif()
+# A broken model file is refused with its name.
+file(WRITE ${WORK}/broken.lsm "PK not really")
+execute_process(COMMAND ${CLI} generate --model ${WORK}/broken.lsm --audio ${conv}/speaker.wav --out ${WORK}/x.json
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+string(FIND "${err}" "broken.lsm" at)
+if(rc EQUAL 0 OR at EQUAL -1)
+  message(FATAL_ERROR "generate with a broken model: rc ${rc}, ${err}")
+endif()
+message(STATUS "cli generate checks passed")
