@@ -95,6 +95,7 @@ ModelConfig ModelConfig::studio() {
     c.vq.codebookSize = 128;
     c.vq.codeDim = 64;
     c.vq.restartEvery = 50;
+    c.vq.rawScaleLoss = true;
     c.predictor.speakerHidden = 128;
     c.predictor.speakerLayers = 2;
     c.predictor.speakerHeads = 4;
@@ -148,7 +149,8 @@ Json ModelConfig::toJson() const {
           {"code_dim", vq.codeDim},
           {"span_frames", vq.spanFrames},
           {"commitment", vq.commitment},
-          {"restart_every", vq.restartEvery}}},
+          {"restart_every", vq.restartEvery},
+          {"raw_scale_loss", vq.rawScaleLoss}}},
         {"predictor",
          {{"speaker_input", speakerInputName(predictor.speakerInput)},
           {"no_vq", predictor.noVq},
@@ -209,6 +211,7 @@ Result<ModelConfig> ModelConfig::fromJson(const Json& json, const std::string& w
     c.vq.spanFrames = v["span_frames"];
     c.vq.commitment = v["commitment"];
     c.vq.restartEvery = v["restart_every"];
+    c.vq.rawScaleLoss = v["raw_scale_loss"];
     const Json& p = merged["predictor"];
     LS_ASSIGN_OR_RETURN(c.predictor.speakerInput,
                         parseSpeakerInput(p["speaker_input"].get<std::string>(),

@@ -33,6 +33,10 @@ struct VqVaeConfig {
     // Our fix for codebook collapse (off in the reference config): every `restartEvery` steps,
     // codes unused since the last check move onto random encoder outputs of the current batch.
     int restartEvery = 0;
+    // Weigh the reconstruction error of each column by its std (raw units; off in the reference,
+    // which weighs every normalised column alike). With it, near-constant columns that
+    // normalisation blows up to unit variance no longer dominate what the codes spend capacity on.
+    bool rawScaleLoss = false;
 
     int tokensPerSpan() const;
 };

@@ -90,7 +90,12 @@ private:
 TORCH_MODULE(VqVae);
 
 // The reference's reconstruction loss: L1 of expression, rotation and jaw, each averaged
-// separately, summed. Inputs [B, T, 56].
-torch::Tensor motionL1Loss(const torch::Tensor& prediction, const torch::Tensor& target);
+// separately, summed. Inputs [B, T, 56]. `weights` [56] (optional) scales each column's error.
+torch::Tensor motionL1Loss(const torch::Tensor& prediction, const torch::Tensor& target,
+                           const torch::Tensor& weights = {});
+
+// Column weights that make a normalised-space error count as in raw units, rescaled so that each
+// group (expression, rotation, jaw) averages 1: w_d = std_d / mean(std over d's group).
+torch::Tensor rawScaleWeights(const Eigen::VectorXf& std);
 
 }  // namespace ls::nn
