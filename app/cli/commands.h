@@ -1,8 +1,13 @@
 #pragma once
 
+#include <string>
+
 #include <CLI/CLI.hpp>
 
 namespace ls::cli {
+
+// The command line as typed (program name + quoted arguments), for provenance records.
+const std::string& invocation();
 
 // Each subcommand registers its options on `app` and runs through the callback it sets. The
 // callback stores the process exit code in `exitCode` (0 success, 1 failure, 2 usage).

@@ -3,6 +3,14 @@
 
 #include "app/cli/commands.h"
 
+namespace {
+std::string g_invocation;
+}
+
+const std::string& ls::cli::invocation() {
+    return g_invocation;
+}
+
 int main(int argc, char** argv) {
     CLI::App app{
         "listener-cli: synthesise data, inspect files (and, as the project grows, train, generate, "
@@ -10,6 +18,12 @@ int main(int argc, char** argv) {
         "listener-cli"};
     app.require_subcommand(1);
     app.set_version_flag("--version", "listener-cli 0.1.0");
+    g_invocation = "listener-cli";
+    for (int i = 1; i < argc; ++i) {
+        const std::string arg = argv[i];
+        const bool plain = arg.find_first_of(" \t'\"\\$") == std::string::npos && !arg.empty();
+        g_invocation += plain ? " " + arg : " '" + arg + "'";
+    }
     int exitCode = 0;
     ls::cli::addSynthCommand(app, exitCode);
     ls::cli::addInfoCommand(app, exitCode);

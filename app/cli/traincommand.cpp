@@ -98,9 +98,9 @@ void addTrainCommand(CLI::App& app, int& exitCode) {
         ->check(CLI::PositiveNumber);
     CLI::Option* seed =
         cmd->add_option("--seed", o->seed, "Seed for initialisation, split and batches");
-    cmd->callback([o, seed, cmd, &exitCode]() {
+    cmd->callback([o, seed, &exitCode]() {
         o->seedGiven = seed->count() > 0;
-        o->command = "listener-cli train " + cmd->config_to_str(true, false);
+        o->command = invocation();
         exitCode = runTrain(*o);
     });
 }

@@ -6,9 +6,10 @@ ls_add_core_library(model
   PUBLIC_LIBS ls_motion ls_audio
   PRIVATE_LIBS torch)
 
-# The commit a model was trained from goes into its provenance.
-execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                OUTPUT_VARIABLE LS_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(LS_GIT_COMMIT)
-  set_source_files_properties(nn/trainer.cpp PROPERTIES COMPILE_DEFINITIONS LS_GIT_COMMIT="${LS_GIT_COMMIT}")
-endif()
+# The commit a model is trained from goes into its provenance; refreshed on every build.
+add_custom_target(ls_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/generated/lsgitcommit.h
+          -P ${PROJECT_SOURCE_DIR}/cmake/GitCommit.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/lsgitcommit.h)
+add_dependencies(ls_model ls_git_commit)
+target_include_directories(ls_model PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

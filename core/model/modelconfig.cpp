@@ -101,11 +101,11 @@ ModelConfig ModelConfig::studio() {
     c.predictor.speakerHeads = 4;
     c.predictor.speakerFfn = 256;
     c.predictor.fusionHidden = 128;
-    c.predictor.fusionLayers = 3;
+    c.predictor.fusionLayers = 2;
     c.predictor.fusionHeads = 4;
     c.predictor.fusionFfn = 256;
-    c.predictor.dropout = 0.1;
-    c.train.vqSteps = 6000;
+    c.predictor.dropout = 0.2;
+    c.train.vqSteps = 10000;
     c.train.predictorSteps = 4000;
     c.train.vqPeakLr = 5e-4;
     c.train.vqWarmupSteps = 300;

@@ -12,9 +12,7 @@
 #include "core/model/nn/modelstate.h"
 #include "core/motion/l2ldataset.h"
 
-#ifndef LS_GIT_COMMIT
-#define LS_GIT_COMMIT "unknown"
-#endif
+#include "lsgitcommit.h"  // generated: LS_GIT_COMMIT
 
 namespace ls {
 
@@ -318,7 +316,8 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
             loadOptimizer(optimizer, it->second);
         Reporter reporter("vq", vqTotal, batch, onReport);
         torch::Tensor usage = torch::zeros({config.vq.codebookSize}, torch::kLong);
-        const torch::Tensor lossWeights = config.vq.rawScaleLoss ? nn::rawScaleWeights(state.listenerStats.std) : torch::Tensor();
+        const torch::Tensor lossWeights =
+            config.vq.rawScaleLoss ? nn::rawScaleWeights(state.listenerStats.std) : torch::Tensor();
         const double stageBudget = budgetSeconds > 0 ? budgetSeconds / 2 : -1;
         int step = startStep;
         bool stop = false;
@@ -335,7 +334,8 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
                 optimizer, noamRate(config.train.vqPeakLr, config.train.vqWarmupSteps, step + 1));
             const torch::Tensor x = gatherCrops(data.listener, seq, start, span);
             const nn::VqOutput out = state.vq(x);
-            const torch::Tensor loss = nn::motionL1Loss(out.reconstruction, x, lossWeights) + out.quantLoss;
+            const torch::Tensor loss =
+                nn::motionL1Loss(out.reconstruction, x, lossWeights) + out.quantLoss;
             optimizer.zero_grad();
             loss.backward();
             optimizer.step();
