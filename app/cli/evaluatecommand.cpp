@@ -129,6 +129,11 @@ int runEvaluate(const std::string& modelPath, const std::string& dir, uint64_t s
     std::printf("  expression L2 per frame: model %.4f, mean-listener baseline %.4f\n",
                 l2Model / runs, l2Mean / runs);
     const int gtPeak = peakLag(gtCurve), genPeak = peakLag(genCurve);
+    if (gtPeak < 0 || genPeak < 0 || peakLag(gtNod) < 0 || peakLag(genNod) < 0) {
+        std::fprintf(stderr, "listener-cli evaluate: %s: conversations too short for a TLCC\n",
+                     dir.c_str());
+        return 1;
+    }
     std::printf(
         "  smile TLCC (speaker -> listener, lags 0..%d): ground truth peak at %d frames (r %.3f), "
         "generated peak at %d frames (r %.3f)\n",

@@ -10,6 +10,7 @@
 #include "core/base/json.h"
 #include "core/base/npz.h"
 #include "core/media/mediainfo.h"
+#include "core/model/modelbundle.h"
 #include "core/motion/flamejson.h"
 #include "core/motion/l2ldataset.h"
 
@@ -117,6 +118,26 @@ Result<std::string> describeJson(const std::string& path) {
         out += " of " + std::to_string(doc.size()) + " items";
     }
     return out + "\n";
+}
+
+Result<std::string> describeBundle(const std::string& path) {
+    LS_ASSIGN_OR_RETURN(std::shared_ptr<ModelBundle> b, ModelBundle::load(path));
+    const ModelConfig& c = b->config();
+    std::string out = path + ": model bundle " + b->id() + ", config '" + c.name +
+                      "', speaker input " + speakerInputName(c.predictor.speakerInput) +
+                      (c.predictor.noVq ? " (NoVQ)" : "") + "\n";
+    out += "  VQ-VAE " + fmt(b->vqParameterCount() / 1e6, 3) + " M parameters, " +
+           std::to_string(c.vq.codebookSize) + " codes of " + std::to_string(c.vq.codeDim) +
+           "; predictor " + fmt(b->predictorParameterCount() / 1e6, 3) + " M parameters\n";
+    out += "  sampling: temperature " + fmt(c.sampling.temperature) + ", top-p " +
+           fmt(c.sampling.topP) + "\n";
+    out += "  provenance: " + b->provenance().dump() + "\n";
+    const Json& training = b->trainingState();
+    if (training.value("stage", "done") != "done")
+        out += "  checkpoint: stage " + training.value("stage", "") + ", step " +
+               std::to_string(training.value("step", 0)) +
+               " (continue with listener-cli train --resume)\n";
+    return out;
 }
 
 Result<std::string> describeMedia(const std::string& path) {

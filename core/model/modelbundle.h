@@ -42,6 +42,9 @@ public:
     std::string vqHash() const;
     std::string predictorPairedWith() const;
     const Json& provenance() const;
+    // Training progress: {"stage": "vq"|"predictor"|"done", "step": n, ...}; checkpoints are not
+    // "done".
+    const Json& trainingState() const;
     void setProvenance(Json provenance);
     int64_t vqParameterCount() const;
     int64_t predictorParameterCount() const;

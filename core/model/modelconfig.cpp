@@ -101,11 +101,11 @@ ModelConfig ModelConfig::studio() {
     c.predictor.speakerHeads = 4;
     c.predictor.speakerFfn = 256;
     c.predictor.fusionHidden = 128;
-    c.predictor.fusionLayers = 2;
+    c.predictor.fusionLayers = 3;
     c.predictor.fusionHeads = 4;
     c.predictor.fusionFfn = 256;
-    c.predictor.dropout = 0.2;
-    c.train.vqSteps = 10000;
+    c.predictor.dropout = 0.1;
+    c.train.vqSteps = 6000;
     c.train.predictorSteps = 4000;
     c.train.vqPeakLr = 5e-4;
     c.train.vqWarmupSteps = 300;
@@ -275,6 +275,8 @@ Status ModelConfig::validate(const std::string& where) const {
     if (vq.restartEvery < 0)
         return makeError(ErrorCode::Value, where + ".vq.restart_every: expected >= 0");
     LS_TRY(positive(train.batchSize, where + ".train.batch_size"));
+    LS_TRY(positive(train.validateEvery, where + ".train.validate_every"));
+    LS_TRY(positive(train.checkpointEvery, where + ".train.checkpoint_every"));
     LS_TRY(positive(train.threads, where + ".train.threads"));
     if (train.vqSteps < 0 || train.predictorSteps < 0)
         return makeError(ErrorCode::Value, where + ".train: step counts must be >= 0");

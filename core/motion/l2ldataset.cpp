@@ -172,7 +172,10 @@ SplitIndices seededSplit(int count, double validationFraction, uint64_t seed) {
     Rng rng(seed);
     for (int i = count - 1; i > 0; --i)
         std::swap(order[size_t(i)], order[size_t(rng.uniformInt(0, i))]);
-    const int validation = std::clamp(int(std::lround(count * validationFraction)), 0, count);
+    // Both parts non-empty whenever there are two items to split.
+    const int lo = count >= 2 && validationFraction > 0 ? 1 : 0;
+    const int hi = count >= 2 && validationFraction < 1 ? count - 1 : count;
+    const int validation = std::clamp(int(std::lround(count * validationFraction)), lo, hi);
     SplitIndices split;
     split.validation.assign(order.begin(), order.begin() + validation);
     split.train.assign(order.begin() + validation, order.end());

@@ -189,3 +189,22 @@ TEST(Generator, AudioOnlyVariantNeedsNoSpeakerMotion) {
     ASSERT_TRUE(g->generate().ok());
     EXPECT_EQ(g->motion().frames(), 100);
 }
+
+TEST(Generator, HandEditsMatchAFullRederivation) {
+    const Clip c = clip(400, 7);
+    for (int k : {3, 10, 25}) {
+        Generator g = make(c, 12);
+        const int code = (g.tokens()[size_t(k)].code + 5) % g.bundle().config().vq.codebookSize;
+        g.setToken(k, code);
+        const std::vector<Take> takes = g.takes(k + 6, 3);
+        g.applyTake(k + 6, takes[2]);
+        EXPECT_EQ(g.tokens()[size_t(k + 6)].code, takes[2].code)
+            << "the previewed code is the one committed";
+        auto fresh = Generator::create(testModel(), c.mel, &c.speaker, 12);
+        ASSERT_TRUE(fresh.ok());
+        for (int w : {k, k + 6})
+            fresh->restoreWindow(w, g.tokens()[size_t(w)]);
+        ASSERT_TRUE(fresh->generate().ok());
+        EXPECT_EQ(codes(*fresh), codes(g)) << "edit at window " << k;
+    }
+}

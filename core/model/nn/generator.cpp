@@ -26,7 +26,6 @@ struct Generator::Impl {
     std::vector<TokenEntry> entries;
     std::vector<SamplingParams> params;
     std::vector<std::vector<float>> probabilities;  // per window, after temperature
-    std::vector<uint64_t> resampleCount;
     // Decoding cache: spans of `span` tokens every `stride` tokens.
     int span = 4, stride = 3;
     std::vector<int> spanStarts;
@@ -150,6 +149,22 @@ struct Generator::Impl {
         return changed;
     }
 
+    // Sets window k by hand (pinned) and re-derives what follows. Window k counts as changed even
+    // if its code is the same, so the P windows that see it are always re-derived.
+    std::vector<int> commit(int k, int code, TokenOrigin origin, uint64_t seed) {
+        TokenEntry& e = entries[size_t(k)];
+        const bool changedHere = e.code != code;
+        e.code = code;
+        e.seed = seed;
+        e.pinned = true;
+        e.origin = origin;
+        markDirty(k);
+        std::vector<int> changed = derive(k, k + past, true);
+        if (changedHere && std::find(changed.begin(), changed.end(), k) == changed.end())
+            changed.insert(changed.begin(), k);
+        return changed;
+    }
+
     void decodeDirtySpans() {
         std::vector<size_t> dirty;
         for (size_t s = 0; s < spanStarts.size(); ++s)
@@ -245,6 +260,10 @@ Result<Generator> Generator::create(std::shared_ptr<const ModelBundle> bundle,
                          "model " + bundle->id() + " (speaker input '" + speakerInputName(input) +
                              "') needs speaker motion; give a speaker motion track or use an "
                              "audio-only model");
+    if (speakerMotion && std::abs(speakerMotion->fps() - kDefaultFps) > 1e-6)
+        return makeError(ErrorCode::Unsupported,
+                         "speaker motion is at " + std::to_string(speakerMotion->fps()) +
+                             " fps; the model runs at 30 fps (resample the motion first)");
     if (speakerMotion && std::abs(speakerMotion->frames() - frames) > int(kDefaultFps))
         return makeError(ErrorCode::Mismatch,
                          "speaker motion has " + std::to_string(speakerMotion->frames()) +
@@ -311,7 +330,6 @@ Result<Generator> Generator::create(std::shared_ptr<const ModelBundle> bundle,
     impl->params.assign(size_t(k),
                         SamplingParams{config.sampling.temperature, config.sampling.topP});
     impl->probabilities.assign(size_t(k), {});
-    impl->resampleCount.assign(size_t(k), 0);
     impl->windowMotion.assign(size_t(k), torch::Tensor());
     for (int s = 0;; s += impl->stride) {
         const int start = std::min(s, std::max(0, impl->windows - impl->span));
@@ -352,7 +370,9 @@ std::vector<int> Generator::resample(int k) {
     if (k < 0 || k >= m_impl->windows || m_impl->entries[size_t(k)].pinned)
         return {};
     TokenEntry& e = m_impl->entries[size_t(k)];
-    e.seed = mixSeed(e.seed, kResampleSalt + ++m_impl->resampleCount[size_t(k)]);
+    // The next seed follows from the current one alone, so a saved project resamples on exactly
+    // as it would have without the save.
+    e.seed = mixSeed(e.seed, kResampleSalt);
     e.origin = TokenOrigin::Sampled;
     return m_impl->derive(k, k, true);
 }
@@ -365,15 +385,7 @@ void Generator::setPinned(int k, bool pinned) {
 std::vector<int> Generator::setToken(int k, int code) {
     if (k < 0 || k >= m_impl->windows || code < 0 || code >= m_impl->codes)
         return {};
-    TokenEntry& e = m_impl->entries[size_t(k)];
-    e.code = code;
-    e.pinned = true;
-    e.origin = TokenOrigin::Manual;
-    std::vector<int> changed = m_impl->derive(k, k, true);
-    if (std::find(changed.begin(), changed.end(), k) == changed.end())
-        changed.insert(changed.begin(), k);
-    m_impl->markDirty(k);
-    return changed;
+    return m_impl->commit(k, code, TokenOrigin::Manual, m_impl->entries[size_t(k)].seed);
 }
 
 std::vector<Take> Generator::takes(int k, int n, uint64_t salt) const {
@@ -397,13 +409,9 @@ std::vector<Take> Generator::takes(int k, int n, uint64_t salt) const {
 std::vector<int> Generator::applyTake(int k, const Take& take) {
     if (k < 0 || k >= m_impl->windows)
         return {};
-    TokenEntry& e = m_impl->entries[size_t(k)];
-    e.seed = take.seed;
-    e.pinned = false;
-    std::vector<int> changed = m_impl->derive(k, k, true);
-    e.pinned = true;
-    e.origin = TokenOrigin::Take;
-    return changed;
+    if (take.code < 0 || take.code >= m_impl->codes)
+        return {};
+    return m_impl->commit(k, take.code, TokenOrigin::Take, take.seed);
 }
 
 std::vector<int> Generator::setSampling(int begin, int end, const SamplingParams& params) {
@@ -415,6 +423,8 @@ std::vector<int> Generator::setSampling(int begin, int end, const SamplingParams
 }
 
 SamplingParams Generator::sampling(int k) const {
+    if (k < 0 || k >= m_impl->windows)
+        return SamplingParams{m_impl->config.sampling.temperature, m_impl->config.sampling.topP};
     return m_impl->params.at(size_t(k));
 }
 
@@ -423,6 +433,9 @@ void Generator::restoreWindow(int k, const TokenEntry& entry) {
         return;
     m_impl->entries[size_t(k)] = entry;
     m_impl->markDirty(k);
+    // Distributions of the windows that see k as context are stale now.
+    for (int w = k; w <= std::min(k + m_impl->past, m_impl->windows - 1); ++w)
+        m_impl->probabilities[size_t(w)].clear();
 }
 
 std::vector<float> Generator::distribution(int k) const {

@@ -118,6 +118,12 @@ Result<Eigen::VectorXf> statsVector(const NpzArchive& archive, const std::string
                                                std::to_string(dims) + ",), found " +
                                                it->second.shapeString());
     LS_ASSIGN_OR_RETURN(std::vector<float> v, it->second.toFloats());
+    const bool isStd = key.size() >= 4 && key.compare(key.size() - 4, 4, "_std") == 0;
+    for (float x : v)
+        if (!std::isfinite(x) || (isStd && x <= 0))
+            return makeError(ErrorCode::Value,
+                             path + ": stats '" + key + "': expected finite values" +
+                                 (isStd ? " > 0" : "") + ", found " + std::to_string(x));
     return Eigen::VectorXf(Eigen::Map<Eigen::VectorXf>(v.data(), dims));
 }
 
@@ -179,14 +185,19 @@ Result<std::shared_ptr<ModelBundle>> ModelBundle::load(const std::string& path) 
         metaIt->second.strings.size() != 1)
         return makeError(ErrorCode::Format, path + ": not a model bundle (no 'meta' member)");
     LS_ASSIGN_OR_RETURN(Json meta, parseJson(metaIt->second.strings[0], path + ": meta"));
-    if (!meta.is_object() || meta.value("format", "") != kBundleFormat)
+    auto metaString = [&meta](const char* key) {
+        auto it = meta.find(key);
+        return it != meta.end() && it->is_string() ? it->get<std::string>() : std::string();
+    };
+    if (!meta.is_object() || metaString("format") != kBundleFormat)
         return makeError(ErrorCode::Format, path + ": not a model bundle (meta.format is not \"" +
                                                 std::string(kBundleFormat) + "\")");
-    if (meta.value("version", 0) != kBundleFormatVersion)
+    const Json version = meta.value("version", Json());
+    if (!version.is_number_integer() || version.get<int64_t>() != kBundleFormatVersion)
         return makeError(ErrorCode::Unsupported,
-                         path + ": bundle format version " + meta.value("version", Json()).dump() +
+                         path + ": bundle format version " + version.dump() +
                              ", this build reads version " + std::to_string(kBundleFormatVersion));
-    if (!meta.contains("config"))
+    if (!meta.contains("config") || !meta["config"].is_object())
         return makeError(ErrorCode::Format, path + ": meta has no config");
     LS_ASSIGN_OR_RETURN(ModelConfig config,
                         ModelConfig::fromJson(meta["config"], path + ": config"));
@@ -207,10 +218,13 @@ Result<std::shared_ptr<ModelBundle>> ModelBundle::load(const std::string& path) 
     for (const auto& [name, a] : archive)
         if (name.rfind("blob/", 0) == 0)
             state->blobs[name.substr(5)] = std::string(a.bytes.begin(), a.bytes.end());
-    state->provenance = meta.value("provenance", Json::object());
-    state->training = meta.value("training", Json::object());
-    state->predictorPairedWith = meta.value("predictor_paired_with", "");
-    const std::string stored = meta.value("vq_hash", "");
+    state->provenance = meta.contains("provenance") && meta["provenance"].is_object()
+                            ? meta["provenance"]
+                            : Json::object();
+    state->training = meta.contains("training") && meta["training"].is_object() ? meta["training"]
+                                                                                : Json::object();
+    state->predictorPairedWith = metaString("predictor_paired_with");
+    const std::string stored = metaString("vq_hash");
     const std::string actual = nn::tensorHash(*state->vq);
     if (stored != actual)
         return makeError(
@@ -220,8 +234,7 @@ Result<std::shared_ptr<ModelBundle>> ModelBundle::load(const std::string& path) 
         return makeError(ErrorCode::Mismatch,
                          path + ": the predictor was trained against VQ-VAE " +
                              state->predictorPairedWith + " but the bundle's VQ-VAE is " + actual +
-                             "; retrain the predictor (listener-cli train --resume) or use the "
-                             "bundle they came from");
+                             "; use the bundle they came from, or train a new model");
     state->vq->eval();
     state->predictor->eval();
     return std::shared_ptr<ModelBundle>(new ModelBundle(std::move(state)));
@@ -247,6 +260,9 @@ std::string ModelBundle::predictorPairedWith() const {
 }
 const Json& ModelBundle::provenance() const {
     return m_state->provenance;
+}
+const Json& ModelBundle::trainingState() const {
+    return m_state->training;
 }
 void ModelBundle::setProvenance(Json provenance) {
     m_state->provenance = std::move(provenance);

@@ -2,10 +2,12 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <set>
 #include <sstream>
 
+#include "core/base/fileio.h"
 #include "core/base/log.h"
 #include "core/base/rng.h"
 #include "core/model/modelbundle.h"
@@ -253,8 +255,17 @@ std::pair<double, double> validatePredictor(nn::Predictor& predictor, const Data
 Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
                                 const std::function<void(const TrainReport&)>& onReport) {
     const auto runStart = Clock::now();
-    const ModelConfig& config = options.config;
+    ModelConfig config = options.config;
     LS_TRY(config.validate("config"));
+    // Fail before any training if the output cannot be written (a lost checkpoint loses work).
+    {
+        const std::filesystem::path parent = std::filesystem::path(options.outPath).parent_path();
+        if (!parent.empty())
+            LS_TRY(makeDirectories(parent.string()));
+        const std::string probe = options.outPath + ".probe";
+        LS_TRY(writeFileAtomic(probe, std::string("probe")));
+        std::remove(probe.c_str());
+    }
     torch::set_num_threads(config.train.threads);
     torch::manual_seed(config.train.seed);
 
@@ -271,6 +282,19 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
         const Json& training = bundle->state().training;
         stage = training.value("stage", "done");
         startStep = training.value("step", 0);
+        if (stage != "vq" && stage != "predictor")
+            return makeError(ErrorCode::InvalidArgument,
+                             options.resumePath +
+                                 ": holds a finished model, not a checkpoint; resume from "
+                                 "the <out>.ckpt an interrupted run left, or start a new run");
+        // The split must stay the one the stored normalisation stats were computed on.
+        const TrainConfig& stored = bundle->config().train;
+        if (stored.seed != config.train.seed ||
+            stored.validationFraction != config.train.validationFraction)
+            logWarning(options.resumePath +
+                       ": keeping the checkpoint's seed and validation fraction");
+        config.train.seed = stored.seed;
+        config.train.validationFraction = stored.validationFraction;
         bundle->state().config.train = config.train;  // budgets and rates may change on resume
     } else {
         bundle = ModelBundle::create(config, config.train.seed);
@@ -288,15 +312,46 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
     const double budgetSeconds = options.maxMinutes > 0 ? options.maxMinutes * 60.0 : -1.0;
     const std::string checkpointPath = options.outPath + ".ckpt";
     TrainSummary summary;
+    double previousWall = 0;
+    double bestValidation = std::numeric_limits<double>::infinity();
+    std::string bestBlob;  // the predictor at its best validation loss, serialised
+    if (!options.resumePath.empty()) {
+        const Json progress = state.training.value("summary", Json::object());
+        summary.vqSteps = progress.value("vq_steps", 0);
+        summary.vqValidationLoss = progress.value("vq_validation_l1", 0.0);
+        summary.codesUsed = progress.value("codes_used", 0);
+        previousWall = progress.value("wall_seconds", 0.0);
+        bestValidation = state.training.value("best_validation", bestValidation);
+        if (auto it = state.blobs.find("predictor_best"); it != state.blobs.end())
+            bestBlob = it->second;
+    }
+    const int64_t sequenceFrames = data.listener.size(1);
+    if (sequenceFrames / kWindowFrames <= config.predictor.pastTokens)
+        return makeError(ErrorCode::Shape,
+                         options.dataDir + ": sequences of " + std::to_string(sequenceFrames) +
+                             " frames are too short for " +
+                             std::to_string(config.predictor.pastTokens) + " past windows");
 
     auto saveCheckpoint = [&](const std::string& stageName, int step,
                               torch::optim::Optimizer* optimizer) -> Status {
-        state.training = {{"stage", stageName}, {"step", step}};
+        const double wall =
+            previousWall + std::chrono::duration<double>(Clock::now() - runStart).count();
+        state.training = {{"stage", stageName},
+                          {"step", step},
+                          {"summary",
+                           {{"vq_steps", summary.vqSteps},
+                            {"vq_validation_l1", summary.vqValidationLoss},
+                            {"codes_used", summary.codesUsed},
+                            {"wall_seconds", wall}}}};
+        if (std::isfinite(bestValidation))
+            state.training["best_validation"] = bestValidation;
         if (stageName == "vq")
             state.predictorPairedWith = nn::tensorHash(*state.vq);
         state.blobs.clear();
         if (optimizer)
             state.blobs[stageName + "_optimizer"] = saveOptimizer(*optimizer);
+        if (!bestBlob.empty())
+            state.blobs["predictor_best"] = bestBlob;
         return bundle->save(checkpointPath);
     };
     const int reportEvery = std::max(1, config.train.validateEvery / 10);
@@ -483,20 +538,19 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
     }
 
     summary.wallSeconds = std::chrono::duration<double>(Clock::now() - runStart).count();
-    Json previous = state.provenance.is_object() ? state.provenance : Json::object();
-    state.provenance = {
-        {"data", options.dataDir},
-        {"command", options.command},
-        {"config", config.name},
-        {"vq_steps", summary.vqSteps ? summary.vqSteps : previous.value("vq_steps", 0)},
-        {"predictor_steps", summary.predictorSteps},
-        {"wall_seconds", summary.wallSeconds + previous.value("wall_seconds", 0.0)},
-        {"vq_validation_l1", summary.vqValidationLoss},
-        {"predictor_validation_loss", summary.predictorValidationLoss},
-        {"predictor_validation_accuracy", summary.predictorValidationAccuracy},
-        {"commit", LS_GIT_COMMIT},
-        {"threads", config.train.threads},
-        {"seed", config.train.seed}};
+    state.provenance = {{"data", options.dataDir},
+                        {"command", options.command},
+                        {"config", config.name},
+                        {"vq_steps", summary.vqSteps},
+                        {"predictor_steps", summary.predictorSteps},
+                        {"wall_seconds", summary.wallSeconds + previousWall},
+                        {"codes_used", summary.codesUsed},
+                        {"vq_validation_l1", summary.vqValidationLoss},
+                        {"predictor_validation_loss", summary.predictorValidationLoss},
+                        {"predictor_validation_accuracy", summary.predictorValidationAccuracy},
+                        {"commit", LS_GIT_COMMIT},
+                        {"threads", config.train.threads},
+                        {"seed", config.train.seed}};
     state.training = {{"stage", "done"}, {"step", summary.predictorSteps}};
     state.blobs.clear();
     state.vq->eval();

@@ -123,21 +123,22 @@ torch::Tensor VqVaeImpl::decodeIndices(const torch::Tensor& indices) {
 torch::Tensor motionL1Loss(const torch::Tensor& prediction, const torch::Tensor& target,
                            const torch::Tensor& weights) {
     torch::Tensor diff = (prediction - target).abs();
-    if (weights.defined()) diff = diff * weights;
+    if (weights.defined())
+        diff = diff * weights;
     return diff.slice(2, 0, 50).mean() + diff.slice(2, 50, 53).mean() +
            diff.slice(2, 53, 56).mean();
 }
-
-
 
 torch::Tensor rawScaleWeights(const Eigen::VectorXf& std) {
     torch::Tensor w = torch::ones({kMotionChannels});
     const int groups[][2] = {{0, 50}, {50, 53}, {53, 56}};
     for (const auto& g : groups) {
         double mean = 0;
-        for (int d = g[0]; d < g[1]; ++d) mean += std[d];
+        for (int d = g[0]; d < g[1]; ++d)
+            mean += std[d];
         mean /= (g[1] - g[0]);
-        for (int d = g[0]; d < g[1]; ++d) w[d] = mean > 0 ? std[d] / mean : 1.0;
+        for (int d = g[0]; d < g[1]; ++d)
+            w[d] = mean > 0 ? std[d] / mean : 1.0;
     }
     return w;
 }
