@@ -254,6 +254,8 @@ Result<std::string> describe(const std::string& path) {
         return describeNpy(path);
     if (ext == ".npz")
         return describeNpz(path);
+    if (ext == ".lsm" || ext == ".ckpt")
+        return describeBundle(path);
     if (ext == ".json")
         return describeJson(path);
     if (ext == ".wav") {
