@@ -37,6 +37,12 @@ string(FIND "${out}" "FLAME sequence JSON v1, 300 frames" at)
 if(NOT rc EQUAL 0 OR at EQUAL -1)
   message(FATAL_ERROR "info on a take: ${out}")
 endif()
+# info describes a model bundle.
+execute_process(COMMAND ${CLI} info ${MODEL} RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+string(FIND "${out}" "model bundle studio-" at)
+if(NOT rc EQUAL 0 OR at EQUAL -1)
+  message(FATAL_ERROR "info on the model: ${out}")
+endif()
 # A broken model file is refused with its name.
 file(WRITE ${WORK}/broken.lsm "PK not really")
 execute_process(COMMAND ${CLI} generate --model ${WORK}/broken.lsm --audio ${conv}/speaker.wav --out ${WORK}/x.json
