@@ -131,7 +131,7 @@ struct Generator::Impl {
             probabilities[size_t(k)] = distributionFromLogits(l, params[size_t(k)].temperature);
             const std::vector<float>& p = probabilities[size_t(k)];
             const int old = e.code;
-            if (!e.pinned)
+            if (!e.pinned || e.code < 0 || e.code >= codes)  // a pin without a valid code is sampled
                 e.code = pick(p, params[size_t(k)].topP, uniformFor(e));
             e.probability = p[size_t(e.code)];
             if (e.code != old) {
