@@ -9,19 +9,13 @@
 #include <gtest/gtest.h>
 
 #include "core/audio/melspectrogram.h"
+#include "tests/audiotestutil.h"
 
 namespace ls {
 namespace {
 
-AudioBuffer sine(double freq, double seconds, int rate = 16000, float amp = 0.5f) {
-    AudioBuffer a;
-    a.sampleRate = rate;
-    a.samples.resize(size_t(seconds * rate));
-    for (size_t i = 0; i < a.samples.size(); ++i) {
-        a.samples[i] = amp * float(std::sin(2.0 * M_PI * freq * double(i) / rate));
-    }
-    return a;
-}
+using ls::test::sine;
+using ls::test::zeroCrossingHz;
 
 double slaneyHzToMel(double hz) {
     return hz < 1000.0 ? hz * 3.0 / 200.0 : 15.0 + std::log(hz / 1000.0) / (std::log(6.4) / 27.0);

@@ -9,9 +9,13 @@
 #include <gtest/gtest.h>
 
 #include "core/audio/audiobuffer.h"
+#include "tests/audiotestutil.h"
 
 namespace ls {
 namespace {
+
+using ls::test::sine;
+using ls::test::zeroCrossingHz;
 
 std::string tmpDir() {
     const char* env = std::getenv("LS_TEST_TMP");
@@ -19,26 +23,6 @@ std::string tmpDir() {
     dir += "/audio";
     std::filesystem::create_directories(dir);
     return dir;
-}
-
-AudioBuffer sine(double freq, double seconds, int rate, float amp = 0.5f) {
-    AudioBuffer a;
-    a.sampleRate = rate;
-    a.samples.resize(size_t(seconds * rate));
-    for (size_t i = 0; i < a.samples.size(); ++i) {
-        a.samples[i] = amp * float(std::sin(2.0 * M_PI * freq * double(i) / rate));
-    }
-    return a;
-}
-
-// Estimated frequency from upward zero crossings.
-double zeroCrossingHz(const AudioBuffer& a) {
-    int crossings = 0;
-    for (size_t i = 1; i < a.samples.size(); ++i) {
-        if (a.samples[i - 1] < 0.0f && a.samples[i] >= 0.0f)
-            ++crossings;
-    }
-    return crossings / a.durationSeconds();
 }
 
 void put16(std::vector<uint8_t>& v, uint16_t x) {

@@ -16,9 +16,13 @@
 #include "core/media/audiodecoder.h"
 #include "core/media/mediainfo.h"
 #include "core/media/videoreader.h"
+#include "tests/audiotestutil.h"
 
 namespace ls {
 namespace {
+
+using ls::test::sine;
+using ls::test::zeroCrossingHz;
 
 namespace fs = std::filesystem;
 
@@ -105,15 +109,6 @@ std::string garbageFile() {
         if (!haveFfmpeg())                                  \
             GTEST_SKIP() << "ffmpeg CLI not found on PATH"; \
     } while (0)
-
-double zeroCrossingHz(const AudioBuffer& a) {
-    int crossings = 0;
-    for (size_t i = 1; i < a.samples.size(); ++i) {
-        if (a.samples[i - 1] < 0.0f && a.samples[i] >= 0.0f)
-            ++crossings;
-    }
-    return crossings / a.durationSeconds();
-}
 
 void expectError(const Error& e, ErrorCode code, const std::string& path) {
     EXPECT_EQ(e.code, code) << e.message;

@@ -14,6 +14,7 @@
 #include "core/base/json.h"
 #include "core/base/npyarray.h"
 #include "core/base/rng.h"
+#include "core/metrics/synchrony.h"
 #include "core/motion/flamejson.h"
 #include "core/motion/l2ldataset.h"
 #include "core/synth/conversation.h"
@@ -73,24 +74,6 @@ double rms(const std::vector<float>& x, long from, long to) {
     for (long i = from; i < to; ++i)
         e += double(x[size_t(i)]) * x[size_t(i)];
     return to > from ? std::sqrt(e / double(to - from)) : 0.0;
-}
-
-double correlation(const std::vector<double>& a, const std::vector<double>& b) {
-    const size_t n = std::min(a.size(), b.size());
-    double ma = 0, mb = 0;
-    for (size_t i = 0; i < n; ++i) {
-        ma += a[i];
-        mb += b[i];
-    }
-    ma /= double(n);
-    mb /= double(n);
-    double sab = 0, saa = 0, sbb = 0;
-    for (size_t i = 0; i < n; ++i) {
-        sab += (a[i] - ma) * (b[i] - mb);
-        saa += (a[i] - ma) * (a[i] - ma);
-        sbb += (b[i] - mb) * (b[i] - mb);
-    }
-    return sab / std::sqrt(saa * sbb);
 }
 
 // Head-down velocity energy of the listener: the nod signal with sway and posture removed
@@ -401,7 +384,7 @@ TEST(Conversation, SpeakerMotionFollowsSpeechAndListenerJawStaysStill) {
         jaw.push_back(conv.speaker.jaw(t).x());
         listenerJaw.push_back(conv.listener.jaw(t).x());
     }
-    EXPECT_GT(correlation(loudness, jaw), 0.5);
+    EXPECT_GT(pearson(loudness, jaw), 0.5);
     const auto [jmin, jmax] = std::minmax_element(jaw.begin(), jaw.end());
     EXPECT_GT(*jmax - *jmin, 0.15);
     const auto [lmin, lmax] = std::minmax_element(listenerJaw.begin(), listenerJaw.end());
