@@ -1,0 +1,231 @@
+#include "core/session/session.h"
+
+#include <algorithm>
+#include <set>
+
+#include "core/audio/melspectrogram.h"
+#include "core/base/rng.h"
+
+namespace ls {
+
+namespace {
+
+constexpr uint64_t kResampleAllSalt = 0xa11'5eedULL;
+
+bool sameEntry(const TokenEntry& a, const TokenEntry& b) {
+    return a.code == b.code && a.probability == b.probability && a.pinned == b.pinned &&
+           a.seed == b.seed && a.origin == b.origin;
+}
+
+bool sameSampling(const SamplingParams& a, const SamplingParams& b) {
+    return a.temperature == b.temperature && a.topP == b.topP;
+}
+
+std::vector<int> sortedUnique(std::vector<int> v) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+    return v;
+}
+
+}  // namespace
+
+struct Session::Impl {
+    std::shared_ptr<const Clip> clip;
+    std::shared_ptr<const ModelBundle> bundle;
+    std::string modelPath;
+    uint64_t seed = 0;
+    std::unique_ptr<Generator> generator;
+
+    std::vector<int> changedSince(const std::vector<TokenEntry>& before) const {
+        std::vector<int> out;
+        const auto& now = generator->tokens();
+        for (size_t k = 0; k < now.size(); ++k)
+            if (now[k].code != before[k].code)
+                out.push_back(int(k));
+        return out;
+    }
+};
+
+Session::Session() : m_impl(std::make_unique<Impl>()) {}
+Session::~Session() = default;
+
+Result<std::unique_ptr<Session>> Session::create(std::shared_ptr<const Clip> clip,
+                                                 std::shared_ptr<const ModelBundle> bundle,
+                                                 std::string modelPath, uint64_t seed,
+                                                 Progress& progress) {
+    if (!clip || !bundle)
+        return makeError(ErrorCode::InvalidArgument, "a session needs a clip and a model");
+    const SpeakerInput input = bundle->config().predictor.speakerInput;
+    const MotionSequence* speaker = clip->speakerMotion ? &*clip->speakerMotion : nullptr;
+    if (input != SpeakerInput::Audio && !speaker)
+        return makeError(ErrorCode::NotFound,
+                         (modelPath.empty() ? bundle->id() : modelPath) + ": model " +
+                             bundle->id() + " uses speaker " + speakerInputName(input) +
+                             " input and the clip '" + clip->name() +
+                             "' has no speaker motion track: add one (or a video to track) or "
+                             "choose an audio-only model");
+    
+    const Eigen::MatrixXf mel =
+        MelSpectrogram(bundle->config().audio).computeForMotion(clip->audio, clip->frames);
+    if (progress.isCancelled())
+        return makeError(ErrorCode::Cancelled, "cancelled");
+    const MotionSequence* motion = input == SpeakerInput::Audio ? nullptr : speaker;
+    SubProgress genProgress(progress, 0, 100, 100);
+    LS_ASSIGN_OR_RETURN(Generator generator,
+                        Generator::create(bundle, mel, motion, seed, genProgress));
+    std::unique_ptr<Session> session(new Session());
+    session->m_impl->clip = std::move(clip);
+    session->m_impl->bundle = std::move(bundle);
+    session->m_impl->modelPath = std::move(modelPath);
+    session->m_impl->seed = seed;
+    session->m_impl->generator = std::make_unique<Generator>(std::move(generator));
+    return session;
+}
+
+const Clip& Session::clip() const {
+    return *m_impl->clip;
+}
+std::shared_ptr<const Clip> Session::sharedClip() const {
+    return m_impl->clip;
+}
+const ModelBundle& Session::bundle() const {
+    return *m_impl->bundle;
+}
+std::shared_ptr<const ModelBundle> Session::sharedBundle() const {
+    return m_impl->bundle;
+}
+const std::string& Session::modelPath() const {
+    return m_impl->modelPath;
+}
+uint64_t Session::seed() const {
+    return m_impl->seed;
+}
+int Session::windowCount() const {
+    return m_impl->generator->windowCount();
+}
+int Session::frameCount() const {
+    return m_impl->generator->frameCount();
+}
+bool Session::generated() const {
+    const auto& t = tokens();
+    return !t.empty() &&
+           std::all_of(t.begin(), t.end(), [](const TokenEntry& e) { return e.code >= 0; });
+}
+const std::vector<TokenEntry>& Session::tokens() const {
+    return m_impl->generator->tokens();
+}
+SamplingParams Session::sampling(int window) const {
+    return m_impl->generator->sampling(window);
+}
+std::vector<float> Session::distribution(int window) const {
+    return m_impl->generator->distribution(window);
+}
+
+Status Session::generate(Progress& progress) {
+    return m_impl->generator->generate(progress);
+}
+
+std::vector<int> Session::resample(const std::vector<int>& windows) {
+    const auto before = tokens();
+    for (int k : sortedUnique(windows)) {
+        if (k < 0 || k >= windowCount() || tokens()[size_t(k)].pinned)
+            continue;
+        m_impl->generator->resample(k);
+    }
+    return m_impl->changedSince(before);
+}
+
+std::vector<int> Session::resampleAllUnpinned() {
+    const auto before = tokens();
+    Generator& g = *m_impl->generator;
+    for (int k = 0; k < g.windowCount(); ++k) {
+        TokenEntry e = g.tokens()[size_t(k)];
+        if (e.pinned)
+            continue;
+        // Like Generator::resample, the next seed follows from the current one alone, so a
+        // saved project goes on exactly as it would have without the save.
+        e.seed = mixSeed(e.seed, kResampleAllSalt);
+        e.origin = TokenOrigin::Sampled;
+        e.code = -1;  // forces generate() to derive it again
+        g.restoreWindow(k, e);
+    }
+    (void)g.generate();  // nullProgress cannot cancel
+    return m_impl->changedSince(before);
+}
+
+std::vector<int> Session::setPinned(const std::vector<int>& windows, bool pinned) {
+    for (int k : sortedUnique(windows))
+        if (k >= 0 && k < windowCount())
+            m_impl->generator->setPinned(k, pinned);
+    return {};
+}
+
+std::vector<int> Session::setToken(int window, int code) {
+    if (window < 0 || window >= windowCount() || code < 0 ||
+        code >= bundle().config().vq.codebookSize)
+        return {};
+    const auto before = tokens();
+    m_impl->generator->setToken(window, code);
+    return m_impl->changedSince(before);
+}
+
+std::vector<int> Session::applyTake(int window, const Take& take) {
+    if (window < 0 || window >= windowCount())
+        return {};
+    const auto before = tokens();
+    m_impl->generator->applyTake(window, take);
+    return m_impl->changedSince(before);
+}
+
+std::vector<int> Session::setSampling(int begin, int end, const SamplingParams& params) {
+    const auto before = tokens();
+    m_impl->generator->setSampling(begin, end, params);
+    return m_impl->changedSince(before);
+}
+
+std::vector<Take> Session::takes(int window, int n, int round) const {
+    if (window < 0 || window >= windowCount() || n <= 0)
+        return {};
+    return m_impl->generator->takes(window, n, uint64_t(round) + 1);
+}
+
+TrackState Session::state() const {
+    TrackState s;
+    s.tokens = tokens();
+    s.sampling.reserve(s.tokens.size());
+    for (int k = 0; k < windowCount(); ++k)
+        s.sampling.push_back(sampling(k));
+    return s;
+}
+
+Result<std::vector<int>> Session::restore(const TrackState& state) {
+    const int n = windowCount();
+    if (int(state.tokens.size()) != n || int(state.sampling.size()) != n)
+        return makeError(ErrorCode::InvalidArgument,
+                         "track state has " + std::to_string(state.tokens.size()) +
+                             " windows, the session " + std::to_string(n));
+    const auto before = tokens();
+    Generator& g = *m_impl->generator;
+    // Sampling first (it re-derives), then every window exactly as saved.
+    for (int k = 0; k < n;) {
+        int end = k + 1;
+        while (end < n && sameSampling(state.sampling[size_t(end)], state.sampling[size_t(k)]))
+            ++end;
+        bool differs = false;
+        for (int j = k; j < end && !differs; ++j)
+            differs = !sameSampling(g.sampling(j), state.sampling[size_t(k)]);
+        if (differs)
+            g.setSampling(k, end, state.sampling[size_t(k)]);
+        k = end;
+    }
+    for (int k = 0; k < n; ++k)
+        if (!sameEntry(g.tokens()[size_t(k)], state.tokens[size_t(k)]))
+            g.restoreWindow(k, state.tokens[size_t(k)]);
+    return m_impl->changedSince(before);
+}
+
+const MotionSequence& Session::motion() {
+    return m_impl->generator->motion();
+}
+
+}  // namespace ls

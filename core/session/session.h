@@ -1,0 +1,82 @@
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/base/progress.h"
+#include "core/base/result.h"
+#include "core/model/generator.h"
+#include "core/model/modelbundle.h"
+#include "core/session/clip.h"
+
+namespace ls {
+
+// Everything an edit can change: the token track and the per-window sampling settings. Undo
+// stores one of these before and after an edit; project files store one.
+struct TrackState {
+    std::vector<TokenEntry> tokens;
+    std::vector<SamplingParams> sampling;
+};
+
+// The editing session the studio drives (ARCHITECTURE.md): a clip, a model bundle and the
+// generator holding the token track. Edits are pure operations on the track that return the
+// windows whose token changed; state()/restore() give undo exact snapshots. Not thread-safe:
+// one thread at a time (the studio runs generate() on a worker while the GUI waits).
+class Session final {
+public:
+    // Builds the audio features for the bundle and the generator. The bundle must suit the clip:
+    // a model that needs speaker motion on a clip without a motion track gives NotFound ("model
+    // X uses speaker audio and motion; the clip has no speaker motion track: ..."). Nothing is
+    // generated yet (tokens are -1) until generate().
+    static Result<std::unique_ptr<Session>> create(std::shared_ptr<const Clip> clip,
+                                                   std::shared_ptr<const ModelBundle> bundle,
+                                                   std::string modelPath, uint64_t seed,
+                                                   Progress& progress = nullProgress());
+    ~Session();
+
+    const Clip& clip() const;
+    std::shared_ptr<const Clip> sharedClip() const;
+    const ModelBundle& bundle() const;
+    std::shared_ptr<const ModelBundle> sharedBundle() const;
+    const std::string& modelPath() const;
+    uint64_t seed() const;
+    int windowCount() const;
+    int frameCount() const;
+    bool generated() const;
+
+    const std::vector<TokenEntry>& tokens() const;
+    SamplingParams sampling(int window) const;
+    // The window's full distribution (K values, after temperature) for display.
+    std::vector<float> distribution(int window) const;
+
+    // Derives every unpinned window. Cancellable; on cancel the track keeps what was derived.
+    Status generate(Progress& progress = nullProgress());
+
+    // Edits. Each returns the windows whose token changed (sorted, unique). Out-of-range
+    // windows are ignored; pinned windows never change except by setToken / applyTake /
+    // setPinned on them.
+    std::vector<int> resample(const std::vector<int>& windows);
+    std::vector<int> resampleAllUnpinned();
+    std::vector<int> setPinned(const std::vector<int>& windows, bool pinned);
+    std::vector<int> setToken(int window, int code);
+    std::vector<int> applyTake(int window, const Take& take);
+    std::vector<int> setSampling(int begin, int end, const SamplingParams& params);
+    // n candidates for a window; `round` picks a fresh set (0, 1, 2, ...). Changes nothing.
+    std::vector<Take> takes(int window, int n, int round = 0) const;
+
+    TrackState state() const;
+    // Makes the track exactly `state` (same tokens, seeds, pins, probabilities and sampling).
+    // Returns the windows whose token changed. InvalidArgument when the window count differs.
+    Result<std::vector<int>> restore(const TrackState& state);
+
+    // The listener motion (frameCount() frames, 30 fps), decoded lazily.
+    const MotionSequence& motion();
+
+private:
+    Session();
+    struct Impl;
+    std::unique_ptr<Impl> m_impl;
+};
+
+}  // namespace ls

@@ -1,0 +1,282 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "core/audio/audiobuffer.h"
+#include "core/base/fileio.h"
+#include "core/base/npyarray.h"
+#include "core/motion/flamejson.h"
+#include "core/session/project.h"
+#include "core/session/session.h"
+#include "core/session/sessionexport.h"
+#include "tests/testutil.h"
+
+using namespace ls;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kModel = std::string(LS_SOURCE_DIR) + "/models/studio.lsm";
+
+// A speech-like clip: syllable bursts of a harmonic tone with pauses, and a speaker nodding.
+ClipSources writeClip(const std::string& dir, double seconds, int motionFrames = -1) {
+    AudioBuffer audio;
+    audio.sampleRate = kModelSampleRate;
+    const int n = int(seconds * audio.sampleRate);
+    audio.samples.resize(size_t(n));
+    for (int i = 0; i < n; ++i) {
+        const double t = double(i) / audio.sampleRate;
+        const double envelope = std::fmod(t, 1.5) < 1.0 ? std::pow(std::sin(M_PI * t * 4), 2) : 0;
+        audio.samples[size_t(i)] = float(
+            0.3 * envelope * (std::sin(2 * M_PI * 140 * t) + 0.5 * std::sin(2 * M_PI * 280 * t)));
+    }
+    ClipSources s;
+    s.audio = dir + "/speech.wav";
+    EXPECT_TRUE(writeWav(s.audio, audio).ok());
+    const int frames = motionFrames > 0 ? motionFrames : int(std::lround(seconds * kDefaultFps));
+    MotionSequence motion(frames);
+    for (int t = 0; t < frames; ++t) {
+        motion.data()(t, kRotationOffset) = float(0.1 * std::sin(t * 0.2));
+        motion.data()(t, 1) = float(std::sin(t * 0.05));
+    }
+    s.speakerMotion = dir + "/speaker.json";
+    EXPECT_TRUE(writeFlameJson(s.speakerMotion, FlameSequence{motion, "{}"}).ok());
+    return s;
+}
+
+std::shared_ptr<const ModelBundle> model() {
+    static auto bundle = ModelBundle::load(kModel);
+    EXPECT_TRUE(bundle.ok()) << bundle.error().message;
+    return *bundle;
+}
+
+std::unique_ptr<Session> makeSession(const ClipSources& sources, uint64_t seed = 7) {
+    auto clip = Clip::load(sources);
+    EXPECT_TRUE(clip.ok()) << clip.error().message;
+    auto session =
+        Session::create(std::make_shared<const Clip>(std::move(*clip)), model(), kModel, seed);
+    EXPECT_TRUE(session.ok()) << session.error().message;
+    EXPECT_TRUE((*session)->generate().ok());
+    return std::move(*session);
+}
+
+std::vector<int> codes(const Session& s) {
+    std::vector<int> out;
+    for (const TokenEntry& e : s.tokens())
+        out.push_back(e.code);
+    return out;
+}
+
+}  // namespace
+
+TEST(Clip, LoadsAudioAndTracks) {
+    const auto dir = test::scratchDir("session_clip");
+    auto clip = Clip::load(writeClip(dir, 4.0));
+    ASSERT_TRUE(clip.ok()) << clip.error().message;
+    EXPECT_EQ(clip->frames, 120);
+    ASSERT_TRUE(clip->speakerMotion.has_value());
+    EXPECT_EQ(clip->speakerMotion->frames(), 120);
+    EXPECT_FALSE(clip->groundTruth.has_value());
+    EXPECT_EQ(clip->name(), "speech");
+}
+
+TEST(Clip, NamedErrors) {
+    const auto dir = test::scratchDir("session_clip_errors");
+    ClipSources s = writeClip(dir, 4.0, 200);  // motion 6.7 s vs audio 4 s
+    auto mismatch = Clip::load(s);
+    ASSERT_FALSE(mismatch.ok());
+    EXPECT_EQ(mismatch.error().code, ErrorCode::Mismatch);
+    EXPECT_NE(mismatch.error().message.find("speaker.json"), std::string::npos);
+
+    auto none = Clip::load(ClipSources{});
+    ASSERT_FALSE(none.ok());
+    EXPECT_EQ(none.error().code, ErrorCode::InvalidArgument);
+
+    ClipSources missing;
+    missing.audio = dir + "/nope.wav";
+    auto io = Clip::load(missing);
+    ASSERT_FALSE(io.ok());
+    EXPECT_NE(io.error().message.find("nope.wav"), std::string::npos);
+}
+
+TEST(Session, ModelNeedingMotionRefusesAudioOnlyClip) {
+    const auto dir = test::scratchDir("session_audio_only");
+    ClipSources s = writeClip(dir, 3.0);
+    s.speakerMotion.clear();
+    auto clip = Clip::load(s);
+    ASSERT_TRUE(clip.ok());
+    auto session =
+        Session::create(std::make_shared<const Clip>(std::move(*clip)), model(), kModel, 1);
+    ASSERT_FALSE(session.ok());
+    EXPECT_EQ(session.error().code, ErrorCode::NotFound);
+    EXPECT_NE(session.error().message.find("no speaker motion track"), std::string::npos);
+}
+
+TEST(Session, EditsAreUndoneExactlyByRestore) {
+    const auto dir = test::scratchDir("session_undo");
+    auto session = makeSession(writeClip(dir, 8.0));
+    ASSERT_TRUE(session->generated());
+    const MotionMatrix original = session->motion().data();
+    const TrackState before = session->state();
+
+    // Resample window 3 until its token changes (each resample draws a new seed).
+    std::vector<int> changed;
+    for (int i = 0; i < 20 && changed.empty(); ++i)
+        changed = session->resample({3});
+    ASSERT_FALSE(changed.empty());
+    EXPECT_EQ(changed.front(), 3);
+    EXPECT_NE(session->motion().data(), original);
+    const TrackState after = session->state();
+
+    auto undone = session->restore(before);
+    ASSERT_TRUE(undone.ok());
+    EXPECT_EQ(codes(*session), [&] {
+        std::vector<int> c;
+        for (const auto& e : before.tokens)
+            c.push_back(e.code);
+        return c;
+    }());
+    EXPECT_EQ(session->motion().data(), original);  // bit-identical
+
+    ASSERT_TRUE(session->restore(after).ok());
+    EXPECT_EQ(session->state().tokens[3].seed, after.tokens[3].seed);
+    EXPECT_EQ(session->tokens()[3].code, after.tokens[3].code);
+}
+
+TEST(Session, PinnedWindowsSurviveResampleAll) {
+    const auto dir = test::scratchDir("session_pins");
+    auto session = makeSession(writeClip(dir, 8.0));
+    session->setPinned({4}, true);
+    const TokenEntry pinned = session->tokens()[4];
+    const auto before = codes(*session);
+    const auto changed = session->resampleAllUnpinned();
+    EXPECT_EQ(session->tokens()[4].code, pinned.code);
+    EXPECT_EQ(session->tokens()[4].seed, pinned.seed);
+    EXPECT_TRUE(session->tokens()[4].pinned);
+    EXPECT_GT(changed.size(), size_t(session->windowCount() / 3));
+    EXPECT_EQ(std::find(changed.begin(), changed.end(), 4), changed.end());
+    EXPECT_NE(codes(*session), before);
+    // Resampling a pinned window does nothing.
+    EXPECT_TRUE(session->resample({4}).empty());
+}
+
+TEST(Session, TakesAndSetToken) {
+    const auto dir = test::scratchDir("session_takes");
+    auto session = makeSession(writeClip(dir, 6.0));
+    const auto before = codes(*session);
+    const auto takes = session->takes(2, 4);
+    ASSERT_EQ(takes.size(), 4u);
+    EXPECT_EQ(codes(*session), before);  // takes change nothing
+    EXPECT_NE(session->takes(2, 4, 1)[0].seed, takes[0].seed);
+    session->applyTake(2, takes[1]);
+    EXPECT_EQ(session->tokens()[2].code, takes[1].code);
+    EXPECT_TRUE(session->tokens()[2].pinned);
+    session->setToken(5, 17);
+    EXPECT_EQ(session->tokens()[5].code, 17);
+    EXPECT_EQ(session->tokens()[5].origin, TokenOrigin::Manual);
+    EXPECT_TRUE(session->setToken(5, 100000).empty());  // out of range: ignored
+}
+
+TEST(Project, RoundTripReproducesMotionBitIdentically) {
+    const auto dir = test::scratchDir("session_project");
+    auto session = makeSession(writeClip(dir, 8.0), 11);
+    session->resample({1, 6});
+    session->setPinned({2}, true);
+    session->setSampling(3, 8, SamplingParams{0.9, 0.8});
+    session->setToken(9, 5);
+    const MotionMatrix motion = session->motion().data();
+    const std::string path = dir + "/take.lsproj";
+    ASSERT_TRUE(writeProject(path, projectFromSession(*session)).ok());
+
+    auto text = readFileText(path);
+    ASSERT_TRUE(text.ok());
+    EXPECT_NE(text->find("\"speech.wav\""), std::string::npos) << "paths stored relative";
+
+    auto project = readProject(path);
+    ASSERT_TRUE(project.ok()) << project.error().message;
+    auto reopened = openProject(*project);
+    ASSERT_TRUE(reopened.ok()) << reopened.error().message;
+    EXPECT_EQ(codes(**reopened), codes(*session));
+    EXPECT_TRUE((*reopened)->tokens()[2].pinned);
+    EXPECT_DOUBLE_EQ((*reopened)->sampling(4).temperature, 0.9);
+    EXPECT_DOUBLE_EQ((*reopened)->sampling(2).temperature, session->sampling(2).temperature);
+    EXPECT_EQ((*reopened)->motion().data(), motion);
+
+    // The project moves with its folder.
+    const std::string moved = test::scratchDir("session_project_moved");
+    for (const auto& f : fs::directory_iterator(dir))
+        fs::copy(f.path(), fs::path(moved) / f.path().filename());
+    auto movedProject = readProject(moved + "/take.lsproj");
+    ASSERT_TRUE(movedProject.ok());
+    EXPECT_EQ(fs::path(movedProject->clip.audio).parent_path(), fs::path(moved));
+}
+
+TEST(Project, BadFilesGiveNamedErrors) {
+    const auto dir = test::scratchDir("session_project_bad");
+    auto session = makeSession(writeClip(dir, 4.0));
+    const std::string good = projectToJson(projectFromSession(*session), dir);
+    struct Case {
+        std::string from, to;
+        ErrorCode code;
+        std::string mentions;
+    };
+    const std::vector<Case> cases = {
+        {"listener-studio/project", "something/else", ErrorCode::Format, "format"},
+        {"\"version\": 1", "\"version\": 9", ErrorCode::Unsupported, "version 9"},
+        {"\"pinned\": false", "\"pinned\": 3", ErrorCode::Format, "windows[0]"},
+        {"\"origin\": \"sampled\"", "\"origin\": \"magic\"", ErrorCode::Format, "magic"},
+        {"\"top_p\": 0.9", "\"top_p\": 7.0", ErrorCode::Value, "sampling[0]"},
+    };
+    for (const Case& c : cases) {
+        std::string text = good;
+        const size_t at = text.find(c.from);
+        ASSERT_NE(at, std::string::npos) << c.from;
+        text.replace(at, c.from.size(), c.to);
+        auto p = parseProject(text, "x.lsproj", dir);
+        ASSERT_FALSE(p.ok()) << c.to;
+        EXPECT_EQ(p.error().code, c.code) << p.error().message;
+        EXPECT_NE(p.error().message.find("x.lsproj"), std::string::npos);
+        EXPECT_NE(p.error().message.find(c.mentions), std::string::npos) << p.error().message;
+    }
+    auto truncated = parseProject(good.substr(0, good.size() / 2), "x.lsproj", dir);
+    ASSERT_FALSE(truncated.ok());
+
+    // A project made with another model.
+    auto project = parseProject(good, "x.lsproj", dir);
+    ASSERT_TRUE(project.ok());
+    project->modelId = "studio-00000000";
+    auto opened = openProject(*project);
+    ASSERT_FALSE(opened.ok());
+    EXPECT_EQ(opened.error().code, ErrorCode::Mismatch);
+    EXPECT_NE(opened.error().message.find("studio-00000000"), std::string::npos);
+}
+
+TEST(SessionExport, FlameJsonAndNpy) {
+    const auto dir = test::scratchDir("session_export");
+    auto session = makeSession(writeClip(dir, 4.0));
+    session->setPinned({1}, true);
+    ASSERT_TRUE(exportFlameJson(*session, dir + "/out.json").ok());
+    auto back = readFlameJson(dir + "/out.json");
+    ASSERT_TRUE(back.ok());
+    EXPECT_EQ(back->motion.data(), session->motion().data());
+    EXPECT_NE(back->provenanceJson.find("\"pins\":[1]"), std::string::npos);
+
+    ASSERT_TRUE(exportL2LNpy(*session, dir + "/out.npy").ok());
+    auto npy = readNpy(dir + "/out.npy");
+    ASSERT_TRUE(npy.ok());
+    EXPECT_EQ(npy->shape, (std::vector<size_t>{1, 120, 184}));
+    auto motion = readMotionFile(dir + "/out.npy");
+    ASSERT_TRUE(motion.ok());
+    EXPECT_EQ(motion->data(), session->motion().data());
+}
+
+TEST(Recovery, FilesInTheRecoveryDirectory) {
+    const auto dir = test::scratchDir("session_recovery");
+    ASSERT_TRUE(writeFileAtomic(dir + "/a.lsproj", std::string("{}")).ok());
+    ASSERT_TRUE(writeFileAtomic(dir + "/b.txt", std::string("x")).ok());
+    EXPECT_EQ(recoveryFiles(dir), std::vector<std::string>{dir + "/a.lsproj"});
+    setenv("LS_RECOVERY_DIR", dir.c_str(), 1);
+    EXPECT_EQ(recoveryDirectory(), dir);
+    unsetenv("LS_RECOVERY_DIR");
+}
