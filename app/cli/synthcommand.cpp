@@ -4,7 +4,9 @@
 
 #include "app/cli/cliprogress.h"
 #include "app/cli/commands.h"
+#include "core/media/audiodecoder.h"
 #include "core/synth/corpus.h"
+#include "core/synth/speechanalysis.h"
 #include "core/synth/synthconfig.h"
 
 namespace ls::cli {
@@ -20,7 +22,34 @@ struct SynthOptions {
     bool force = false;
     bool printConfig = false;
     bool seedGiven = false;
+    std::string speech;
 };
+
+int runSpeech(const SynthOptions& o, const SynthConfig& config, uint64_t seed) {
+    CliProgress progress;
+    auto audio = decodeAudio(o.speech, config.sampleRate, progress);
+    if (!audio.ok()) {
+        std::fprintf(stderr, "listener-cli synth: %s\n", audio.error().message.c_str());
+        return 1;
+    }
+    const SpeechAnalysis analysis = analyseSpeech(*audio);
+    if (auto s = writeSpeechConversation(config, *audio, o.speech, seed, o.out); !s.ok()) {
+        std::fprintf(stderr, "listener-cli synth: %s\n", s.error().message.c_str());
+        return 1;
+    }
+    int utterances = 0, emphasis = 0;
+    for (const auto& seg : analysis.segments)
+        utterances += seg.kind == "utterance";
+    for (const auto& syl : analysis.syllables)
+        emphasis += syl.emphasis;
+    std::printf(
+        "%s: %.1f s, %d utterances, %zu syllables (%d emphasised), %zu pauses, %zu laughs\n",
+        o.speech.c_str(), analysis.duration, utterances, analysis.syllables.size(), emphasis,
+        analysis.pauses.size(), analysis.laughs.size());
+    std::printf("wrote the speaker and planted listener (seed %llu) to %s\n",
+                (unsigned long long)seed, o.out.c_str());
+    return 0;
+}
 
 int runSynth(const SynthOptions& o) {
     SynthConfig config;
@@ -64,6 +93,8 @@ int runSynth(const SynthOptions& o) {
                      o.out.c_str());
         return 1;
     }
+    if (!o.speech.empty())
+        return runSpeech(o, config, seed);
     CliProgress progress;
     auto status = writeCorpus(config, seed, o.out, progress);
     if (!status.ok()) {
@@ -103,6 +134,11 @@ void addSynthCommand(CLI::App& app, int& exitCode) {
         ->check(CLI::NonNegativeNumber);
     cmd->add_option("--seconds", options->seconds, "Override the length of each conversation (s)")
         ->check(CLI::PositiveNumber);
+    cmd->add_option("--speech", options->speech,
+                    "A real recording (any media file): write one conversation whose speaker "
+                    "is this recording, with utterances, pauses, emphasis and laughs derived "
+                    "from its energy and pitch, instead of a synthetic corpus")
+        ->check(CLI::ExistingFile);
     cmd->add_flag("--force", options->force, "Write into a non-empty output folder");
     cmd->add_flag("--print-config", options->printConfig,
                   "Print the effective config as JSON and exit");

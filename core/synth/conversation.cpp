@@ -1,4 +1,5 @@
 #include "core/synth/conversation.h"
+#include "core/synth/speechanalysis.h"
 
 #include <algorithm>
 #include <array>
@@ -761,6 +762,71 @@ Conversation generateConversation(const SynthConfig& config, uint64_t seed) {
     conv.seed = seed;
     conv.segments = st.segments;
     conv.speakerAudio = synthAudio(st, config, config.conversationSamples(), voiceRng);
+    conv.speaker = speakerMotion(st, config, frames, speakerRng);
+    conv.events = plantCues(st, frames, config.fps);
+    conv.listener = listenerMotion(conv.events, config, frames, seed, listenerRng);
+    if (config.smoothMotion) {
+        conv.speaker = bilateralSmooth(conv.speaker);
+        conv.listener = bilateralSmooth(conv.listener);
+    }
+    return conv;
+}
+
+namespace {
+
+// The analysed recording in the generator's own terms. Vowel openness follows loudness (a
+// louder syllable opens the jaw wider), so the speaker's jaw tells the same story as the audio.
+Structure structureFromSpeech(const SpeechAnalysis& a) {
+    Structure st;
+    st.segments = a.segments;
+    st.pauses = a.pauses;
+    for (const AnalysedSyllable& s : a.syllables) {
+        Syllable syl;
+        syl.start = s.start;
+        syl.end = std::max(s.end, s.start + 0.02);
+        syl.voicedStart = syl.start;
+        syl.unvoiced = s.voicedFraction < 0.3;
+        syl.emphasis = s.emphasis;
+        const double openness = std::clamp(1.0 + s.peakDb / 20.0, 0.3, 1.0);
+        size_t best = 0;
+        for (size_t v = 1; v < kVowels.size(); ++v)
+            if (std::abs(kVowels[v].openness - openness) <
+                std::abs(kVowels[best].openness - openness))
+                best = v;
+        syl.vowel = int(best);
+        syl.f0Start = syl.f0End = s.f0 > 0 ? s.f0 : a.medianF0;
+        syl.gain = std::pow(10.0, s.peakDb / 20.0);
+        st.syllables.push_back(syl);
+    }
+    for (const auto& l : a.laughs) {
+        Laugh laugh;
+        laugh.start = l.start;
+        laugh.end = l.end;
+        laugh.pulses = l.pulses;
+        st.laughs.push_back(std::move(laugh));
+    }
+    return st;
+}
+
+}  // namespace
+
+Conversation conversationFromSpeech(const SynthConfig& config, const AudioBuffer& speech,
+                                    uint64_t seed) {
+    if (Status s = config.validate("synth config"); !s.ok())
+        throw std::invalid_argument(s.error().describe());
+    const AudioBuffer audio =
+        speech.sampleRate == config.sampleRate ? speech : resampleAudio(speech, config.sampleRate);
+    const int frames = std::max(1, int(std::lround(audio.durationSeconds() * config.fps)));
+    const size_t samples = size_t(std::llround(frames * double(config.sampleRate) / config.fps));
+
+    Rng speakerRng(mixSeed(seed, kSpeakerStream));
+    Rng listenerRng(mixSeed(seed, kListenerStream));
+    const Structure st = structureFromSpeech(analyseSpeech(audio));
+    Conversation conv;
+    conv.seed = seed;
+    conv.segments = st.segments;
+    conv.speakerAudio = audio;
+    conv.speakerAudio.samples.resize(samples, 0.0f);
     conv.speaker = speakerMotion(st, config, frames, speakerRng);
     conv.events = plantCues(st, frames, config.fps);
     conv.listener = listenerMotion(conv.events, config, frames, seed, listenerRng);

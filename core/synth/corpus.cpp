@@ -1,4 +1,5 @@
 #include "core/synth/corpus.h"
+#include "core/synth/speechanalysis.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -339,6 +340,20 @@ Status writeCorpus(const SynthConfig& config, uint64_t seed, const std::string& 
                                                          {"seed", seed},
                                                          {"config", configJson}}));
     progress.update(total, total, "done");
+    tracker.commit();
+    return {};
+}
+
+Status writeSpeechConversation(const SynthConfig& config, const AudioBuffer& speech,
+                               const std::string& speechName, uint64_t seed,
+                               const std::string& outDir) {
+    LS_TRY(config.validate("synth config"));
+    if (speech.samples.empty())
+        return makeError(ErrorCode::Value, speechName + ": the recording is empty");
+    const Conversation conv = conversationFromSpeech(config, speech, seed);
+    OutputTracker tracker;
+    const std::string id = "speech/" + fs::path(speechName).stem().string();
+    LS_TRY(writeConversationFiles(conv, id, outDir, config, seed, tracker));
     tracker.commit();
     return {};
 }

@@ -42,4 +42,12 @@ Json conversationEventsJson(const Conversation& conversation, const std::string&
 Status writeCorpus(const SynthConfig& config, uint64_t seed, const std::string& outDir,
                    Progress& progress = nullProgress());
 
+// One conversation whose speaker is a real recording (conversationFromSpeech) written to
+// `outDir` as speaker.wav, speaker_motion.npy, listener_motion.npy, speaker.json, listener.json
+// and events.json (the layout of one conversations/<split>/conv_NNN folder). `speechName`
+// names the recording in provenance. Files written before a failure are removed.
+Status writeSpeechConversation(const SynthConfig& config, const AudioBuffer& speech,
+                               const std::string& speechName, uint64_t seed,
+                               const std::string& outDir);
+
 }  // namespace ls
