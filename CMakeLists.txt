@@ -32,6 +32,9 @@ target_compile_options(ls_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter
 include(cmake/LsHelpers.cmake)
 
 add_subdirectory(core)
+if(LS_BUILD_STUDIO)
+  add_subdirectory(widgets)
+endif()
 add_subdirectory(app)
 
 if(LS_BUILD_TESTS)

@@ -32,11 +32,23 @@ void print(const ModelBenchmark& b, bool reference) {
     row("decode + re-encode + predict step", b.fullStepMs, "ms", kRefStepMs, true);
     std::printf("  generation and resampling with model: %s\n", b.generationModel.c_str());
     row("generate 60 s of listener motion", b.generate60sSeconds, "s", kRef60sSeconds, true);
+    row("  speaker side, whole clip, batched", b.speakerEncodeMs, "ms", 0, true);
+    row("  predictor step, per window", b.stepMsPerWindow, "ms", 0, true);
+    std::printf("  %-42s %9.2f %-6s  (%d spans, %.2f ms each; %d windows)\n",
+                "  decoding, all spans batched", b.decodeMs, "ms", b.spans, b.decodeMsPerSpan,
+                b.windows);
     row("resample one window + redecode, p50", b.resampleP50Ms, "ms", 0, true);
     row("resample one window + redecode, p95", b.resampleP95Ms, "ms", 0, true);
+    std::printf("  %-42s %9.1f steps, %.1f spans decoded\n", "  per resample, mean",
+                b.resampleStepsMean, b.resampleSpansMean);
+    row("resample, next windows pinned, p50", b.resampleBoundedP50Ms, "ms", 0, true);
+    row("resample, next windows pinned, p95", b.resampleBoundedP95Ms, "ms", 0, true);
     row("VQ-VAE training, batch 32", b.vqTrainSequencesPerSecond, "seq/s", kRefVqTrain, false);
+    std::printf("  %-42s %9.1f / %.1f / %.1f ms\n", "  forward / backward / optimiser step",
+                b.vqTrainForwardMs, b.vqTrainBackwardMs, b.vqTrainOptimizerMs);
     row("predictor training, batch 32", b.predictorTrainSequencesPerSecond, "seq/s",
         kRefPredictorTrain, false);
+    row("float32 matrix product, 2048^3", b.gemmGflops, "GFLOP/s", 0, false);
     row("peak RSS so far", b.peakRssMiB, "MiB", 0, true);
 }
 
@@ -48,6 +60,7 @@ void addBenchCommand(CLI::App& app, int& exitCode) {
         std::vector<std::string> models{"studio=models/studio.lsm"};
         int threads = 2;
         bool quick = false;
+        bool cpuTime = false;
     };
     auto o = std::make_shared<Options>();
     CLI::App* cmd = app.add_subcommand("bench",
@@ -62,6 +75,9 @@ void addBenchCommand(CLI::App& app, int& exitCode) {
            "<config>=<bundle>: a trained bundle for the generation/resample figures of that config")
         ->capture_default_str();
     cmd->add_flag("--quick", o->quick, "Short loops (rough figures; for smoke tests)");
+    cmd->add_flag(
+        "--cpu-time", o->cpuTime,
+        "Time with process CPU time, not the wall clock (a busy machine; use --threads 1)");
     cmd->callback([o, &exitCode]() {
         for (const std::string& name : o->configs) {
             auto config = ModelConfig::load(name);
@@ -82,7 +98,9 @@ void addBenchCommand(CLI::App& app, int& exitCode) {
                     std::fprintf(stderr, "listener-cli bench: %s (using an untrained model)\n",
                                  loaded.error().message.c_str());
             }
-            print(runModelBenchmark(*config, o->threads, o->quick, trained), true);
+            if (o->cpuTime)
+                std::printf("\n(timings are process CPU time)\n");
+            print(runModelBenchmark(*config, o->threads, o->quick, trained, o->cpuTime), true);
         }
     });
 }

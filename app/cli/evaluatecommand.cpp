@@ -1,16 +1,20 @@
-#include <cmath>
+// listener-cli eval (alias: evaluate): the paper's evaluation suite on an L2L split.
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <sstream>
 
+#include "app/cli/cliprogress.h"
 #include "app/cli/commands.h"
-#include "core/audio/audiobuffer.h"
-#include "core/audio/melspectrogram.h"
+#include "app/cli/evalpipeline.h"
 #include "core/base/json.h"
-#include "core/base/rng.h"
-#include "core/metrics/synchrony.h"
-#include "core/model/generator.h"
-#include "core/motion/flamejson.h"
+#include "core/eval/baselines.h"
+#include "core/eval/evalreport.h"
+#include "core/eval/evaluator.h"
+#include "core/eval/modelmethod.h"
+#include "core/model/modelbundle.h"
 
 namespace fs = std::filesystem;
 
@@ -18,164 +22,208 @@ namespace ls::cli {
 
 namespace {
 
-constexpr int kSmile = 1;    // the synthetic corpus's smile component (docs/synthetic.md)
-constexpr int kMaxLag = 60;  // frames, as the paper's TLCC
+using Clock = std::chrono::steady_clock;
 
-std::vector<double> column(const MotionSequence& m, int c) {
-    std::vector<double> v(size_t(m.frames()));
-    for (int t = 0; t < m.frames(); ++t)
-        v[size_t(t)] = m.data()(t, c);
-    return v;
+double since(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-std::vector<float> expression(const MotionSequence& m) {
-    std::vector<float> v;
-    v.reserve(size_t(m.frames()) * kExpressionDims);
-    for (int t = 0; t < m.frames(); ++t)
-        for (int c = 0; c < kExpressionDims; ++c)
-            v.push_back(m.data()(t, c));
-    return v;
+std::vector<std::string> split(const std::string& s) {
+    std::vector<std::string> out;
+    std::stringstream ss(s);
+    std::string item;
+    while (std::getline(ss, item, ','))
+        if (!item.empty())
+            out.push_back(item);
+    return out;
 }
 
-// |d pitch / dt|: how much the head nods at each frame.
-std::vector<double> nodEnergy(const MotionSequence& m) {
-    const std::vector<double> pitch = m.pitchSeries();
-    std::vector<double> v(pitch.size(), 0.0);
-    for (size_t t = 1; t < pitch.size(); ++t)
-        v[t] = std::fabs(pitch[t] - pitch[t - 1]);
-    return v;
-}
-
-void addCurve(std::vector<double>& sum, const std::vector<double>& curve) {
-    if (sum.size() < curve.size())
-        sum.resize(curve.size(), 0.0);
-    for (size_t i = 0; i < curve.size(); ++i)
-        sum[i] += curve[i];
-}
-
-int runEvaluate(const std::string& modelPath, const std::string& dir, uint64_t seed, int samples) {
-    auto bundle = ModelBundle::load(modelPath);
-    if (!bundle.ok()) {
-        std::fprintf(stderr, "listener-cli evaluate: %s\n", bundle.error().message.c_str());
-        return 1;
-    }
-    std::vector<fs::path> conversations;
-    for (const auto& e : fs::recursive_directory_iterator(dir))
-        if (e.is_regular_file() && e.path().filename() == "speaker.wav")
-            conversations.push_back(e.path().parent_path());
-    std::sort(conversations.begin(), conversations.end());
-    if (conversations.empty()) {
-        std::fprintf(
-            stderr,
-            "listener-cli evaluate: %s: no conversations (folders with speaker.wav) found\n",
-            dir.c_str());
-        return 1;
-    }
-    const MelSpectrogram mel((*bundle)->config().audio);
-    const Eigen::VectorXf mean = (*bundle)->listenerStats().mean;
-    double l2Model = 0, l2Mean = 0, plantedLag = 0;
-    int runs = 0, lagEvents = 0;
-    std::vector<double> gtCurve, genCurve, gtNod, genNod;
-    for (const fs::path& conv : conversations) {
-        auto audio = readWav((conv / "speaker.wav").string());
-        auto speaker = readMotionFile((conv / "speaker_motion.npy").string());
-        auto listener = readMotionFile((conv / "listener_motion.npy").string());
-        if (!audio.ok() || !speaker.ok() || !listener.ok()) {
-            std::fprintf(stderr, "listener-cli evaluate: %s: %s\n", conv.c_str(),
-                         (!audio.ok()     ? audio.error()
-                          : !speaker.ok() ? speaker.error()
-                                          : listener.error())
-                             .message.c_str());
-            return 1;
-        }
-        const int frames = listener->frames();
-        // The speaker's pause onsets as an impulse train: the cues the planted listener answers.
-        std::vector<double> cues(size_t(frames), 0.0);
-        if (auto events = readJsonFile((conv / "events.json").string());
-            events.ok() && events->contains("events"))
-            for (const Json& e : (*events)["events"]) {
-                if (e.value("type", "") == "pause_onset" && e.value("frame", -1) >= 0 &&
-                    e.value("frame", -1) < frames)
-                    cues[size_t(e["frame"].get<int>())] = 1.0;
-                if (e.value("lag_frames", -1) >= 0) {
-                    plantedLag += e["lag_frames"].get<double>();
-                    ++lagEvents;
-                }
-            }
-        const Eigen::MatrixXf features = mel.computeForMotion(*audio, frames);
-        MotionSequence meanListener(frames);
-        for (int t = 0; t < frames; ++t)
-            meanListener.data().row(t) = mean.transpose();
-        addCurve(gtCurve, tlcc(column(*speaker, kSmile), column(*listener, kSmile), kMaxLag));
-        addCurve(gtNod, tlcc(cues, nodEnergy(*listener), kMaxLag));
-        for (int s = 0; s < samples; ++s) {
-            auto g =
-                Generator::create(*bundle, features, &*speaker, mixSeed(seed, uint64_t(s + 1)));
-            if (!g.ok() || !g->generate().ok()) {
-                std::fprintf(stderr, "listener-cli evaluate: %s: %s\n", conv.c_str(),
-                             g.ok() ? "generation failed" : g.error().message.c_str());
-                return 1;
-            }
-            const MotionSequence& out = g->motion();
-            l2Model += meanL2(expression(out), expression(*listener), kExpressionDims);
-            l2Mean += meanL2(expression(meanListener), expression(*listener), kExpressionDims);
-            addCurve(genCurve, tlcc(column(*speaker, kSmile), column(out, kSmile), kMaxLag));
-            addCurve(genNod, tlcc(cues, nodEnergy(out), kMaxLag));
-            ++runs;
-        }
-    }
-    std::printf("evaluated %s on %zu conversations x %d samples (%s)\n", (*bundle)->id().c_str(),
-                conversations.size(), samples, dir.c_str());
-    std::printf("  expression L2 per frame: model %.4f, mean-listener baseline %.4f\n",
-                l2Model / runs, l2Mean / runs);
-    const int gtPeak = peakLag(gtCurve), genPeak = peakLag(genCurve);
-    if (gtPeak < 0 || genPeak < 0 || peakLag(gtNod) < 0 || peakLag(genNod) < 0) {
-        std::fprintf(stderr, "listener-cli evaluate: %s: conversations too short for a TLCC\n",
-                     dir.c_str());
-        return 1;
-    }
-    std::printf(
-        "  smile TLCC (speaker -> listener, lags 0..%d): ground truth peak at %d frames (r %.3f), "
-        "generated peak at %d frames (r %.3f)\n",
-        kMaxLag, gtPeak, gtCurve[size_t(gtPeak)] / double(conversations.size()), genPeak,
-        genCurve[size_t(genPeak)] / double(runs));
-    const int gtNodPeak = peakLag(gtNod), genNodPeak = peakLag(genNod);
-    std::printf(
-        "  nod TLCC (speaker pause onsets -> listener |pitch velocity|): ground truth peak at %d "
-        "frames "
-        "(r %.3f), generated peak at %d frames (r %.3f)\n",
-        gtNodPeak, gtNod[size_t(gtNodPeak)] / double(conversations.size()), genNodPeak,
-        genNod[size_t(genNodPeak)] / double(runs));
-    if (lagEvents)
-        std::printf("  planted response lag: mean %.2f frames over %d responses\n",
-                    plantedLag / lagEvents, lagEvents);
-    return 0;
+int fail(const std::string& message) {
+    std::fprintf(stderr, "listener-cli eval: %s\n", message.c_str());
+    return 1;
 }
 
 }  // namespace
 
+int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
+    const auto start = Clock::now();
+    auto bundle = ModelBundle::load(o.model);
+    if (!bundle.ok())
+        return fail(bundle.error().message);
+    std::vector<std::string> names;
+    if (o.baselines == "all")
+        names = baselineNames();
+    else if (o.baselines != "none")
+        names = split(o.baselines);
+    for (const std::string& n : names) {
+        const auto known = baselineNames();
+        if (std::find(known.begin(), known.end(), n) == known.end())
+            return fail("unknown baseline '" + n + "'; known: all, none or a list of nn_motion, " +
+                        "nn_audio, random, median, mirror, delayed_mirror, random_expression, " +
+                        "random_walk");
+    }
+    std::vector<std::shared_ptr<ModelBundle>> ablations;
+    for (const std::string& path : o.ablations) {
+        auto b = ModelBundle::load(path);
+        if (!b.ok())
+            return fail(b.error().message);
+        ablations.push_back(*b);
+    }
+    auto train = readL2LSplit(o.data, "train");
+    if (!train.ok())
+        return fail(train.error().message);
+    auto test = readL2LSplit(o.data, o.split);
+    if (!test.ok())
+        return fail(test.error().message);
+    auto trainPtr = std::make_shared<const L2LSplit>(std::move(*train));
+    auto testPtr = std::make_shared<const L2LSplit>(std::move(*test));
+    std::fprintf(stderr,
+                 "evaluating %s on %s/%s: %d test sequences of %d frames, %d training "
+                 "sequences; %d baselines, %zu ablations, %d samples, %d bootstrap "
+                 "resamples\n",
+                 (*bundle)->id().c_str(), o.data.c_str(), o.split.c_str(), testPtr->count,
+                 testPtr->frames, trainPtr->count, int(names.size()), ablations.size(), o.samples,
+                 o.bootstrap);
+
+    CliProgress progress;
+    EvalOptions options;
+    options.samples = o.samples;
+    options.bootstrap = o.bootstrap;
+    options.seed = o.seed;
+    const auto prepStart = Clock::now();
+    auto evaluator = Evaluator::create(trainPtr, testPtr, options, progress);
+    if (!evaluator.ok())
+        return fail(evaluator.error().message);
+    std::vector<std::pair<std::string, double>> timings = {{"preparation", since(prepStart)}};
+
+    EvalReport report;
+    report.title = "Evaluation of " + (*bundle)->id() + " on " + o.data + " (" + o.split + ")";
+    report.groundTruth = evaluator->groundTruth();
+    report.trainingLag = evaluator->trainingLag();
+    report.trainingTlcc = evaluator->trainingTlcc();
+    BaselineContext ctx;
+    ctx.train = trainPtr;
+    ctx.seed = o.seed;
+    ctx.delayFrames = evaluator->trainingLag();
+    ctx.model = *bundle;
+    for (const std::string& n : names) {
+        auto method = makeBaseline(n, ctx);
+        if (!method.ok())
+            return fail(method.error().message);
+        auto scores = evaluator->evaluate(**method, progress);
+        if (!scores.ok())
+            return fail(scores.error().message);
+        timings.push_back({scores->name, scores->seconds});
+        report.table1.push_back(std::move(*scores));
+    }
+    ModelMethod ours(*bundle, "Ours", o.seed);
+    auto oursScores = evaluator->evaluate(ours, progress);
+    if (!oursScores.ok())
+        return fail(oursScores.error().message);
+    timings.push_back({"Ours", oursScores->seconds});
+    for (MethodScores& m : report.table1)
+        evaluator->compare(*oursScores, m);
+    report.table1.push_back(*oursScores);
+
+    for (size_t i = 0; i < ablations.size(); ++i) {
+        const ModelConfig& c = ablations[i]->config();
+        AblationRow row =
+            ablationRowFor(c.predictor.noVq, speakerInputName(c.predictor.speakerInput));
+        row.bundle = ablations[i]->id();
+        ModelMethod method(ablations[i], row.label, o.seed);
+        auto scores = evaluator->evaluate(method, progress);
+        if (!scores.ok())
+            return fail(o.ablations[i] + ": " + scores.error().message);
+        timings.push_back({"ablation " + row.label, scores->seconds});
+        evaluator->compare(*oursScores, *scores);
+        row.scores = std::move(*scores);
+        report.table2.push_back(std::move(row));
+    }
+    if (!ablations.empty()) {
+        AblationRow full = ablationRowFor(false, "cross_attention");
+        full.bundle = (*bundle)->id();
+        full.scores = *oursScores;
+        report.table2.push_back(full);
+    }
+
+    Json info = Json::object();
+    info["model"] = Json{{"path", o.model}, {"id", (*bundle)->id()}};
+    info["data"] = o.data;
+    info["split"] = o.split;
+    info["test_sequences"] = testPtr->count;
+    info["train_sequences"] = trainPtr->count;
+    info["frames"] = testPtr->frames;
+    info["samples"] = o.samples;
+    info["bootstrap"] = o.bootstrap;
+    info["seed"] = o.seed;
+    info["command"] = invocation();
+    Json ab = Json::array();
+    for (const std::string& a : o.ablations)
+        ab.push_back(a);
+    info["ablations"] = ab;
+    if (auto synth = readJsonFile((fs::path(o.data) / "synth_config.json").string()); synth.ok())
+        info["synthetic_corpus"] = Json{{"simulation", true},
+                                        {"seed", synth->value("seed", Json())},
+                                        {"config", synth->value("config", Json())}};
+    Json t = Json::object();
+    for (const auto& [name, s] : timings)
+        t[name] = s;
+    const double total = since(start);
+    t["total"] = total;
+    info["seconds"] = t;
+    report.info = info;
+    if (info.contains("synthetic_corpus"))
+        report.title += " - a synthetic corpus: the numbers describe a simulation";
+    if (Status st = writeReport(report, o.out); !st.ok())
+        return fail(st.error().message);
+    if (!o.quiet) {
+        std::printf("%s\n", table1Markdown(report).c_str());
+        if (!report.table2.empty())
+            std::printf("%s\n", table2Markdown(report).c_str());
+    }
+    std::printf("run time: total %.1f s", total);
+    for (const auto& [name, s] : timings)
+        std::printf("; %s %.1f s", name.c_str(), s);
+    std::printf("\nwrote %s/{table1.md,table1.csv,report.json,tlcc.png,tlcc.svg%s}\n",
+                o.out.c_str(), report.table2.empty() ? "" : ",table2.md,table2.csv");
+    if (seconds)
+        *seconds = total;
+    return 0;
+}
+
 void addEvaluateCommand(CLI::App& app, int& exitCode) {
-    struct Options {
-        std::string model, dir;
-        uint64_t seed = 1;
-        int samples = 1;
-    };
-    auto o = std::make_shared<Options>();
+    auto o = std::make_shared<EvalPipelineOptions>();
     CLI::App* cmd = app.add_subcommand(
-        "evaluate",
-        "Quick evaluation of a model on raw synthetic conversations: expression L2 and smile TLCC "
-        "peak lag of generated vs ground-truth listeners (the paper's full suite is to come)");
-    cmd->add_option("-m,--model", o->model, "Model bundle")->required()->check(CLI::ExistingFile);
-    cmd->add_option("-d,--conversations", o->dir,
-                    "Folder of conversations (e.g. <corpus>/conversations/test)")
+        "eval",
+        "The paper's evaluation suite (docs/evaluation.md): Table 1 (baselines) and, with "
+        "--ablations, Table 2, as Markdown, CSV and JSON with bootstrap 95% intervals and "
+        "significance flags, plus TLCC curves as PNG/SVG");
+    cmd->alias("evaluate");
+    cmd->add_option("-m,--model", o->model, "Model bundle (the 'Ours' row)")
+        ->required()
+        ->check(CLI::ExistingFile);
+    cmd->add_option("-d,--data", o->data, "L2L channel folder (train/ and the test split)")
         ->required()
         ->check(CLI::ExistingDirectory);
-    cmd->add_option("-s,--seed", o->seed, "Seed")->capture_default_str();
-    cmd->add_option("-n,--samples", o->samples, "Samples per conversation")
+    cmd->add_option("--split", o->split, "Split to evaluate on")->capture_default_str();
+    cmd->add_option("--baselines", o->baselines,
+                    "all, none, or a comma-separated list of: nn_motion, nn_audio, random, "
+                    "median, mirror, delayed_mirror, random_expression, random_walk")
+        ->capture_default_str();
+    cmd->add_option("--ablations", o->ablations,
+                    "Bundles trained with the Table 2 variants (NoVQ, a, m, a+m)")
+        ->check(CLI::ExistingFile);
+    cmd->add_option("-n,--samples", o->samples, "Samples per input for stochastic methods")
         ->capture_default_str()
         ->check(CLI::Range(1, 50));
-    cmd->callback(
-        [o, &exitCode]() { exitCode = runEvaluate(o->model, o->dir, o->seed, o->samples); });
+    cmd->add_option("--bootstrap", o->bootstrap, "Bootstrap resamples (0: no intervals)")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 100000));
+    cmd->add_option("-s,--seed", o->seed, "Seed (sampling, random baselines, bootstrap)")
+        ->capture_default_str();
+    cmd->add_option("-o,--out", o->out, "Report folder (created)")->required();
+    cmd->add_flag("-q,--quiet", o->quiet, "Do not print the tables");
+    cmd->callback([o, &exitCode]() { exitCode = runEvalPipeline(*o); });
 }
 
 }  // namespace ls::cli

@@ -30,7 +30,11 @@ int main(int argc, char** argv) {
     ls::cli::addTrainCommand(app, exitCode);
     ls::cli::addGenerateCommand(app, exitCode);
     ls::cli::addEvaluateCommand(app, exitCode);
+    ls::cli::addBenchEvalCommand(app, exitCode);
     ls::cli::addBenchCommand(app, exitCode);
+    ls::cli::addRenderCommand(app, exitCode);
+    ls::cli::addTrackCommand(app, exitCode);
+    ls::cli::addInspectCommand(app, exitCode);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

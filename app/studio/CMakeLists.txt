@@ -1,10 +1,17 @@
-find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets)
+find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets Multimedia)
 set(CMAKE_AUTOMOC ON)
 
 # The window code is a library so that GUI tests exercise exactly what the executable runs.
-add_library(ls_studio_app STATIC mainwindow.cpp mainwindow.h studiostyle.cpp studiostyle.h)
+add_library(ls_studio_app STATIC
+  mainwindow.cpp mainwindow.h studiostyle.cpp studiostyle.h
+  studiodocument.cpp studiodocument.h editcommand.cpp editcommand.h
+  playback.cpp playback.h takespanel.cpp takespanel.h)
 target_include_directories(ls_studio_app PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(ls_studio_app PUBLIC Qt6::Widgets ls_media PRIVATE ls_warnings)
+target_compile_definitions(ls_studio_app PRIVATE LS_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+target_link_libraries(ls_studio_app
+  PUBLIC Qt6::Widgets Qt6::Multimedia ls_widgets ls_widgets_mesh ls_session ls_face ls_metrics
+         ls_media
+  PRIVATE ls_warnings)
 
 add_executable(listener-studio main.cpp)
 target_link_libraries(listener-studio PRIVATE ls_studio_app ls_warnings)

@@ -1,12 +1,59 @@
 // listener-studio: the desktop studio.
+#include <cstdio>
+
 #include <QApplication>
 #include <QCommandLineParser>
+#include <QElapsedTimer>
 #include <QTimer>
 
 #include "app/studio/mainwindow.h"
+#include "app/studio/playback.h"
+#include "app/studio/studiodocument.h"
 #include "app/studio/studiostyle.h"
+#include "widgets/mesh/meshview.h"
+
+namespace {
+
+// --benchmark: time to playable, 3D view fps while playing, longest GUI stall while a whole
+// clip generates on the worker. Prints one line per figure and quits.
+void runBenchmark(ls::studio::MainWindow& window, const QElapsedTimer& launch) {
+    auto* doc = window.document();
+    auto report = std::make_shared<QString>();
+    QObject::connect(
+        doc, &ls::studio::StudioDocument::sessionReplaced, &window, [&window, doc, &launch]() {
+            static bool first = true;
+            if (!first)
+                return;
+            first = false;
+            std::printf("launch to playable: %.2f s\n", launch.nsecsElapsed() * 1e-9);
+            window.playback()->play();
+            QTimer::singleShot(4000, &window, [&window, doc]() {
+                const QSize size = window.meshView()->size();
+                std::printf("3D view while playing: %.1f fps at %dx%d\n",
+                            window.meshView()->measuredFps(), size.width(), size.height());
+                window.playback()->pause();
+                window.resetStallMeter();
+                QElapsedTimer gen;
+                gen.start();
+                doc->open(doc->session()->clip().sources, window.modelPath(),
+                          doc->session()->seed() + 1, [&window, gen](const ls::Status& s) {
+                              std::printf(
+                                  "whole-clip generation: %.2f s (%s), longest GUI-thread "
+                                  "stall %.0f ms\n",
+                                  gen.nsecsElapsed() * 1e-9, s.ok() ? "ok" : "failed",
+                                  window.longestStallMs());
+                              std::fflush(stdout);
+                              QApplication::exit(s.ok() ? 0 : 1);
+                          });
+            });
+        });
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
+    QElapsedTimer launch;
+    launch.start();
     // Debian's VTK is GLX-only: the 3D view needs an xcb/GLX context (STACK.md, pitfall 2).
     if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM"))
         qputenv("QT_QPA_PLATFORM", "xcb");
@@ -23,24 +70,43 @@ int main(int argc, char** argv) {
         QStringLiteral("Listener Studio: generate and curate listener motion"));
     parser.addHelpOption();
     parser.addVersionOption();
-    parser.addPositionalArgument(QStringLiteral("clip"),
-                                 QStringLiteral("Speaker clip to open (optional)"));
+    parser.addPositionalArgument(
+        QStringLiteral("clip"),
+        QStringLiteral("Speaker clip (video or audio; speaker.json / listener.json beside it are "
+                       "picked up) or a project (.lsproj) to open"));
+    const QCommandLineOption model(
+        QStringLiteral("model"), QStringLiteral("Model bundle to use (default: models/studio.lsm)"),
+        QStringLiteral("lsm"));
     const QCommandLineOption screenshot(
         QStringLiteral("screenshot"),
-        QStringLiteral("Save a PNG of the window once it is shown, then quit (docs, tests)."),
+        QStringLiteral(
+            "Save a PNG of the window once the clip is loaded, then quit (docs, tests)."),
         QStringLiteral("png"));
+    const QCommandLineOption benchmark(
+        QStringLiteral("benchmark"),
+        QStringLiteral("Print launch-to-playable time, 3D view fps while playing and the longest "
+                       "GUI stall during a whole-clip generation, then quit."));
+    parser.addOption(model);
     parser.addOption(screenshot);
+    parser.addOption(benchmark);
     parser.process(app);
 
     ls::studio::MainWindow window;
+    if (parser.isSet(model))
+        window.setModelPath(parser.value(model));
     window.show();
+    if (parser.isSet(benchmark))
+        runBenchmark(window, launch);
     if (!parser.positionalArguments().isEmpty())
-        window.openClip(parser.positionalArguments().first());
+        window.openClip(parser.positionalArguments().first(), parser.isSet(screenshot));
     if (parser.isSet(screenshot)) {
         const QString path = parser.value(screenshot);
-        QTimer::singleShot(500, &window, [&window, path]() {
-            const bool saved = window.grab().save(path);
-            QApplication::exit(saved ? 0 : 1);
+        QTimer::singleShot(300, &window, [&window, path]() {
+            window.waitUntilIdle();
+            QTimer::singleShot(700, &window, [&window, path]() {
+                const bool saved = window.grab().save(path);
+                QApplication::exit(saved ? 0 : 1);
+            });
         });
     }
     return app.exec();

@@ -1,95 +1,1173 @@
 #include "app/studio/mainwindow.h"
 
+#include <algorithm>
+#include <cmath>
+
+#include <QAbstractButton>
 #include <QAction>
 #include <QApplication>
+#include <QCloseEvent>
+#include <QComboBox>
+#include <QDateTime>
+#include <QDialog>
+#include <QDialogButtonBox>
+#include <QDir>
+#include <QDockWidget>
+#include <QDragEnterEvent>
+#include <QElapsedTimer>
 #include <QFileDialog>
 #include <QFileInfo>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QInputDialog>
 #include <QKeySequence>
 #include <QLabel>
+#include <QLineEdit>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QMimeData>
+#include <QProgressBar>
+#include <QPushButton>
+#include <QSettings>
+#include <QSplitter>
+#include <QStandardPaths>
 #include <QStatusBar>
+#include <QTimer>
+#include <QToolBar>
+#include <QToolButton>
+#include <QUndoStack>
+#include <QVBoxLayout>
 
+#include "app/studio/playback.h"
+#include "app/studio/studiodocument.h"
+#include "app/studio/takespanel.h"
+#include "core/base/rng.h"
+#include "core/face/facemeasures.h"
+#include "core/face/flamemodel.h"
+#include "core/face/proxyhead.h"
 #include "core/media/mediainfo.h"
+#include "core/metrics/synchrony.h"
+#include "core/session/project.h"
+#include "core/session/sessionexport.h"
+#include "widgets/common/timeaxis.h"
+#include "widgets/mesh/meshview.h"
+#include "widgets/plots/rollingpearson.h"
+#include "widgets/plots/synchronyplots.h"
+#include "widgets/timeline/probabilityheatmap.h"
+#include "widgets/timeline/timelinepanel.h"
+#include "widgets/timeline/tokentimeline.h"
+#include "widgets/transport/transportbar.h"
+#include "widgets/video/videoview.h"
+#include "widgets/waveform/waveformview.h"
 
 namespace ls::studio {
 
+namespace {
+
+constexpr int kTopAlternatives = 5;
+constexpr int kTakeCount = 4;
+constexpr int kRollingWindow = 90;  // frames (3 s) for the rolling PCC
+constexpr int kMaxLag = 60;         // TLCC lags, frames
+
+QString modelsDir() {
+    if (const QByteArray env = qgetenv("LS_MODELS_DIR"); !env.isEmpty())
+        return QString::fromLocal8Bit(env);
+    const QString installed =
+        QApplication::applicationDirPath() + "/../share/listener-studio/models";
+    if (QFileInfo::exists(installed + "/studio.lsm"))
+        return installed;
+    return QStringLiteral(LS_MODELS_DIR);
+}
+
+QString firstExisting(const QString& dir, const QStringList& names) {
+    for (const QString& n : names)
+        if (QFileInfo::exists(dir + "/" + n))
+            return dir + "/" + n;
+    return {};
+}
+
+std::vector<widgets::TokenAlternative> topAlternatives(const std::vector<float>& p, int n) {
+    std::vector<int> idx(p.size());
+    for (size_t i = 0; i < idx.size(); ++i)
+        idx[i] = int(i);
+    const int k = std::min<int>(n, int(idx.size()));
+    std::partial_sort(idx.begin(), idx.begin() + k, idx.end(),
+                      [&](int a, int b) { return p[size_t(a)] > p[size_t(b)]; });
+    std::vector<widgets::TokenAlternative> out;
+    for (int i = 0; i < k; ++i)
+        out.push_back({idx[size_t(i)], p[size_t(idx[size_t(i)])]});
+    return out;
+}
+
+}  // namespace
+
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     setWindowTitle(QStringLiteral("Listener Studio"));
-    resize(1280, 800);
-    m_centre = new QLabel(this);
-    m_centre->setAlignment(Qt::AlignCenter);
-    m_centre->setWordWrap(true);
-    m_centre->setText(
-        tr("<h2>Listener Studio</h2><p>Open a speaker clip with File &gt; Open Clip "
-           "(Ctrl+O).</p><p style='color:#888'>This build has the foundation: data, "
-           "audio and media layers and the synthetic corpus (see listener-cli). The "
-           "generation timeline, 3D listener and synchrony plots come next.</p>"));
-    setCentralWidget(m_centre);
+    setAcceptDrops(true);
+    resize(1440, 900);
+    m_doc = new StudioDocument(this);
+    m_playback = new Playback(this);
+    m_face = std::make_unique<ProxyHead>();
+    const QString dir = modelsDir();
+    m_modelPath = dir + "/studio.lsm";
+    m_audioModelPath = dir + "/studio-audio.lsm";
+    buildWidgets();
+    // Single-key shortcuts (Space, R, P, T, ...) must reach the window: buttons never take the
+    // keyboard focus, the token row does.
+    for (QAbstractButton* b : m_transport->findChildren<QAbstractButton*>())
+        b->setFocusPolicy(Qt::NoFocus);
+    m_timeline->tokens()->setFocus();
+    buildActions();
     buildMenus();
-    statusBar()->showMessage(tr("Ready"));
+    connectWidgets();
+    updateActions();
+    updateTitle();
+    statusBar()->showMessage(
+        tr("Open a speaker clip with File > Open Clip (Ctrl+O), or drop one "
+           "here"));
+
+    // Autosave for crash recovery: one file per running studio, removed on a clean exit.
+    QDir().mkpath(QString::fromStdString(recoveryDirectory()));
+    m_autosavePath = QString::fromStdString(recoveryDirectory()) +
+                     QStringLiteral("/studio-%1%2")
+                         .arg(QApplication::applicationPid())
+                         .arg(QString::fromLatin1(kProjectExtension));
+    m_autosaveTimer = new QTimer(this);
+    m_autosaveTimer->setInterval(30000);
+    connect(m_autosaveTimer, &QTimer::timeout, this, &MainWindow::autosave);
+    m_autosaveTimer->start();
+
+    // GUI-thread stall meter: a 10 ms timer that notes how late it fires.
+    m_stallTimer = new QTimer(this);
+    m_stallTimer->setInterval(10);
+    connect(m_stallTimer, &QTimer::timeout, this, [this]() {
+        const qint64 now = QDateTime::currentMSecsSinceEpoch();
+        if (m_lastTick > 0)
+            m_longestStallMs = std::max(m_longestStallMs, double(now - m_lastTick - 10));
+        m_lastTick = now;
+    });
+    m_stallTimer->start();
+    QTimer::singleShot(0, this, &MainWindow::checkRecovery);
+}
+
+MainWindow::~MainWindow() {
+    m_doc->cancel();
+    m_doc->waitForWorker();
+}
+
+void MainWindow::resetStallMeter() {
+    m_longestStallMs = 0;
+    m_lastTick = 0;
+}
+
+void MainWindow::buildWidgets() {
+    m_axis = new widgets::TimeAxis(this);
+    m_axis->setWindowFrames(kWindowFrames);
+    m_video = new widgets::VideoView(this);
+    m_video->setPlaceholderText(tr("Speaker video\n(open a clip)"));
+    m_mesh = new widgets::MeshView(this);
+    m_mesh->setMinimumSize(320, 240);
+    m_mesh->setMesh(m_face->triangles(), m_face->vertexColors(), m_face->neutral());
+    m_transport = new widgets::TransportBar(this);
+    m_timeline = new widgets::TimelinePanel(m_axis, this);
+    m_plots = new widgets::SynchronyPlots(m_axis, this);
+    m_plots->setMinimumHeight(180);
+
+    auto* views = new QSplitter(Qt::Horizontal, this);
+    views->addWidget(m_video);
+    views->addWidget(m_mesh);
+    views->setStretchFactor(0, 1);
+    views->setStretchFactor(1, 1);
+
+    auto* lower = new QWidget(this);
+    auto* lowerLayout = new QVBoxLayout(lower);
+    lowerLayout->setContentsMargins(0, 0, 0, 0);
+    lowerLayout->setSpacing(2);
+    lowerLayout->addWidget(m_transport);
+    lowerLayout->addWidget(m_timeline);
+
+    auto* main = new QSplitter(Qt::Vertical, this);
+    main->addWidget(views);
+    main->addWidget(lower);
+    main->addWidget(m_plots);
+    main->setStretchFactor(0, 4);
+    main->setStretchFactor(1, 0);
+    main->setStretchFactor(2, 3);
+    main->setSizes({360, 170, 330});
+    setCentralWidget(main);
+
+    m_takes = new TakesPanel(this);
+    auto* dock = new QDockWidget(tr("Takes"), this);
+    dock->setObjectName(QStringLiteral("takesDock"));
+    dock->setWidget(m_takes);
+    addDockWidget(Qt::RightDockWidgetArea, dock);
+
+    m_progressBar = new QProgressBar(this);
+    m_progressBar->setMaximumWidth(220);
+    m_progressBar->setVisible(false);
+    m_cancel = new QToolButton(this);
+    m_cancel->setText(tr("Cancel"));
+    m_cancel->setVisible(false);
+    m_statusModel = new QLabel(this);
+    m_statusFps = new QLabel(this);
+    m_statusSaved = new QLabel(this);
+    statusBar()->addPermanentWidget(m_progressBar);
+    statusBar()->addPermanentWidget(m_cancel);
+    statusBar()->addPermanentWidget(m_statusModel);
+    statusBar()->addPermanentWidget(m_statusFps);
+    statusBar()->addPermanentWidget(m_statusSaved);
+    m_statusModel->setText(tr("model: %1").arg(QFileInfo(m_modelPath).fileName()));
+}
+
+void MainWindow::buildActions() {
+    auto sessionAction = [this](const QString& text, const QKeySequence& key, auto slot) {
+        auto* a = new QAction(text, this);
+        a->setShortcut(key);
+        a->setShortcutContext(Qt::WindowShortcut);
+        connect(a, &QAction::triggered, this, slot);
+        addAction(a);
+        m_sessionActions.push_back(a);
+        return a;
+    };
+    m_resampleAction = sessionAction(tr("&Resample Selection"), QKeySequence(Qt::Key_R),
+                                     &MainWindow::resampleSelection);
+    m_pinAction = sessionAction(tr("&Pin / Unpin Selection"), QKeySequence(Qt::Key_P),
+                                &MainWindow::togglePinSelection);
+    m_takesAction = sessionAction(tr("&Takes for Window"), QKeySequence(Qt::Key_T), [this]() {
+        const QList<int> sel = selection();
+        if (!sel.isEmpty())
+            openTakes(sel.front());
+    });
+    m_resampleAllAction =
+        sessionAction(tr("Resample &All Unpinned"), QKeySequence(Qt::CTRL | Qt::Key_R),
+                      [this]() { m_doc->resampleAllUnpinned(); });
+    m_setTokenAction =
+        sessionAction(tr("Set &Token..."), QKeySequence(Qt::Key_K), &MainWindow::setTokenByHand);
+    for (int i = 0; i < 9; ++i) {
+        auto* pick = new QAction(this);
+        pick->setShortcut(QKeySequence(Qt::Key_1 + i));
+        connect(pick, &QAction::triggered, this, [this, i]() {
+            if (m_takes->window() >= 0 && i < int(m_takes->takes().size()))
+                chooseTake(m_takes->window(), i);
+        });
+        addAction(pick);
+    }
+    auto add = [this](const QKeySequence& key, auto slot) {
+        auto* a = new QAction(this);
+        a->setShortcut(key);
+        connect(a, &QAction::triggered, this, slot);
+        addAction(a);
+        return a;
+    };
+    add(QKeySequence(Qt::Key_Space), [this]() { m_playback->togglePlay(); });
+    add(QKeySequence(Qt::Key_Left), [this]() { stepFrames(-1); });
+    add(QKeySequence(Qt::Key_Right), [this]() { stepFrames(1); });
+    add(QKeySequence(Qt::SHIFT | Qt::Key_Left), [this]() { stepWindows(-1); });
+    add(QKeySequence(Qt::SHIFT | Qt::Key_Right), [this]() { stepWindows(1); });
+    add(QKeySequence(Qt::Key_Home), [this]() { m_playback->seek(0); });
+    add(QKeySequence(Qt::Key_End), [this]() { m_playback->seek(m_playback->frameCount() - 1); });
+    add(QKeySequence(Qt::Key_F), [this]() { m_mesh->frameHead(); });
+    add(QKeySequence(Qt::Key_L), [this]() {
+        const QList<int> sel = selection();
+        if (m_playback->isLooping() || sel.isEmpty()) {
+            m_playback->setLoop(0, 0);
+            m_axis->clearLoopRange();
+        } else {
+            const int begin = *std::min_element(sel.begin(), sel.end()) * kWindowFrames;
+            const int end = (*std::max_element(sel.begin(), sel.end()) + 1) * kWindowFrames;
+            m_playback->setLoop(begin, end);
+            m_axis->setLoopRange(begin, end);
+        }
+        m_transport->setLoopEnabled(m_playback->isLooping());
+    });
 }
 
 void MainWindow::buildMenus() {
     QMenu* file = menuBar()->addMenu(tr("&File"));
-    QAction* open = file->addAction(tr("&Open Clip..."), this, [this]() {
-        const QString path = QFileDialog::getOpenFileName(
-            this, tr("Open speaker clip"), QString(),
-            tr("Media (*.mp4 *.mkv *.webm *.mov *.avi *.wav *.mp3 *.flac *.ogg);;All files (*)"));
-        if (!path.isEmpty())
-            openClip(path);
-    });
-    open->setShortcut(QKeySequence::Open);
+    file->addAction(tr("&Open Clip..."), QKeySequence::Open, this, &MainWindow::showOpenDialog);
+    file->addAction(tr("Open &Project..."), QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_O), this,
+                    &MainWindow::openProjectDialog);
+    m_recentMenu = file->addMenu(tr("Open &Recent"));
+    rebuildRecentMenu();
+    file->addSeparator();
+    m_saveAction = file->addAction(tr("&Save Project"), QKeySequence::Save, this,
+                                   [this]() { saveProject(false); });
+    m_saveAsAction = file->addAction(tr("Save Project &As..."), QKeySequence::SaveAs, this,
+                                     [this]() { saveProject(true); });
+    m_sessionActions << m_saveAction << m_saveAsAction;
+    file->addSeparator();
+    m_sessionActions << file->addAction(tr("&Export FLAME JSON..."),
+                                        QKeySequence(Qt::CTRL | Qt::Key_E), this,
+                                        &MainWindow::exportFlame);
+    m_sessionActions << file->addAction(tr("Export L2L &npy..."), this, &MainWindow::exportNpy);
+    m_sessionActions << file->addAction(tr("Export &MP4 Video..."),
+                                        QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_E), this,
+                                        &MainWindow::exportVideo);
+    file->addSeparator();
+    file->addAction(tr("Choose &Model..."), this, &MainWindow::chooseModel);
+    file->addAction(tr("Choose &Face..."), this, &MainWindow::chooseFace);
     file->addSeparator();
     QAction* quit = file->addAction(tr("&Quit"), qApp, &QApplication::closeAllWindows);
     quit->setShortcut(QKeySequence::Quit);
+
+    QMenu* edit = menuBar()->addMenu(tr("&Edit"));
+    QAction* undo = m_doc->undoStack()->createUndoAction(this, tr("&Undo"));
+    undo->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_Z));
+    QAction* redo = m_doc->undoStack()->createRedoAction(this, tr("&Redo"));
+    redo->setShortcuts(
+        {QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_Z), QKeySequence(Qt::CTRL | Qt::Key_Y)});
+    edit->addAction(undo);
+    edit->addAction(redo);
+    edit->addSeparator();
+    edit->addAction(m_resampleAction);
+    edit->addAction(m_pinAction);
+    edit->addAction(m_takesAction);
+    edit->addAction(m_setTokenAction);
+    edit->addAction(m_resampleAllAction);
+
+    QMenu* generate = menuBar()->addMenu(tr("&Generate"));
+    m_sessionActions << generate->addAction(tr("New &Seed..."), this, [this]() {
+        if (!m_doc->hasSession())
+            return;
+        bool ok = false;
+        const int seed = QInputDialog::getInt(
+            this, tr("New seed"), tr("Generate the whole clip again from seed:"),
+            int(m_doc->session()->seed() + 1), 0, 1 << 30, 1, &ok);
+        if (ok && confirmDiscard())
+            m_doc->open(m_doc->session()->clip().sources, m_modelPath, uint64_t(seed),
+                        [this](const Status& s) {
+                            if (!s.ok())
+                                showError(tr("Cannot generate"),
+                                          QString::fromStdString(s.error().message));
+                        });
+    });
+
+    QMenu* view = menuBar()->addMenu(tr("&View"));
+    QAction* heatmap = view->addAction(tr("Probability &Heatmap"));
+    heatmap->setCheckable(true);
+    heatmap->setChecked(m_timeline->isHeatmapVisible());
+    connect(heatmap, &QAction::toggled, m_timeline, &widgets::TimelinePanel::setHeatmapVisible);
+    QAction* ghost = view->addAction(tr("&Ground-Truth Ghost"));
+    ghost->setCheckable(true);
+    ghost->setShortcut(QKeySequence(Qt::Key_G));
+    connect(ghost, &QAction::toggled, this, [this](bool on) {
+        m_mesh->setGhostVisible(on);
+        updateMeshAt(m_playback->frame());
+    });
+    view->addAction(tr("&Frame the Head"), QKeySequence(Qt::Key_F), m_mesh,
+                    &widgets::MeshView::frameHead);
+    view->addAction(tr("&Reset 3D View"), m_mesh, &widgets::MeshView::resetView);
+    view->addAction(tr("Show &Whole Clip"), m_axis, &widgets::TimeAxis::showAll);
+    view->addSeparator();
+    for (QDockWidget* d : findChildren<QDockWidget*>())
+        view->addAction(d->toggleViewAction());
 
     QMenu* help = menuBar()->addMenu(tr("&Help"));
     help->addAction(tr("&Keyboard Shortcuts"), this, &MainWindow::showKeyboardSheet);
     help->addAction(tr("&About Listener Studio"), this, &MainWindow::showAbout);
 }
 
+void MainWindow::connectWidgets() {
+    connect(m_doc, &StudioDocument::sessionReplaced, this, &MainWindow::onSessionReplaced);
+    connect(m_doc, &StudioDocument::tokensChanged, this, &MainWindow::onTokensChanged);
+    connect(m_doc, &StudioDocument::modifiedChanged, this, [this]() { updateTitle(); });
+    connect(m_doc, &StudioDocument::busyChanged, this, [this](bool busy) {
+        m_progressBar->setVisible(busy);
+        m_cancel->setVisible(busy);
+        if (!busy)
+            statusBar()->clearMessage();
+        updateActions();
+    });
+    connect(m_doc, &StudioDocument::progressChanged, this,
+            [this](int percent, const QString& stage) {
+                m_progressBar->setValue(percent);
+                statusBar()->showMessage(stage);
+            });
+    connect(m_cancel, &QToolButton::clicked, m_doc, &StudioDocument::cancel);
+
+    connect(m_playback, &Playback::frameChanged, this, &MainWindow::onFrame);
+    connect(m_playback, &Playback::playingChanged, m_transport, &widgets::TransportBar::setPlaying);
+    connect(m_transport, &widgets::TransportBar::playPauseRequested, m_playback,
+            &Playback::togglePlay);
+    connect(m_transport, &widgets::TransportBar::stepFramesRequested, this,
+            &MainWindow::stepFrames);
+    connect(m_transport, &widgets::TransportBar::stepWindowsRequested, this,
+            &MainWindow::stepWindows);
+    connect(m_transport, &widgets::TransportBar::jumpToStartRequested, this,
+            [this]() { m_playback->seek(0); });
+    connect(m_transport, &widgets::TransportBar::jumpToEndRequested, this,
+            [this]() { m_playback->seek(m_playback->frameCount() - 1); });
+    connect(m_transport, &widgets::TransportBar::loopToggled, this, [this](bool on) {
+        if (!on) {
+            m_playback->setLoop(0, 0);
+            m_axis->clearLoopRange();
+        } else if (!selection().isEmpty()) {
+            const QList<int> sel = selection();
+            const int begin = *std::min_element(sel.begin(), sel.end()) * kWindowFrames;
+            const int end = (*std::max_element(sel.begin(), sel.end()) + 1) * kWindowFrames;
+            m_playback->setLoop(begin, end);
+            m_axis->setLoopRange(begin, end);
+        }
+    });
+    auto applySampling = [this]() {
+        if (!m_doc->hasSession())
+            return;
+        QList<int> sel = selection();
+        const SamplingParams p{m_transport->temperature(), m_transport->topP()};
+        if (sel.isEmpty())
+            m_doc->setSampling(0, m_doc->session()->windowCount(), p);
+        else
+            m_doc->setSampling(*std::min_element(sel.begin(), sel.end()),
+                               *std::max_element(sel.begin(), sel.end()) + 1, p);
+    };
+    connect(m_transport, &widgets::TransportBar::temperatureChanged, this, applySampling);
+    connect(m_transport, &widgets::TransportBar::topPChanged, this, applySampling);
+
+    connect(m_timeline, &widgets::TimelinePanel::seekRequested, m_playback, &Playback::seek);
+    connect(m_plots, &widgets::SynchronyPlots::seekRequested, m_playback, &Playback::seek);
+    widgets::TokenTimeline* tokens = m_timeline->tokens();
+    connect(tokens, &widgets::TokenTimeline::resampleRequested, this,
+            [this](const QList<int>& w) { m_doc->resample(std::vector<int>(w.begin(), w.end())); });
+    connect(tokens, &widgets::TokenTimeline::resampleAllRequested, this,
+            [this]() { m_doc->resampleAllUnpinned(); });
+    connect(tokens, &widgets::TokenTimeline::pinToggled, this,
+            [this](const QList<int>& w, bool pin) {
+                m_doc->setPinned(std::vector<int>(w.begin(), w.end()), pin);
+            });
+    connect(tokens, &widgets::TokenTimeline::takesRequested, this, &MainWindow::openTakes);
+    connect(tokens, &widgets::TokenTimeline::setTokenRequested, this, [this](int window, int code) {
+        if (code >= 0)
+            m_doc->setToken(window, code);
+        else {
+            selectWindows({window});
+            setTokenByHand();
+        }
+    });
+    connect(m_takes, &TakesPanel::previewRequested, this, &MainWindow::previewTake);
+    connect(m_takes, &TakesPanel::takeChosen, this, &MainWindow::chooseTake);
+    connect(m_takes, &TakesPanel::moreRequested, this, [this](int window) {
+        static int round = 0;
+        if (m_doc->hasSession())
+            m_takes->setTakes(window, m_doc->session()->takes(window, kTakeCount, ++round));
+    });
+    connect(m_doc->undoStack(), &QUndoStack::indexChanged, this, [this]() { updateTitle(); });
+}
+
+void MainWindow::showError(const QString& title, const QString& message, bool quiet) {
+    m_lastError = message;
+    statusBar()->showMessage(message, 10000);
+    if (!quiet)
+        QMessageBox::warning(this, title, message);
+}
+
+ClipSources MainWindow::siblingSources(const QString& mediaPath) {
+    const QFileInfo info(mediaPath);
+    const QString dir = info.absolutePath();
+    const QString stem = info.completeBaseName();
+    ClipSources s;
+    auto media = probeMedia(mediaPath.toStdString());
+    if (media.ok() && media->hasVideo)
+        s.video = info.absoluteFilePath().toStdString();
+    else
+        s.audio = info.absoluteFilePath().toStdString();
+    // A sibling wav holds the same audio as a video without its own track.
+    if (media.ok() && media->hasVideo && !media->hasAudio) {
+        const QString wav = firstExisting(dir, {stem + ".wav", "speech.wav", "speaker.wav"});
+        if (!wav.isEmpty())
+            s.audio = wav.toStdString();
+    }
+    s.speakerMotion = firstExisting(dir, {stem + ".speaker.json", stem + "_speaker.json",
+                                          "speaker.json", "speaker_motion.npy"})
+                          .toStdString();
+    s.groundTruth = firstExisting(dir, {stem + ".listener.json", stem + "_listener.json",
+                                        "listener.json", "listener_motion.npy"})
+                        .toStdString();
+    return s;
+}
+
 bool MainWindow::openClip(const QString& path, bool quiet) {
+    if (path.endsWith(QLatin1String(kProjectExtension))) {
+        if (!confirmDiscard())
+            return false;
+        m_doc->openProject(path, [this, path, quiet](const Status& s) {
+            if (!s.ok())
+                showError(tr("Cannot open project"), QString::fromStdString(s.error().message),
+                          quiet);
+            else
+                addRecent(path);
+        });
+        return true;
+    }
     auto info = probeMedia(path.toStdString());
-    QString problem;
-    if (!info.ok())
-        problem = QString::fromStdString(info.error().message);
-    else if (!info->hasAudio)
-        problem = tr("%1: no audio stream. The studio needs the speaker's audio; pick a file with "
-                     "an audio track.")
-                      .arg(path);
-    if (!problem.isEmpty()) {
-        m_lastError = problem;
-        statusBar()->showMessage(tr("Could not open %1").arg(QFileInfo(path).fileName()));
-        if (!quiet)
-            QMessageBox::warning(this, tr("Cannot open clip"), problem);
+    if (!info.ok()) {
+        showError(tr("Cannot open clip"), QString::fromStdString(info.error().message), quiet);
         return false;
     }
-    m_clipPath = path;
-    m_lastError.clear();
-    QString text = tr("<h3>%1</h3><p>%2 s, audio %3 Hz</p>")
-                       .arg(QFileInfo(path).fileName().toHtmlEscaped())
-                       .arg(info->durationSeconds, 0, 'f', 2)
-                       .arg(info->audioSampleRate);
-    if (info->hasVideo)
-        text += tr("<p>video %1x%2 at %3 fps</p>")
-                    .arg(info->width)
-                    .arg(info->height)
-                    .arg(info->videoFps, 0, 'f', 2);
-    m_centre->setText(text);
-    setWindowTitle(tr("%1 - Listener Studio").arg(QFileInfo(path).fileName()));
-    statusBar()->showMessage(tr("Opened %1").arg(path));
+    ClipSources sources = siblingSources(path);
+    if (!info->hasAudio && sources.audio.empty()) {
+        showError(tr("Cannot open clip"),
+                  tr("%1: no audio stream. The studio needs the speaker's audio: pick a file "
+                     "with an audio track, or put the audio beside it as %2.wav.")
+                      .arg(path, QFileInfo(path).completeBaseName()),
+                  quiet);
+        return false;
+    }
+    const bool ok = openSources(sources, quiet);
+    if (ok)
+        addRecent(path);
+    return ok;
+}
+
+bool MainWindow::openSources(const ClipSources& sources, bool quiet) {
+    if (!confirmDiscard())
+        return false;
+    QString model = m_modelPath;
+    if (sources.speakerMotion.empty()) {
+        // Without a speaker motion track only an audio-only model can listen.
+        auto bundle = ModelBundle::load(model.toStdString());
+        if (bundle.ok() && (*bundle)->config().predictor.speakerInput != SpeakerInput::Audio) {
+            if (QFileInfo::exists(m_audioModelPath)) {
+                model = m_audioModelPath;
+                statusBar()->showMessage(tr("No speaker motion track: using the audio-only model "
+                                            "%1")
+                                             .arg(QFileInfo(model).fileName()),
+                                         8000);
+            } else {
+                showError(tr("Cannot open clip"),
+                          tr("The clip has no speaker motion track and the model %1 needs one. "
+                             "Add a speaker motion file (speaker.json beside the clip, or in "
+                             "Open Clip), or choose an audio-only model.")
+                              .arg(QFileInfo(model).fileName()),
+                          quiet);
+                return false;
+            }
+        }
+    }
+    const QString usedModel = model;
+    m_doc->open(sources, model, 7, [this, quiet, usedModel](const Status& s) {
+        if (!s.ok())
+            showError(tr("Cannot open clip"), QString::fromStdString(s.error().message), quiet);
+        else
+            m_statusModel->setText(tr("model: %1").arg(QFileInfo(usedModel).fileName()));
+    });
     return true;
 }
 
+void MainWindow::waitUntilIdle() {
+    m_doc->waitForWorker();
+    QApplication::processEvents();
+}
+
 QString MainWindow::clipDescription() const {
-    return m_centre->text();
+    if (!m_doc->hasSession())
+        return {};
+    const Clip& c = m_doc->session()->clip();
+    return tr("%1: %2 s, %3 windows%4%5")
+        .arg(QString::fromStdString(c.name()))
+        .arg(c.durationSeconds(), 0, 'f', 2)
+        .arg(m_doc->session()->windowCount())
+        .arg(c.speakerMotion ? tr(", speaker motion") : QString())
+        .arg(c.groundTruth ? tr(", ground truth") : QString());
+}
+
+void MainWindow::setModelPath(const QString& path) {
+    m_modelPath = path;
+    m_statusModel->setText(tr("model: %1").arg(QFileInfo(path).fileName()));
+}
+
+void MainWindow::onSessionReplaced() {
+    Session* s = m_doc->session();
+    const Clip& clip = s->clip();
+    m_playback->setClip(clip.audio.samples, clip.audio.sampleRate, s->frameCount(), kDefaultFps);
+    m_axis->setFps(kDefaultFps);
+    m_axis->setFrameCount(s->frameCount());
+    m_axis->clearSelection();
+    m_axis->clearLoopRange();
+    m_axis->showAll();
+    m_transport->setFps(kDefaultFps);
+    m_transport->setFrameCount(s->frameCount());
+    m_transport->setSeed(s->seed());
+    m_transport->blockSignals(true);
+    m_transport->setTemperature(s->sampling(0).temperature);
+    m_transport->setTopP(s->sampling(0).topP);
+    m_transport->blockSignals(false);
+    m_timeline->waveform()->setAudio(clip.audio);
+    m_timeline->tokens()->setCodebookSize(s->bundle().config().vq.codebookSize);
+    m_takes->clear();
+
+    m_videoReader.reset();
+    m_video->clear();
+    if (!clip.sources.video.empty()) {
+        auto reader = VideoReader::open(clip.sources.video);
+        if (reader.ok())
+            m_videoReader.emplace(std::move(*reader));
+        else
+            statusBar()->showMessage(QString::fromStdString(reader.error().message), 8000);
+    }
+    if (!m_videoReader)
+        m_video->setPlaceholderText(tr("No speaker video\n(audio-only clip)"));
+
+    m_speakerLip.clear();
+    m_speakerNod.clear();
+    m_truthLip.clear();
+    m_truthNod.clear();
+    if (clip.speakerMotion) {
+        auto lip = lipCurvatureSeries(*m_face, *clip.speakerMotion);
+        if (lip.ok())
+            m_speakerLip = *lip;
+        m_speakerNod = nodSeries(*clip.speakerMotion);
+    }
+    if (clip.groundTruth) {
+        auto lip = lipCurvatureSeries(*m_face, *clip.groundTruth);
+        if (lip.ok())
+            m_truthLip = *lip;
+        m_truthNod = nodSeries(*clip.groundTruth);
+    }
+    m_plots->setGroundTruth(m_truthLip, m_truthNod);
+    m_lastMotion.resize(0, kMotionDims);
+    m_listenerLip.clear();
+    refreshTokenRow({}, true);
+    refreshMotion();
+    onFrame(0);
+    m_mesh->frameHead();
+    updateActions();
+    updateTitle();
+    statusBar()->showMessage(tr("Opened %1").arg(clipDescription()), 5000);
+}
+
+void MainWindow::onTokensChanged(const std::vector<int>& windows) {
+    // Pins and probabilities may change anywhere; alternatives only where codes changed and
+    // in the few windows after them that see them as context.
+    std::vector<int> touched;
+    const int past = 4;
+    for (int k : windows)
+        for (int j = k; j <= k + past; ++j)
+            touched.push_back(j);
+    refreshTokenRow(touched, false);
+    refreshMotion();
+    if (m_takes->window() >= 0)
+        m_takes->setTakes(m_takes->window(),
+                          m_doc->session()->takes(m_takes->window(), kTakeCount));
+}
+
+void MainWindow::refreshTokenRow(const std::vector<int>& windows, bool all) {
+    Session* s = m_doc->session();
+    if (!s)
+        return;
+    widgets::TokenTimeline* row = m_timeline->tokens();
+    row->setTokens(s->tokens());
+    widgets::WindowAlternatives& alternatives = m_alternatives;
+    if (all) {
+        alternatives.assign(size_t(s->windowCount()), {});
+        for (int k = 0; k < s->windowCount(); ++k)
+            alternatives[size_t(k)] = topAlternatives(s->distribution(k), kTopAlternatives);
+        row->setAlternatives(alternatives);
+    } else {
+        for (int k : windows) {
+            if (k < 0 || k >= s->windowCount())
+                continue;
+            alternatives[size_t(k)] = topAlternatives(s->distribution(k), kTopAlternatives);
+            row->setWindowAlternatives(k, alternatives[size_t(k)]);
+        }
+    }
+    std::vector<int> chosen;
+    for (const TokenEntry& e : s->tokens())
+        chosen.push_back(e.code);
+    m_timeline->heatmap()->setData(alternatives, chosen);
+}
+
+void MainWindow::refreshMotion() {
+    Session* s = m_doc->session();
+    if (!s)
+        return;
+    const MotionSequence& motion = s->motion();
+    const int frames = motion.frames();
+    // Re-pose only the frames whose motion changed since the last refresh.
+    if (int(m_listenerLip.size()) != frames || m_lastMotion.rows() != frames) {
+        auto lip = lipCurvatureSeries(*m_face, motion);
+        m_listenerLip = lip.ok() ? *lip : std::vector<double>(size_t(frames), 0.0);
+    } else {
+        Eigen::Matrix<float, 1, kMotionDims> row;
+        for (int t = 0; t < frames; ++t) {
+            if (motion.data().row(t) == m_lastMotion.row(t))
+                continue;
+            row = motion.data().row(t);
+            row.segment<3>(kRotationOffset).setZero();
+            m_listenerLip[size_t(t)] = lipCurvature(m_face->poseLandmarks(row.data()));
+        }
+    }
+    m_lastMotion = motion.data();
+    const std::vector<double> listenerNod = nodSeries(motion);
+    m_plots->setLipCurvature(m_speakerLip, m_listenerLip);
+    m_plots->setNod(m_speakerNod, listenerNod);
+    if (!m_speakerLip.empty()) {
+        m_plots->setRollingPcc(widgets::rollingPearson(m_speakerLip, m_listenerLip, kRollingWindow),
+                               kRollingWindow, tr("lip curvature"));
+        m_plots->setTlcc(tlcc(m_speakerLip, m_listenerLip, kMaxLag), tr("lip curvature"));
+    } else {
+        m_plots->setRollingPcc({}, kRollingWindow);
+        m_plots->setTlcc({});
+    }
+    updateMeshAt(m_playback->frame());
+}
+
+void MainWindow::updateMeshAt(int frame) {
+    Session* s = m_doc->session();
+    if (!s)
+        return;
+    const MotionSequence& motion = s->motion();
+    if (frame < 0 || frame >= motion.frames())
+        return;
+    m_face->pose(motion.data().row(frame).data(), m_posed);
+    m_mesh->setVertices(m_posed);
+    const Clip& clip = s->clip();
+    if (m_mesh->ghostVisible() && clip.groundTruth && frame < clip.groundTruth->frames()) {
+        Vertices ghost;
+        m_face->pose(clip.groundTruth->data().row(frame).data(), ghost);
+        m_mesh->setGhostVertices(ghost);
+    }
+    const int window = std::min(frame / kWindowFrames, s->windowCount() - 1);
+    const TokenEntry& e = s->tokens()[size_t(window)];
+    m_mesh->setOverlayText(tr("window %1  code %2  p %3%4")
+                               .arg(window)
+                               .arg(e.code)
+                               .arg(e.probability, 0, 'f', 2)
+                               .arg(e.pinned ? tr("  pinned") : QString()));
+}
+
+void MainWindow::onFrame(int frame) {
+    m_axis->setPlayheadFrame(frame);
+    m_transport->setPosition(frame);
+    if (m_previewWindow < 0)
+        updateMeshAt(frame);
+    if (m_videoReader) {
+        auto picture = m_videoReader->frameAtTime(frame / kDefaultFps);
+        if (picture.ok())
+            m_video->setFrame(*picture);
+    }
+    m_video->setFrameNumber(frame);
+    m_statusFps->setText(
+        m_playback->isPlaying() ? tr("%1 fps").arg(m_mesh->measuredFps(), 0, 'f', 0) : QString());
+}
+
+void MainWindow::stepFrames(int delta) {
+    m_playback->pause();
+    m_playback->seek(m_playback->frame() + delta);
+}
+
+void MainWindow::stepWindows(int delta) {
+    m_playback->pause();
+    const int window = m_playback->frame() / kWindowFrames + delta;
+    m_playback->seek(std::max(0, window) * kWindowFrames);
+    selectWindows({std::clamp(window, 0, std::max(0, m_axis->windowCount() - 1))});
+}
+
+QList<int> MainWindow::selection() const {
+    QList<int> sel = m_axis->selectedWindows();
+    if (sel.isEmpty() && m_doc->hasSession())
+        sel.push_back(
+            std::min(m_playback->frame() / kWindowFrames, m_doc->session()->windowCount() - 1));
+    return sel;
+}
+
+void MainWindow::selectWindows(const QList<int>& windows) {
+    m_axis->setSelectedWindows(windows);
+}
+
+void MainWindow::resampleSelection() {
+    const QList<int> sel = selection();
+    m_doc->resample(std::vector<int>(sel.begin(), sel.end()));
+}
+
+void MainWindow::togglePinSelection() {
+    const QList<int> sel = selection();
+    m_doc->togglePinned(std::vector<int>(sel.begin(), sel.end()));
+}
+
+void MainWindow::openTakes(int window) {
+    if (!m_doc->hasSession() || window < 0 || window >= m_doc->session()->windowCount())
+        return;
+    selectWindows({window});
+    m_takes->setTakes(window, m_doc->session()->takes(window, kTakeCount));
+    if (auto* dock = qobject_cast<QDockWidget*>(m_takes->parentWidget())) {
+        dock->show();
+        dock->raise();
+    }
+    m_playback->seek(window * kWindowFrames);
+}
+
+void MainWindow::previewTake(int window, int index) {
+    Session* s = m_doc->session();
+    if (!s || m_doc->isBusy())
+        return;
+    if (index < 0 || index >= int(m_takes->takes().size())) {
+        m_previewWindow = -1;
+        updateMeshAt(m_playback->frame());
+        return;
+    }
+    // Preview without an edit: apply, read the motion, restore the exact state.
+    const TrackState before = s->state();
+    s->applyTake(window, m_takes->takes()[size_t(index)]);
+    const int frame =
+        std::clamp(window * kWindowFrames + kWindowFrames / 2, 0, s->frameCount() - 1);
+    m_face->pose(s->motion().data().row(frame).data(), m_posed);
+    (void)s->restore(before);
+    m_previewWindow = window;
+    m_mesh->setVertices(m_posed);
+    m_mesh->setOverlayText(tr("preview: window %1  take %2  code %3")
+                               .arg(window)
+                               .arg(index + 1)
+                               .arg(m_takes->takes()[size_t(index)].code));
+}
+
+void MainWindow::chooseTake(int window, int index) {
+    if (index < 0 || index >= int(m_takes->takes().size()))
+        return;
+    m_previewWindow = -1;
+    m_doc->applyTake(window, m_takes->takes()[size_t(index)]);
+}
+
+void MainWindow::setTokenByHand() {
+    if (!m_doc->hasSession())
+        return;
+    const QList<int> sel = selection();
+    if (sel.isEmpty())
+        return;
+    const int window = sel.front();
+    const int codes = m_doc->session()->bundle().config().vq.codebookSize;
+    bool ok = false;
+    const int code = QInputDialog::getInt(
+        this, tr("Set token"), tr("Code for window %1 (0-%2):").arg(window).arg(codes - 1),
+        std::max(0, m_doc->session()->tokens()[size_t(window)].code), 0, codes - 1, 1, &ok);
+    if (ok)
+        m_doc->setToken(window, code);
+}
+
+void MainWindow::updateTitle() {
+    QString name = tr("Listener Studio");
+    if (m_doc->hasSession()) {
+        const QString project = m_doc->projectPath().isEmpty()
+                                    ? QString::fromStdString(m_doc->session()->clip().name())
+                                    : QFileInfo(m_doc->projectPath()).fileName();
+        name = tr("%1%2 - Listener Studio").arg(project, m_doc->isModified() ? "*" : "");
+        m_statusSaved->setText(m_doc->isModified() ? tr("modified") : tr("saved"));
+    }
+    setWindowTitle(name);
+    setWindowModified(m_doc->isModified());
+}
+
+void MainWindow::updateActions() {
+    const bool ready = m_doc->hasSession() && !m_doc->isBusy();
+    for (QAction* a : m_sessionActions)
+        a->setEnabled(ready);
+}
+
+bool MainWindow::confirmDiscard() {
+    if (!m_doc->isModified())
+        return true;
+    const auto answer = QMessageBox::question(
+        this, tr("Unsaved changes"),
+        tr("The current performance has unsaved edits. Save them first?"),
+        QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel, QMessageBox::Save);
+    if (answer == QMessageBox::Cancel)
+        return false;
+    if (answer == QMessageBox::Save)
+        return saveProject(false);
+    return true;
+}
+
+bool MainWindow::saveProject(bool saveAs) {
+    if (!m_doc->hasSession())
+        return false;
+    QString path = m_doc->projectPath();
+    if (saveAs || path.isEmpty()) {
+        const QString suggested =
+            QFileInfo(QString::fromStdString(m_doc->session()->clip().sources.audio.empty()
+                                                 ? m_doc->session()->clip().sources.video
+                                                 : m_doc->session()->clip().sources.audio))
+                .absolutePath() +
+            "/" + QString::fromStdString(m_doc->session()->clip().name()) + kProjectExtension;
+        path = QFileDialog::getSaveFileName(this, tr("Save project"), suggested,
+                                            tr("Listener Studio project (*.lsproj)"));
+        if (path.isEmpty())
+            return false;
+        if (!path.endsWith(QLatin1String(kProjectExtension)))
+            path += QLatin1String(kProjectExtension);
+    }
+    const Status s = m_doc->save(path);
+    if (!s.ok()) {
+        showError(tr("Cannot save"), QString::fromStdString(s.error().message));
+        return false;
+    }
+    addRecent(path);
+    updateTitle();
+    statusBar()->showMessage(tr("Saved %1").arg(path), 5000);
+    return true;
+}
+
+void MainWindow::exportFlame() {
+    if (!m_doc->hasSession())
+        return;
+    const QString path = QFileDialog::getSaveFileName(
+        this, tr("Export FLAME JSON"),
+        QString::fromStdString(m_doc->session()->clip().name()) + "_listener.json",
+        tr("FLAME sequence JSON (*.json)"));
+    if (path.isEmpty())
+        return;
+    const Status s = m_doc->exportFlameJson(path);
+    if (!s.ok())
+        showError(tr("Cannot export"), QString::fromStdString(s.error().message));
+    else
+        statusBar()->showMessage(tr("Exported %1").arg(path), 5000);
+}
+
+void MainWindow::exportNpy() {
+    if (!m_doc->hasSession())
+        return;
+    const QString path = QFileDialog::getSaveFileName(
+        this, tr("Export L2L npy"),
+        QString::fromStdString(m_doc->session()->clip().name()) + "_listener.npy",
+        tr("NumPy array (*.npy)"));
+    if (path.isEmpty())
+        return;
+    const Status s = m_doc->exportNpy(path);
+    if (!s.ok())
+        showError(tr("Cannot export"), QString::fromStdString(s.error().message));
+}
+
+void MainWindow::exportVideo() {
+    showError(tr("Export MP4"), tr("MP4 export is not available in this build yet."));
+}
+
+void MainWindow::showOpenDialog() {
+    QDialog dialog(this);
+    dialog.setWindowTitle(tr("Open clip"));
+    auto* form = new QFormLayout(&dialog);
+    struct Field {
+        QLineEdit* edit;
+        QString filter;
+    };
+    std::vector<Field> fields;
+    auto addField = [&](const QString& label, const QString& filter, const QString& tip) {
+        auto* row = new QWidget(&dialog);
+        auto* h = new QHBoxLayout(row);
+        h->setContentsMargins(0, 0, 0, 0);
+        auto* edit = new QLineEdit(row);
+        edit->setToolTip(tip);
+        edit->setMinimumWidth(380);
+        auto* browse = new QPushButton(tr("Browse..."), row);
+        h->addWidget(edit);
+        h->addWidget(browse);
+        connect(browse, &QPushButton::clicked, &dialog, [&dialog, edit, filter, label]() {
+            const QString p = QFileDialog::getOpenFileName(&dialog, label, edit->text(), filter);
+            if (!p.isEmpty())
+                edit->setText(p);
+        });
+        form->addRow(label, row);
+        fields.push_back({edit, filter});
+        return edit;
+    };
+    const QString media =
+        tr("Media (*.mp4 *.mkv *.webm *.mov *.avi *.wav *.mp3 *.flac *.ogg);;All files (*)");
+    const QString motion = tr("Motion (*.json *.npy);;All files (*)");
+    QLineEdit* mediaEdit =
+        addField(tr("Video or audio"), media, tr("The speaker clip: a video with sound or audio"));
+    QLineEdit* audioEdit = addField(tr("Separate audio (optional)"), media,
+                                    tr("Audio for a video without a sound track"));
+    QLineEdit* speakerEdit = addField(tr("Speaker motion (optional)"), motion,
+                                      tr("The speaker's FLAME motion (.json or .npy)"));
+    QLineEdit* truthEdit = addField(tr("Ground-truth listener (optional)"), motion,
+                                    tr("A real listener track, shown as a ghost and in the plots"));
+    connect(mediaEdit, &QLineEdit::editingFinished, &dialog, [=]() {
+        if (!QFileInfo::exists(mediaEdit->text()))
+            return;
+        const ClipSources s = siblingSources(mediaEdit->text());
+        if (speakerEdit->text().isEmpty())
+            speakerEdit->setText(QString::fromStdString(s.speakerMotion));
+        if (truthEdit->text().isEmpty())
+            truthEdit->setText(QString::fromStdString(s.groundTruth));
+    });
+    auto* buttons =
+        new QDialogButtonBox(QDialogButtonBox::Open | QDialogButtonBox::Cancel, &dialog);
+    form->addRow(buttons);
+    connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
+    connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
+    if (dialog.exec() != QDialog::Accepted || mediaEdit->text().isEmpty())
+        return;
+    auto info = probeMedia(mediaEdit->text().toStdString());
+    if (!info.ok()) {
+        showError(tr("Cannot open clip"), QString::fromStdString(info.error().message));
+        return;
+    }
+    ClipSources s;
+    (info->hasVideo ? s.video : s.audio) = mediaEdit->text().toStdString();
+    if (!audioEdit->text().isEmpty())
+        s.audio = audioEdit->text().toStdString();
+    s.speakerMotion = speakerEdit->text().toStdString();
+    s.groundTruth = truthEdit->text().toStdString();
+    if (openSources(s))
+        addRecent(mediaEdit->text());
+}
+
+void MainWindow::openProjectDialog() {
+    const QString path = QFileDialog::getOpenFileName(this, tr("Open project"), QString(),
+                                                      tr("Listener Studio project (*.lsproj)"));
+    if (!path.isEmpty())
+        openClip(path);
+}
+
+void MainWindow::chooseModel() {
+    const QString path = QFileDialog::getOpenFileName(this, tr("Choose model"), modelsDir(),
+                                                      tr("Model bundle (*.lsm)"));
+    if (path.isEmpty())
+        return;
+    auto bundle = ModelBundle::load(path.toStdString());
+    if (!bundle.ok()) {
+        showError(tr("Cannot use model"), QString::fromStdString(bundle.error().message));
+        return;
+    }
+    if (m_doc->hasSession()) {
+        const Clip& clip = m_doc->session()->clip();
+        if ((*bundle)->config().predictor.speakerInput != SpeakerInput::Audio &&
+            !clip.speakerMotion) {
+            showError(tr("Cannot use model"),
+                      tr("%1 needs a speaker motion track and the open clip has none; choose an "
+                         "audio-only model or add a speaker motion file.")
+                          .arg(QFileInfo(path).fileName()));
+            return;
+        }
+        if (!confirmDiscard())
+            return;
+        setModelPath(path);
+        m_doc->open(clip.sources, path, m_doc->session()->seed(), [this](const Status& s) {
+            if (!s.ok())
+                showError(tr("Cannot use model"), QString::fromStdString(s.error().message));
+        });
+    } else {
+        setModelPath(path);
+    }
+}
+
+void MainWindow::chooseFace() {
+    const QString path = QFileDialog::getOpenFileName(
+        this, tr("Choose face"), QString(),
+        tr("FLAME model converted by scripts/flame_to_npz.py (*.npz);;All files (*)"));
+    if (path.isEmpty())
+        return;
+    auto flame = FlameModel::load(path.toStdString());
+    if (!flame.ok()) {
+        showError(tr("Cannot use face"), QString::fromStdString(flame.error().message));
+        return;
+    }
+    m_face = std::move(*flame);
+    m_faceName = path;
+    m_mesh->setMesh(m_face->triangles(), m_face->vertexColors(), m_face->neutral());
+    if (m_doc->hasSession())
+        onSessionReplaced();
+}
+
+void MainWindow::addRecent(const QString& path) {
+    QSettings settings;
+    QStringList recent = settings.value(QStringLiteral("recentFiles")).toStringList();
+    recent.removeAll(path);
+    recent.prepend(QFileInfo(path).absoluteFilePath());
+    while (recent.size() > 8)
+        recent.removeLast();
+    settings.setValue(QStringLiteral("recentFiles"), recent);
+    rebuildRecentMenu();
+}
+
+void MainWindow::rebuildRecentMenu() {
+    m_recentMenu->clear();
+    const QStringList recent = QSettings().value(QStringLiteral("recentFiles")).toStringList();
+    for (const QString& p : recent)
+        m_recentMenu->addAction(QFileInfo(p).fileName(), this, [this, p]() { openClip(p); })
+            ->setToolTip(p);
+    m_recentMenu->setEnabled(!recent.isEmpty());
+}
+
+void MainWindow::autosave() {
+    if (!m_doc->isModified() || m_doc->isBusy())
+        return;
+    const Status s = m_doc->writeAutosave(m_autosavePath);
+    if (!s.ok())
+        statusBar()->showMessage(
+            tr("Autosave failed: %1").arg(QString::fromStdString(s.error().message)), 8000);
+}
+
+void MainWindow::checkRecovery() {
+    const auto files = recoveryFiles();
+    for (const std::string& f : files) {
+        const QString path = QString::fromStdString(f);
+        if (path == m_autosavePath)
+            continue;
+        if (qEnvironmentVariableIsSet("LS_NO_RECOVERY_PROMPT"))
+            return;
+        const auto answer = QMessageBox::question(
+            this, tr("Recover unsaved work?"),
+            tr("Listener Studio did not close cleanly last time. Recover the unsaved "
+               "performance from %1?")
+                .arg(QFileInfo(path).lastModified().toString()),
+            QMessageBox::Yes | QMessageBox::Discard | QMessageBox::Ignore, QMessageBox::Yes);
+        if (answer == QMessageBox::Yes) {
+            m_doc->openProject(
+                path,
+                [this, path](const Status& s) {
+                    if (s.ok())
+                        QFile::remove(path);
+                    else
+                        showError(tr("Cannot recover"), QString::fromStdString(s.error().message));
+                },
+                true);
+            return;
+        }
+        if (answer == QMessageBox::Discard)
+            QFile::remove(path);
+    }
+}
+
+void MainWindow::closeEvent(QCloseEvent* event) {
+    if (!confirmDiscard()) {
+        event->ignore();
+        return;
+    }
+    m_doc->cancel();
+    m_doc->waitForWorker();
+    QFile::remove(m_autosavePath);
+    event->accept();
+}
+
+void MainWindow::dragEnterEvent(QDragEnterEvent* event) {
+    if (event->mimeData()->hasUrls())
+        event->acceptProposedAction();
+}
+
+void MainWindow::dropEvent(QDropEvent* event) {
+    const auto urls = event->mimeData()->urls();
+    if (!urls.isEmpty() && urls.front().isLocalFile())
+        openClip(urls.front().toLocalFile());
 }
 
 void MainWindow::showKeyboardSheet() {
-    QMessageBox::information(this, tr("Keyboard Shortcuts"),
-                             tr("<table><tr><td><b>Ctrl+O</b></td><td>Open clip</td></tr>"
-                                "<tr><td><b>Ctrl+Q</b></td><td>Quit</td></tr></table>"));
+    QMessageBox::information(
+        this, tr("Keyboard Shortcuts"),
+        tr("<table cellpadding=3>"
+           "<tr><td><b>Space</b></td><td>play / pause</td></tr>"
+           "<tr><td><b>Left / Right</b></td><td>one frame</td></tr>"
+           "<tr><td><b>Shift+Left / Right</b></td><td>one window</td></tr>"
+           "<tr><td><b>Home / End</b></td><td>start / end</td></tr>"
+           "<tr><td><b>R</b></td><td>resample the selected windows</td></tr>"
+           "<tr><td><b>P</b></td><td>pin / unpin the selection</td></tr>"
+           "<tr><td><b>T</b></td><td>takes for the window; <b>1-9</b> pick one</td></tr>"
+           "<tr><td><b>K</b></td><td>set a token by hand</td></tr>"
+           "<tr><td><b>Ctrl+R</b></td><td>resample all unpinned windows</td></tr>"
+           "<tr><td><b>Ctrl+Z / Ctrl+Shift+Z</b></td><td>undo / redo</td></tr>"
+           "<tr><td><b>Ctrl+S</b></td><td>save the project</td></tr>"
+           "<tr><td><b>Ctrl+O</b></td><td>open a clip</td></tr>"
+           "<tr><td><b>Ctrl+E</b></td><td>export FLAME JSON</td></tr>"
+           "<tr><td><b>F</b></td><td>frame the head in the 3D view</td></tr>"
+           "<tr><td><b>G</b></td><td>ground-truth ghost on / off</td></tr>"
+           "<tr><td><b>L</b></td><td>loop the selection</td></tr></table>"));
 }
 
 void MainWindow::showAbout() {

@@ -1,33 +1,164 @@
 #pragma once
 
-#include <QMainWindow>
+#include <memory>
+#include <optional>
+#include <vector>
 
+#include <QMainWindow>
+#include <QStringList>
+
+#include "core/face/facemodel.h"
+#include "core/media/videoreader.h"
+#include "core/session/clip.h"
+#include "widgets/timeline/tokenalternative.h"
+
+class QAction;
+class QComboBox;
 class QLabel;
+class QMenu;
+class QProgressBar;
+class QToolButton;
+class QTimer;
+
+namespace ls::widgets {
+class MeshView;
+class SynchronyPlots;
+class TimeAxis;
+class TimelinePanel;
+class TransportBar;
+class VideoView;
+}  // namespace ls::widgets
 
 namespace ls::studio {
 
-// The studio's main window. For now the shell: menus, the clip-opening path (probe + errors as
-// dialogs), status bar. The panels of STUDIO.md (video, 3D listener, timeline, synchrony plots)
-// arrive with the studio issue.
+class Playback;
+class StudioDocument;
+class TakesPanel;
+
+// The studio window (STUDIO.md): speaker video, the 3D listener, the transport, the shared
+// timeline (waveform, token row, probability heatmap), the synchrony plots and the Takes dock
+// around one StudioDocument. Widget intents become undoable document edits here.
 class MainWindow final : public QMainWindow {
     Q_OBJECT
 public:
     explicit MainWindow(QWidget* parent = nullptr);
+    ~MainWindow() override;
 
-    // Loads a speaker clip (any media file with audio). Returns false and shows a dialog naming
-    // the file and the problem when it cannot be used; `quiet` suppresses the dialog (tests).
+    // Opens a clip. `path` may be a media file (sibling motion files are picked up, see
+    // siblingSources) or a project (.lsproj). Returns false at once, with a dialog unless
+    // `quiet`, when the file cannot be used; otherwise loading continues on a worker thread.
     bool openClip(const QString& path, bool quiet = false);
-    QString clipDescription() const;
+    bool openSources(const ClipSources& sources, bool quiet = false);
+    // The speaker motion / ground-truth files found next to a media file: <stem>.speaker.json,
+    // <stem>_speaker.json, speaker.json or speaker_motion.npy; <stem>.listener.json, ...,
+    // listener.json or listener_motion.npy.
+    static ClipSources siblingSources(const QString& mediaPath);
+
+    StudioDocument* document() const { return m_doc; }
+    Playback* playback() const { return m_playback; }
+    widgets::TimeAxis* timeAxis() const { return m_axis; }
+    widgets::TimelinePanel* timeline() const { return m_timeline; }
+    widgets::MeshView* meshView() const { return m_mesh; }
+    TakesPanel* takesPanel() const { return m_takes; }
     QString lastError() const { return m_lastError; }
+    QString clipDescription() const;
+    QString modelPath() const { return m_modelPath; }
+    void setModelPath(const QString& path);
+    // Blocks until background work finished (tests).
+    void waitUntilIdle();
+    // Selection helpers (the token row drives them; tests call them directly).
+    void selectWindows(const QList<int>& windows);
+    void openTakes(int window);
+    // The longest GUI-thread stall seen since the last reset, in ms (the studio's --benchmark).
+    double longestStallMs() const { return m_longestStallMs; }
+    void resetStallMeter();
+
+protected:
+    void closeEvent(QCloseEvent* event) override;
+    void dragEnterEvent(QDragEnterEvent* event) override;
+    void dropEvent(QDropEvent* event) override;
 
 private:
+    void buildWidgets();
+    void buildActions();
     void buildMenus();
+    void connectWidgets();
+    void showError(const QString& title, const QString& message, bool quiet = false);
+    void onSessionReplaced();
+    void onTokensChanged(const std::vector<int>& windows);
+    void onFrame(int frame);
+    void refreshTokenRow(const std::vector<int>& windows, bool all);
+    void refreshMotion();
+    void updateMeshAt(int frame);
+    void updateTitle();
+    void updateActions();
+    void stepFrames(int delta);
+    void stepWindows(int delta);
+    QList<int> selection() const;
+    void resampleSelection();
+    void togglePinSelection();
+    void previewTake(int window, int index);
+    void chooseTake(int window, int index);
+    void setTokenByHand();
+    bool saveProject(bool saveAs);
+    bool confirmDiscard();
+    void exportFlame();
+    void exportNpy();
+    void exportVideo();
+    void showOpenDialog();
+    void openProjectDialog();
+    void chooseModel();
+    void chooseFace();
+    void addRecent(const QString& path);
+    void rebuildRecentMenu();
+    void autosave();
+    void checkRecovery();
     void showKeyboardSheet();
     void showAbout();
 
-    QLabel* m_centre = nullptr;
-    QString m_clipPath;
+    StudioDocument* m_doc = nullptr;
+    Playback* m_playback = nullptr;
+    widgets::TimeAxis* m_axis = nullptr;
+    widgets::VideoView* m_video = nullptr;
+    widgets::MeshView* m_mesh = nullptr;
+    widgets::TransportBar* m_transport = nullptr;
+    widgets::TimelinePanel* m_timeline = nullptr;
+    widgets::SynchronyPlots* m_plots = nullptr;
+    TakesPanel* m_takes = nullptr;
+    QProgressBar* m_progressBar = nullptr;
+    QToolButton* m_cancel = nullptr;
+    QLabel* m_statusModel = nullptr;
+    QLabel* m_statusSaved = nullptr;
+    QLabel* m_statusFps = nullptr;
+    QMenu* m_recentMenu = nullptr;
+    QTimer* m_autosaveTimer = nullptr;
+    QTimer* m_stallTimer = nullptr;
+
+    QAction* m_resampleAction = nullptr;
+    QAction* m_resampleAllAction = nullptr;
+    QAction* m_pinAction = nullptr;
+    QAction* m_takesAction = nullptr;
+    QAction* m_setTokenAction = nullptr;
+    QAction* m_saveAction = nullptr;
+    QAction* m_saveAsAction = nullptr;
+    QList<QAction*> m_sessionActions;
+
+    std::unique_ptr<FaceModel> m_face;
+    QString m_faceName = QStringLiteral("proxy");
+    QString m_modelPath;
+    QString m_audioModelPath;
+    std::optional<VideoReader> m_videoReader;
+    Vertices m_posed;
+    // Synchrony caches: per-frame series of the speaker (fixed per clip) and the listener
+    // (re-posed only where the motion changed).
+    std::vector<double> m_speakerLip, m_speakerNod, m_listenerLip, m_truthLip, m_truthNod;
+    MotionMatrix m_lastMotion;
+    widgets::WindowAlternatives m_alternatives;
+    int m_previewWindow = -1;
     QString m_lastError;
+    QString m_autosavePath;
+    double m_longestStallMs = 0;
+    qint64 m_lastTick = 0;
 };
 
 }  // namespace ls::studio

@@ -776,7 +776,7 @@ ProxyHead::ProxyHead() {
     // 0-16: jaw line, subject's right ear side to the left.
     for (int j = 0; j <= 16; ++j) {
         const float t = kPi * float(j) / 16.0f;  // 0 .. pi
-        const float ct = std::cos(t), st = std::sin(t);
+        const float ct = std::cos(t), st = std::max(0.0f, std::sin(t));  // sin(pi) < 0 in float
         const float x = -0.068f * (ct < 0 ? -1.0f : 1.0f) * std::pow(std::fabs(ct), 0.75f);
         const float y = 0.000f - (0.000f - kChinY) * std::pow(st, 1.4f);
         const float xs = x * (1.0f - 0.35f * std::pow(st, 4.0f));

@@ -18,8 +18,22 @@ struct ModelBenchmark {
     // Editing and generation with the Generator.
     double resampleP50Ms = 0, resampleP95Ms = 0;  // one window, including re-decoding its motion
     double generate60sSeconds = 0;                // speaker encoding + all windows + decoding
+    // Where the 60 s generation's time went (GeneratorProfile).
+    double speakerEncodeMs = 0;  // the whole clip's speaker side, batched
+    double stepMsPerWindow = 0;  // one predictor step
+    double decodeMs = 0;         // all spans, batched
+    double decodeMsPerSpan = 0;  // the same per span
+    int windows = 0, spans = 0;  // of the 60 s clip
+    // Resampling: mean predictor steps and spans decoded per resample (the re-derivation stops
+    // once pastTokens consecutive tokens are unchanged, which depends on the weights).
+    double resampleStepsMean = 0, resampleSpansMean = 0;
+    // Resampling a window whose next pastTokens windows are pinned, so re-derivation stops
+    // there whatever the weights (the best case a trained model's edits approach).
+    double resampleBoundedP50Ms = 0, resampleBoundedP95Ms = 0;
     // Training throughput at batch 32.
     double vqTrainSequencesPerSecond = 0, predictorTrainSequencesPerSecond = 0;
+    double vqTrainForwardMs = 0, vqTrainBackwardMs = 0, vqTrainOptimizerMs = 0;  // one VQ step
+    double gemmGflops = 0;  // a large float32 matrix product on this machine, for scale
     double peakRssMiB = 0;
     std::string
         generationModel;  // the bundle id used for generation/resample ("untrained" if none)
@@ -29,7 +43,11 @@ struct ModelBenchmark {
 // `quick` shortens every loop (for tests); the figures are then rough.
 // `trained`, when given (and of the same architecture), is used for the generation and resample
 // figures, whose cost depends on how peaked the distributions are.
+// `cpuTime` times with this process's CPU time instead of the wall clock (the breakdown from
+// GeneratorProfile stays on the wall clock): on a shared machine, with one thread, it leaves out
+// the time other programs hold the cores.
 ModelBenchmark runModelBenchmark(const ModelConfig& config, int threads, bool quick = false,
-                                 std::shared_ptr<const class ModelBundle> trained = nullptr);
+                                 std::shared_ptr<const class ModelBundle> trained = nullptr,
+                                 bool cpuTime = false);
 
 }  // namespace ls

@@ -36,6 +36,17 @@ struct Take {
     uint64_t seed = 0;
 };
 
+// Where a Generator's time went, accumulated since create() or the last resetProfile()
+// (milliseconds; for `listener-cli bench`).
+struct GeneratorProfile {
+    double speakerEncodeMs = 0;  // create(): the batched speaker encoder + step precomputation
+    double stepMs = 0;           // predictor steps (one per derived window, takes, distributions)
+    double decodeMs = 0;         // VQ decoding of token spans to motion
+    double assembleMs = 0;       // cross-fading the decoded spans into the motion sequence
+    int64_t steps = 0;           // predictor steps run
+    int64_t spansDecoded = 0;    // token spans decoded
+};
+
 // The generation engine the studio and CLI drive (ARCHITECTURE.md, "Generation semantics").
 // Left to right over windows; window k is sampled from p(s_k | speaker context, previous
 // tokens) with temperature + top-p, by inverse CDF (in code-id order over the nucleus) from one
@@ -88,6 +99,9 @@ public:
     // Decodes overlapping spans of tokens and cross-fades them; only spans touched since the
     // last call are decoded again.
     const MotionSequence& motion();
+
+    const GeneratorProfile& profile() const;
+    void resetProfile();
 
 private:
     struct Impl;

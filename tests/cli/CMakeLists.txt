@@ -12,3 +12,22 @@ set_tests_properties(cli_generate PROPERTIES LABELS cli TIMEOUT 300)
 add_test(NAME cli_bench_quick COMMAND listener-cli bench --quick --config studio)
 set_tests_properties(cli_bench_quick PROPERTIES LABELS cli TIMEOUT 300
   PASS_REGULAR_EXPRESSION "resample one window")
+
+# listener-cli render needs an X display for the offscreen VTK renderer (run under xvfb-run).
+add_test(NAME cli_render
+  COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:listener-cli> -DWORK=${PROJECT_BINARY_DIR}/test-tmp/cli-render
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/render.cmake)
+set_tests_properties(cli_render PROPERTIES LABELS render TIMEOUT 300
+  ENVIRONMENT "QT_QPA_PLATFORM=xcb;QT_XCB_GL_INTEGRATION=xcb_glx")
+
+add_test(NAME cli_eval
+  COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:listener-cli> -DMODEL=${PROJECT_SOURCE_DIR}/models/studio.lsm
+          -DWORK=${PROJECT_BINARY_DIR}/test-tmp/cli-eval -P ${CMAKE_CURRENT_SOURCE_DIR}/eval.cmake)
+set_tests_properties(cli_eval PROPERTIES LABELS cli TIMEOUT 600)
+
+# listener-cli inspect renders a contact sheet (X display: run under xvfb-run).
+add_test(NAME cli_inspect
+  COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:listener-cli> -DMODEL=${PROJECT_SOURCE_DIR}/models/studio.lsm
+          -DWORK=${PROJECT_BINARY_DIR}/test-tmp/cli-inspect -P ${CMAKE_CURRENT_SOURCE_DIR}/inspect.cmake)
+set_tests_properties(cli_inspect PROPERTIES LABELS render TIMEOUT 600
+  ENVIRONMENT "QT_QPA_PLATFORM=xcb;QT_XCB_GL_INTEGRATION=xcb_glx")

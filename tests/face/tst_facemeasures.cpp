@@ -109,6 +109,15 @@ TEST(NodSeries, PitchAndVelocity) {
 }
 
 }  // namespace
+TEST(ProxyHead, LandmarksAreFiniteAndOnTheFace) {
+    const Vertices lm = surfacePositions(head().neutral(), head().triangles(), head().landmarks());
+    ASSERT_EQ(lm.rows(), kLandmarkCount);
+    ASSERT_TRUE(lm.allFinite());
+    // The jaw line's ends sit near the ears, level with the face, not on the neck.
+    EXPECT_NEAR(lm(0, 1), lm(16, 1), 0.01f);
+    EXPECT_NEAR(lm(0, 0), -lm(16, 0), 0.01f);
+}
+
 TEST(ProxyHead, FastLandmarkPoseMatchesTheFullMesh) {
     const ProxyHead& h = head();
     MotionSequence m(3);

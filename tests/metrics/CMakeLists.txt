@@ -1,1 +1,1 @@
-ls_add_gtest(tst_metrics SOURCES tst_synchrony.cpp LIBS ls_metrics LABEL metrics)
+ls_add_gtest(tst_metrics SOURCES tst_synchrony.cpp tst_frechet.cpp tst_sequencemetrics.cpp LIBS ls_metrics LABEL metrics)

@@ -76,3 +76,36 @@ TEST(Modules, PredictorShapesForEveryVariant) {
         }
     }
 }
+
+TEST(Modules, PredictorStepperMatchesTheModule) {
+    for (int layers : {1, 3}) {
+        ModelConfig c = ModelConfig::studio();
+        c.predictor.fusionLayers = layers;
+        nn::Predictor predictor(c.predictor, c.vq.codebookSize);
+        predictor->eval();
+        torch::NoGradGuard noGrad;
+        const int64_t p = c.predictor.pastTokens, windows = 6;
+        const torch::Tensor speaker = torch::randn({windows, p + 1, c.predictor.fusionHidden});
+        nn::PredictorStepper stepper(*predictor);
+        stepper.setSpeaker(speaker);
+        EXPECT_EQ(stepper.windows(), windows);
+        const std::vector<std::vector<int64_t>> pasts = {
+            {-1, -1, -1, -1}, {-1, -1, 5, 17}, {3, 0, 127, 64}, {9, 9, 9, -1}};
+        for (int64_t k = 0; k < windows; ++k) {
+            for (const auto& codes : pasts) {
+                torch::Tensor past = torch::zeros({1, p}, torch::kLong);
+                torch::Tensor visible = torch::zeros({1, p}, torch::kBool);
+                for (int64_t j = 0; j < p; ++j)
+                    if (codes[size_t(j)] >= 0) {
+                        past[0][j] = codes[size_t(j)];
+                        visible[0][j] = true;
+                    }
+                const torch::Tensor expected = predictor(speaker.narrow(0, k, 1), past, visible)[0];
+                const torch::Tensor got = stepper.logits(k, codes.data());
+                ASSERT_EQ(got.sizes(), expected.sizes());
+                EXPECT_LT((got - expected).abs().max().item<double>(), 1e-4)
+                    << layers << " layers, window " << k;
+            }
+        }
+    }
+}

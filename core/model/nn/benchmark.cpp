@@ -1,6 +1,7 @@
 #include "core/model/benchmark.h"
 
 #include <sys/resource.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -8,22 +9,30 @@
 #include "core/base/rng.h"
 #include "core/model/generator.h"
 #include "core/model/modelbundle.h"
+#include "core/model/nn/adamw.h"
 #include "core/model/nn/modelstate.h"
 
 namespace ls {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+// Milliseconds on the wall clock, or of this process's CPU time with `cpuTime` (for a shared
+// machine: with one thread it leaves out the time other programs hold the cores).
+bool g_cpuTime = false;
+double nowMs() {
+    timespec ts{};
+    clock_gettime(g_cpuTime ? CLOCK_PROCESS_CPUTIME_ID : CLOCK_MONOTONIC, &ts);
+    return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
 
 template <typename F>
 double medianMs(int repeats, F&& f) {
     std::vector<double> t;
     f();  // warm-up
     for (int i = 0; i < repeats; ++i) {
-        const auto start = Clock::now();
+        const double start = nowMs();
         f();
-        t.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+        t.push_back(nowMs() - start);
     }
     std::sort(t.begin(), t.end());
     return t[t.size() / 2];
@@ -38,7 +47,8 @@ double peakRssMiB() {
 }  // namespace
 
 ModelBenchmark runModelBenchmark(const ModelConfig& config, int threads, bool quick,
-                                 std::shared_ptr<const ModelBundle> trained) {
+                                 std::shared_ptr<const ModelBundle> trained, bool cpuTime) {
+    g_cpuTime = cpuTime;
     torch::set_num_threads(threads);
     ModelBenchmark r;
     r.config = config.name;
@@ -85,37 +95,82 @@ ModelBenchmark runModelBenchmark(const ModelConfig& config, int threads, bool qu
             model = trained;
             r.generationModel = trained->id();
         }
-        const auto start = Clock::now();
+        const double start = nowMs();
         auto g = Generator::create(model, mel, &speaker, 1);
         (void)g->generate();
         (void)g->motion();
-        r.generate60sSeconds = std::chrono::duration<double>(Clock::now() - start).count();
+        r.generate60sSeconds = (nowMs() - start) / 1000.0;
+        const GeneratorProfile& prof = g->profile();
+        r.windows = g->windowCount();
+        r.spans = int(prof.spansDecoded);
+        r.speakerEncodeMs = prof.speakerEncodeMs;
+        r.stepMsPerWindow = prof.steps > 0 ? prof.stepMs / double(prof.steps) : 0;
+        r.decodeMs = prof.decodeMs;
+        r.decodeMsPerSpan = prof.spansDecoded > 0 ? prof.decodeMs / double(prof.spansDecoded) : 0;
+        auto percentiles = [](std::vector<double> t, double& p50, double& p95) {
+            std::sort(t.begin(), t.end());
+            p50 = t[t.size() / 2];
+            p95 = t[std::min(t.size() - 1, size_t(double(t.size()) * 0.95))];
+        };
+        const int edits = quick ? 5 : 60;
         std::vector<double> t;
         Rng rng(3);
-        for (int i = 0; i < (quick ? 5 : 60); ++i) {
+        g->resetProfile();
+        for (int i = 0; i < edits; ++i) {
             const int k = int(rng.uniformInt(0, g->windowCount() - 1));
-            const auto s0 = Clock::now();
+            const double s0 = nowMs();
             g->resample(k);
             (void)g->motion();
-            t.push_back(std::chrono::duration<double, std::milli>(Clock::now() - s0).count());
+            t.push_back(nowMs() - s0);
         }
-        std::sort(t.begin(), t.end());
-        r.resampleP50Ms = t[t.size() / 2];
-        r.resampleP95Ms = t[std::min(t.size() - 1, size_t(double(t.size()) * 0.95))];
+        percentiles(t, r.resampleP50Ms, r.resampleP95Ms);
+        r.resampleStepsMean = double(g->profile().steps) / edits;
+        r.resampleSpansMean = double(g->profile().spansDecoded) / edits;
+        t.clear();
+        const int pins = int(p);
+        for (int i = 0; i < edits && g->windowCount() > pins + 1; ++i) {
+            const int k = int(rng.uniformInt(0, g->windowCount() - pins - 1));
+            for (int j = 1; j <= pins; ++j)
+                g->setPinned(k + j, true);
+            const double s0 = nowMs();
+            g->resample(k);
+            (void)g->motion();
+            t.push_back(nowMs() - s0);
+            for (int j = 1; j <= pins; ++j)
+                g->setPinned(k + j, false);
+        }
+        if (!t.empty())
+            percentiles(t, r.resampleBoundedP50Ms, r.resampleBoundedP95Ms);
     }
     {
         const int steps = quick ? 2 : 10, batch = 32;
         s.vq->train();
-        torch::optim::AdamW vqOpt(s.vq->parameters(), torch::optim::AdamWOptions(1e-4));
+        // As the trainer does it (nn/trainer.cpp).
+        nn::FusedAdamW vqOpt(s.vq->parameters(), torch::optim::AdamWOptions(1e-4));
         const torch::Tensor x = torch::randn({batch, config.vq.spanFrames, 56});
+        std::vector<double> forward, backward, update;
         const double vqMs = medianMs(steps, [&] {
+            const double t0 = nowMs();
             const nn::VqOutput out = s.vq(x);
             const torch::Tensor loss = nn::motionL1Loss(out.reconstruction, x) + out.quantLoss;
-            vqOpt.zero_grad();
+            const double t1 = nowMs();
+            nn::clearGradients(vqOpt);
             loss.backward();
+            const double t2 = nowMs();
             vqOpt.step();
+            const double t3 = nowMs();
+            forward.push_back(t1 - t0);
+            backward.push_back(t2 - t1);
+            update.push_back(t3 - t2);
         });
         r.vqTrainSequencesPerSecond = batch / (vqMs / 1000.0);
+        auto median = [](std::vector<double> v) {
+            std::sort(v.begin(), v.end());
+            return v[v.size() / 2];
+        };
+        r.vqTrainForwardMs = median(forward);
+        r.vqTrainBackwardMs = median(backward);
+        r.vqTrainOptimizerMs = median(update);
         s.predictor->train();
         torch::optim::Adam pOpt(s.predictor->parameters(), torch::optim::AdamOptions(1e-4));
         const torch::Tensor audio = torch::randn({batch, 4 * f, 128}),
@@ -129,11 +184,17 @@ ModelBenchmark runModelBenchmark(const ModelConfig& config, int threads, bool qu
             const torch::Tensor loss = config.predictor.noVq
                                            ? logits.abs().mean()
                                            : torch::nn::functional::cross_entropy(logits, target);
-            pOpt.zero_grad();
+            nn::clearGradients(pOpt);
             loss.backward();
             pOpt.step();
         });
         r.predictorTrainSequencesPerSecond = batch / (pMs / 1000.0);
+    }
+    {
+        // What this machine's matrix products reach (2048^3 float32, the thread count above).
+        const torch::Tensor a = torch::randn({2048, 2048}), b = torch::randn({2048, 2048});
+        const double ms = medianMs(quick ? 1 : 5, [&] { (void)torch::mm(a, b); });
+        r.gemmGflops = 2.0 * 2048.0 * 2048.0 * 2048.0 / (ms * 1e6);
     }
     r.peakRssMiB = peakRssMiB();
     return r;

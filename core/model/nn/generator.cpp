@@ -1,6 +1,7 @@
 #include "core/model/generator.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "core/base/rng.h"
@@ -9,8 +10,15 @@
 namespace ls {
 
 namespace {
+constexpr size_t kDecodeBlock = 8;      // spans per decoder batch (see decodeDirtySpans)
 constexpr int64_t kEncodeChunk = 128;  // windows per batched speaker-encoder call
 constexpr uint64_t kResampleSalt = 0x7f4a7c159e3779b9ull;
+constexpr int kMaxStepPast = 64;  // past windows the stepper's index buffer holds
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
 }  // namespace
 
 struct Generator::Impl {
@@ -23,6 +31,9 @@ struct Generator::Impl {
     uint64_t projectSeed = 0;
     int frames = 0, windows = 0, past = 4, codes = 0;
     torch::Tensor speakerTokens;  // [K, P+1, Df]
+    // The per-window step of token predictors (NoVQ models run the module itself).
+    mutable std::unique_ptr<nn::PredictorStepper> stepper;
+    mutable GeneratorProfile profile;
     std::vector<TokenEntry> entries;
     std::vector<SamplingParams> params;
     std::vector<std::vector<float>> probabilities;  // per window, after temperature
@@ -41,7 +52,19 @@ struct Generator::Impl {
 
     // Logits for window k from the current tokens ([K] codes, or NoVQ window motion).
     torch::Tensor logits(int k) const {
-        torch::NoGradGuard noGrad;
+        c10::InferenceMode inference;
+        const auto start = Clock::now();
+        ++profile.steps;
+        if (stepper) {
+            int64_t pastCodes[kMaxStepPast];
+            for (int j = 0; j < past; ++j) {
+                const int w = k - past + j;
+                pastCodes[j] = w >= 0 ? entries[size_t(w)].code : -1;
+            }
+            torch::Tensor out = stepper->logits(k, pastCodes);
+            profile.stepMs += msSince(start);
+            return out;
+        }
         const bool noVq = config.predictor.noVq;
         torch::Tensor pastInput = noVq ? torch::zeros({1, past, kWindowFrames * 56})
                                        : torch::zeros({1, past}, torch::kLong);
@@ -61,7 +84,10 @@ struct Generator::Impl {
             }
             visible[0][j] = true;
         }
-        return predictor(speakerTokens.narrow(0, k, 1), pastInput, visible)[0];  // [K] or [8*56]
+        torch::Tensor out =
+            predictor(speakerTokens.narrow(0, k, 1), pastInput, visible)[0];  // [K] or [8*56]
+        profile.stepMs += msSince(start);
+        return out;
     }
 
     std::vector<float> distributionFromLogits(const torch::Tensor& l, double temperature) const {
@@ -131,7 +157,8 @@ struct Generator::Impl {
             probabilities[size_t(k)] = distributionFromLogits(l, params[size_t(k)].temperature);
             const std::vector<float>& p = probabilities[size_t(k)];
             const int old = e.code;
-            if (!e.pinned || e.code < 0 || e.code >= codes)  // a pin without a valid code is sampled
+            if (!e.pinned || e.code < 0 ||
+                e.code >= codes)  // a pin without a valid code is sampled
                 e.code = pick(p, params[size_t(k)].topP, uniformFor(e));
             e.probability = p[size_t(e.code)];
             if (e.code != old) {
@@ -165,26 +192,43 @@ struct Generator::Impl {
         return changed;
     }
 
+    // Spans are decoded in fixed blocks of kDecodeBlock consecutive spans: a dirty span decodes
+    // its whole block. A span's batch is then always the same, so its bits never depend on
+    // which other spans an edit happened to touch (batched GEMMs round differently by batch
+    // size), and undo, redo and reopened projects give bit-identical motion.
     void decodeDirtySpans() {
+        const size_t count = spanStarts.size();
         std::vector<size_t> dirty;
-        for (size_t s = 0; s < spanStarts.size(); ++s)
-            if (spanDirty[s])
-                dirty.push_back(s);
+        for (size_t b = 0; b < count; b += kDecodeBlock) {
+            const size_t end = std::min(count, b + kDecodeBlock);
+            bool any = false;
+            for (size_t s = b; s < end; ++s)
+                any = any || spanDirty[s];
+            if (any)
+                for (size_t s = b; s < end; ++s)
+                    dirty.push_back(s);
+        }
         if (dirty.empty())
             return;
-        torch::NoGradGuard noGrad;
-        torch::Tensor idx = torch::zeros({int64_t(dirty.size()), span}, torch::kLong);
-        for (size_t i = 0; i < dirty.size(); ++i)
-            for (int j = 0; j < span; ++j) {
-                const int w =
-                    std::min(spanStarts[dirty[i]] + j, windows - 1);  // short clips repeat the last
-                idx[int64_t(i)][j] = std::max(entries[size_t(w)].code, 0);
+        c10::InferenceMode inference;
+        const auto start = Clock::now();
+        for (size_t first = 0; first < dirty.size(); first += kDecodeBlock) {
+            const size_t n = std::min(dirty.size() - first, kDecodeBlock);
+            torch::Tensor idx = torch::zeros({int64_t(n), span}, torch::kLong);
+            for (size_t i = 0; i < n; ++i)
+                for (int j = 0; j < span; ++j) {
+                    // Short clips repeat the last window.
+                    const int w = std::min(spanStarts[dirty[first + i]] + j, windows - 1);
+                    idx[int64_t(i)][j] = std::max(entries[size_t(w)].code, 0);
+                }
+            const torch::Tensor out = vq->decodeIndices(idx);  // [n, span*8, 56]
+            for (size_t i = 0; i < n; ++i) {
+                spanMotion[dirty[first + i]] = out[int64_t(i)];
+                spanDirty[dirty[first + i]] = 0;
             }
-        const torch::Tensor out = vq->decodeIndices(idx);  // [n, span*8, 56]
-        for (size_t i = 0; i < dirty.size(); ++i) {
-            spanMotion[dirty[i]] = out[int64_t(i)].clone();
-            spanDirty[dirty[i]] = 0;
         }
+        profile.decodeMs += msSince(start);
+        profile.spansDecoded += int64_t(dirty.size());
     }
 
     void rebuildMotion() {
@@ -201,6 +245,7 @@ struct Generator::Impl {
             }
         } else {
             decodeDirtySpans();
+            const auto start = Clock::now();
             // Cross-fade: consecutive spans overlap by span - stride windows; inside the overlap
             // one span's weight rises as the other's falls (sin^2 ramps), elsewhere it is 1.
             const int spanFrames = span * kWindowFrames;
@@ -230,6 +275,7 @@ struct Generator::Impl {
             for (int f = 0; f < paddedFrames; ++f)
                 if (total[size_t(f)] > 0)
                     m.row(f) = (acc.row(f) / total[size_t(f)]).cast<float>();
+            profile.assembleMs += msSince(start);
         }
         stats.denormalize(m);
         motion = MotionSequence(m.topRows(frames), kDefaultFps);
@@ -307,7 +353,8 @@ Result<Generator> Generator::create(std::shared_ptr<const ModelBundle> bundle,
         }
     }
     {
-        torch::NoGradGuard noGrad;
+        c10::InferenceMode inference;
+        const auto encodeStart = Clock::now();
         const int64_t f = config.predictor.speakerFrames();
         std::vector<torch::Tensor> chunks;
         for (int64_t start = 0; start < k; start += kEncodeChunk) {
@@ -323,6 +370,11 @@ Result<Generator> Generator::create(std::shared_ptr<const ModelBundle> bundle,
                 return makeError(ErrorCode::Cancelled, "speaker encoding cancelled");
         }
         impl->speakerTokens = torch::cat(chunks, 0);  // [K, P+1, Df]
+        if (!config.predictor.noVq && impl->past <= kMaxStepPast) {
+            impl->stepper = std::make_unique<nn::PredictorStepper>(*impl->predictor);
+            impl->stepper->setSpeaker(impl->speakerTokens);
+        }
+        impl->profile.speakerEncodeMs += msSince(encodeStart);
     }
     impl->entries.resize(size_t(k));
     for (int64_t i = 0; i < k; ++i)
@@ -445,6 +497,14 @@ std::vector<float> Generator::distribution(int k) const {
         return m_impl->distributionFromLogits(m_impl->logits(k),
                                               m_impl->params[size_t(k)].temperature);
     return m_impl->probabilities[size_t(k)];
+}
+
+const GeneratorProfile& Generator::profile() const {
+    return m_impl->profile;
+}
+
+void Generator::resetProfile() {
+    m_impl->profile = GeneratorProfile();
 }
 
 const MotionSequence& Generator::motion() {

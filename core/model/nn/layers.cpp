@@ -20,9 +20,22 @@ torch::Tensor AttentionImpl::forward(const torch::Tensor& query, const torch::Te
     auto split = [&](const torch::Tensor& x, int64_t t) {
         return x.view({b, t, m_heads, dh}).transpose(1, 2);  // [B, H, T, Dh]
     };
-    const torch::Tensor q = split(m_q(query), tq);
-    const torch::Tensor k = split(m_k(context), tk);
-    const torch::Tensor v = split(m_v(context), tk);
+    torch::Tensor q, k, v;
+    if (is_training() && query.is_same(context)) {
+        // Self-attention in training: one product with the three weights stacked (fewer, larger
+        // matrix products forward and backward; the same values).
+        const std::vector<torch::Tensor> qkv =
+            F::linear(query, torch::cat({m_q->weight, m_k->weight, m_v->weight}, 0),
+                      torch::cat({m_q->bias, m_k->bias, m_v->bias}, 0))
+                .chunk(3, -1);
+        q = split(qkv[0], tq);
+        k = split(qkv[1], tk);
+        v = split(qkv[2], tk);
+    } else {
+        q = split(m_q(query), tq);
+        k = split(m_k(context), tk);
+        v = split(m_v(context), tk);
+    }
     torch::Tensor scores =
         torch::matmul(q, k.transpose(-2, -1)) / std::sqrt(double(dh));  // [B,H,Tq,Tk]
     if (keyMask.defined())

@@ -6,6 +6,8 @@
 
 namespace ls::nn {
 
+class PredictorStepper;
+
 // Multi-head attention with separate query / key / value projections.
 class AttentionImpl : public torch::nn::Module {
 public:
@@ -16,6 +18,7 @@ public:
                           const torch::Tensor& keyMask = {});
 
 private:
+    friend class PredictorStepper;
     int64_t m_heads;
     torch::nn::Linear m_q{nullptr}, m_k{nullptr}, m_v{nullptr}, m_out{nullptr};
 };
@@ -30,6 +33,7 @@ public:
     torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& keyMask = {});  // [B,T,D]
 
 private:
+    friend class PredictorStepper;
     double m_dropout;
     torch::nn::LayerNorm m_norm1{nullptr}, m_norm2{nullptr};
     Attention m_attention{nullptr};
@@ -59,6 +63,7 @@ public:
     torch::Tensor forward(torch::Tensor x, const torch::Tensor& keyMask = {});
 
 private:
+    friend class PredictorStepper;
     torch::nn::ModuleList m_layers;
 };
 TORCH_MODULE(Transformer);

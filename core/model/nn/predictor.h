@@ -39,6 +39,7 @@ public:
     SpeakerEncoder speakerEncoder() const { return m_speaker; }
 
 private:
+    friend class PredictorStepper;
     PredictorConfig m_config;
     SpeakerEncoder m_speaker{nullptr};
     torch::nn::Embedding m_tokens{nullptr};
@@ -49,5 +50,50 @@ private:
     torch::nn::Linear m_head{nullptr};
 };
 TORCH_MODULE(Predictor);
+
+// The Generator's per-window step: PredictorImpl::forward in eval mode for one window at a time
+// (token predictors only, not NoVQ), computed with fewer and cheaper operations but the same
+// mathematics (equal up to float rounding):
+// - layer 0's input rows and their fused Q/K/V projections are precomputed for every
+//   (past position, code) pair, for masked positions, and for every window's speaker tokens;
+// - Q/K/V of each later layer are one fused matrix product;
+// - the last layer computes attention, FFN and the head for the predicted token only.
+// It keeps the predictor's weights (fused ones copied): rebuild it if they change.
+class PredictorStepper {
+public:
+    explicit PredictorStepper(PredictorImpl& predictor);
+    // speaker [W, P+1, Df]: the clip's speaker tokens (SpeakerEncoder output, one row per window).
+    void setSpeaker(const torch::Tensor& speaker);
+    int64_t windows() const { return m_windows; }
+    // Logits [K] for window `window` (0 <= window < windows()); pastCodes[j] is the code of past
+    // position j (window - P + j), or -1 when that position is masked (before the clip start or
+    // not yet derived).
+    torch::Tensor logits(int64_t window, const int64_t* pastCodes);
+
+private:
+    struct Layer {
+        torch::Tensor norm1Weight, norm1Bias, norm2Weight, norm2Bias;
+        torch::Tensor qkvWeight, qkvBias;  // [3D, D], [3D]: q, k and v stacked (copies)
+        torch::Tensor qWeight, qBias;      // [D, D], [D] (last layer: the predicted token only)
+        torch::Tensor kvWeight, kvBias;    // [2D, D], [2D] (copies)
+        torch::Tensor outWeight, outBias, ff1Weight, ff1Bias, ff2Weight, ff2Bias;
+        double eps1 = 1e-5, eps2 = 1e-5;
+    };
+    // One pre-LN layer over rows x [T, D]; `qkv` [T, 3D] when precomputed (layer 0). With
+    // `lastOnly`, returns the last row only [1, D].
+    torch::Tensor layer(const Layer& l, const torch::Tensor& x, torch::Tensor qkv,
+                        bool lastOnly) const;
+
+    int64_t m_past = 4, m_codes = 0, m_dim = 0, m_heads = 1, m_windows = 0;
+    double m_normEps = 1e-5;
+    std::vector<Layer> m_layers;
+    torch::Tensor m_position;                // [2P+1, D]
+    torch::Tensor m_normWeight, m_normBias;  // final LayerNorm
+    torch::Tensor m_headWeight, m_headBias;  // [K, D], [K]
+    // Layer-0 rows: P * (K + 1) listener rows (position j, code c; c = K: masked), then
+    // windows() * (P + 1) speaker rows. m_rows [N, D] inputs, m_rowQkv [N, 3D] their projections.
+    torch::Tensor m_listenerRows, m_listenerQkv, m_rows, m_rowQkv;
+    torch::Tensor m_index;  // [2P+1] int64, reused
+};
 
 }  // namespace ls::nn

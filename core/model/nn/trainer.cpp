@@ -11,6 +11,7 @@
 #include "core/base/log.h"
 #include "core/base/rng.h"
 #include "core/model/modelbundle.h"
+#include "core/model/nn/adamw.h"
 #include "core/model/nn/modelstate.h"
 #include "core/motion/l2ldataset.h"
 
@@ -364,7 +365,7 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
     // Stage 1: the VQ-VAE.
     if (stage == "vq") {
         state.vq->train();
-        torch::optim::AdamW optimizer(
+        nn::FusedAdamW optimizer(
             state.vq->parameters(),
             torch::optim::AdamWOptions(config.train.vqPeakLr).betas({0.9, 0.98}).eps(1e-9));
         if (auto it = state.blobs.find("vq_optimizer"); it != state.blobs.end())
@@ -391,7 +392,7 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
             const nn::VqOutput out = state.vq(x);
             const torch::Tensor loss =
                 nn::motionL1Loss(out.reconstruction, x, lossWeights) + out.quantLoss;
-            optimizer.zero_grad();
+            nn::clearGradients(optimizer);
             loss.backward();
             optimizer.step();
             reporter.add(loss.item<double>());
@@ -490,7 +491,7 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
                                     step + 1));
             const torch::Tensor loss = predictorLoss(
                 state.predictor, makeBatch(data, tokens, pc, seq, k, mask), pc, nullptr);
-            optimizer.zero_grad();
+            nn::clearGradients(optimizer);
             loss.backward();
             optimizer.step();
             reporter.add(loss.item<double>());

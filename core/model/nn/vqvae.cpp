@@ -4,6 +4,16 @@ namespace ls::nn {
 
 namespace F = torch::nn::functional;
 
+namespace {
+// [B, C, T] -> [B, C, 2T], each step repeated (repeat_interleave(2, 2) as a view + one copy,
+// whose gradient is a plain sum instead of an index_add).
+torch::Tensor repeatTwice(const torch::Tensor& x) {
+    return x.unsqueeze(3)
+        .expand({x.size(0), x.size(1), x.size(2), 2})
+        .reshape({x.size(0), x.size(1), 2 * x.size(2)});
+}
+}  // namespace
+
 MotionEncoderImpl::MotionEncoderImpl(const VqVaeConfig& c) {
     m_down = register_module("down", ConvBlock(kMotionChannels, c.hidden, 2, true));
     m_conv1 = register_module("conv1", ConvBlock(c.hidden, c.hidden, 1, true));
@@ -47,8 +57,8 @@ torch::Tensor MotionDecoderImpl::forward(const torch::Tensor& codes) {
     torch::Tensor x = codes.transpose(1, 2);  // [B, d, N]
     x = m_upNorm(
         F::leaky_relu(m_up(x), F::LeakyReLUFuncOptions().negative_slope(0.2)));  // [B, H, 2N]
-    x = m_conv1(x).repeat_interleave(2, 2);                                      // [B, H, 4N]
-    x = m_conv2(x).repeat_interleave(2, 2);                                      // [B, H, 8N]
+    x = repeatTwice(m_conv1(x));                                                 // [B, H, 4N]
+    x = repeatTwice(m_conv2(x));                                                 // [B, H, 8N]
     x = m_in(x.transpose(1, 2));                                                 // [B, 8N, H]
     const int64_t frames = x.size(1);
     // Spans longer than the trained length reuse the position table cyclically.

@@ -1,0 +1,27 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace ls::cli {
+
+// What `listener-cli eval` runs; shared with `listener-cli bench-eval --table`.
+struct EvalPipelineOptions {
+    std::string model;  // the model bundle ("Ours")
+    std::string data;   // L2L channel folder
+    std::string split = "test";
+    std::string baselines = "all";       // "all", "none" or a comma-separated list of names
+    std::vector<std::string> ablations;  // bundles for Table 2
+    int samples = 1;
+    int bootstrap = 200;
+    uint64_t seed = 1;
+    std::string out;     // report folder
+    bool quiet = false;  // no tables on stdout
+};
+
+// Runs the evaluation and writes the report; prints a progress line on stderr and a run-time
+// summary. Returns the process exit code (0 ok, 1 failure). `seconds` receives the wall time.
+int runEvalPipeline(const EvalPipelineOptions& options, double* seconds = nullptr);
+
+}  // namespace ls::cli

@@ -1,0 +1,92 @@
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include <QObject>
+#include <QString>
+#include <QUndoStack>
+
+#include "core/base/result.h"
+#include "core/session/project.h"
+#include "core/session/session.h"
+
+class QThread;
+
+namespace ls {
+class CallbackProgress;
+}
+
+namespace ls::studio {
+
+// The open performance: a core Session, its undo stack and the project file it belongs to.
+// Widgets never see it; MainWindow turns their intents into calls here. Every edit is a
+// QUndoCommand over a pure Session edit; long work (loading, generating) runs on a worker
+// thread with progress and cancel, and the document refuses edits while it runs.
+class StudioDocument final : public QObject {
+    Q_OBJECT
+public:
+    explicit StudioDocument(QObject* parent = nullptr);
+    ~StudioDocument() override;
+
+    bool hasSession() const { return m_session != nullptr; }
+    Session* session() { return m_session.get(); }
+    const Session* session() const { return m_session.get(); }
+    QUndoStack* undoStack() { return &m_undo; }
+    bool isBusy() const { return m_worker != nullptr; }
+    QString projectPath() const { return m_projectPath; }
+    QString face() const { return m_face; }
+    bool isModified() const { return hasSession() && !m_undo.isClean(); }
+
+    // Loads clip + model and generates every window, on a worker thread. `done` runs on the GUI
+    // thread with the result (the previous session stays if it fails).
+    void open(const ClipSources& sources, const QString& modelPath, uint64_t seed,
+              std::function<void(const Status&)> done = {});
+    // Opens a project file (or an autosave) the same way.
+    void openProject(const QString& path, std::function<void(const Status&)> done = {},
+                     bool asRecovery = false);
+    // Blocks until the running job ends (tests, quitting).
+    void waitForWorker();
+    void cancel();
+
+    // Edits (undoable). Each is refused (returns false) while busy or without a session.
+    bool resample(const std::vector<int>& windows);
+    bool resampleAllUnpinned();
+    bool setPinned(const std::vector<int>& windows, bool pinned);
+    bool togglePinned(const std::vector<int>& windows);
+    bool setToken(int window, int code);
+    bool applyTake(int window, const Take& take);
+    bool setSampling(int begin, int end, const SamplingParams& params);
+
+    Status save(const QString& path);
+    Status writeAutosave(const QString& path) const;
+    Status exportFlameJson(const QString& path);
+    Status exportNpy(const QString& path);
+
+    // Called by the undo commands.
+    void notifyTokensChanged(const std::vector<int>& windows);
+
+Q_SIGNALS:
+    void sessionReplaced();
+    // The token track changed (these windows' codes; pins/probabilities may have changed
+    // anywhere): the motion must be fetched again.
+    void tokensChanged(const std::vector<int>& windows);
+    void busyChanged(bool busy);
+    void progressChanged(int percent, const QString& stage);
+    void modifiedChanged(bool modified);
+
+private:
+    void runWorker(const QString& label, std::function<Status(Progress&)> work,
+                   std::function<void(const Status&)> finished);
+    bool push(const QString& text, std::function<std::vector<int>(Session&)> op);
+
+    std::unique_ptr<Session> m_session;
+    QUndoStack m_undo;
+    QString m_projectPath;
+    QString m_face = QStringLiteral("proxy");
+    QThread* m_worker = nullptr;
+    std::shared_ptr<CallbackProgress> m_progress;
+};
+
+}  // namespace ls::studio

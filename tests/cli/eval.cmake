@@ -1,0 +1,67 @@
+# cmake -DCLI=<listener-cli> -DMODEL=<bundle> -DWORK=<dir> -P eval.cmake
+# The evaluation issue's acceptance path on a tiny corpus: `listener-cli eval` with every
+# baseline, two samples and two ablation bundles trained here for a handful of steps writes
+# Table 1 and Table 2 (Markdown, CSV, JSON) and the TLCC plot; bad input fails with a message.
+file(REMOVE_RECURSE ${WORK})
+file(MAKE_DIRECTORY ${WORK})
+execute_process(COMMAND ${CLI} synth --out ${WORK}/corpus --seed 4 --train-conversations 2
+                        --test-conversations 1 --seconds 20
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "synth failed: ${err}")
+endif()
+# Tiny variants (Table 2 rows): audio only, and NoVQ with concatenated inputs.
+set(tiny "\"vq\": {\"hidden\": 32, \"layers\": 1, \"heads\": 2, \"ffn\": 32, \"codebook_size\": 16, \"code_dim\": 16}")
+set(tinyp "\"speaker_hidden\": 32, \"speaker_layers\": 1, \"speaker_heads\": 2, \"speaker_ffn\": 32, \"fusion_hidden\": 32, \"fusion_layers\": 1, \"fusion_heads\": 2, \"fusion_ffn\": 32")
+file(WRITE ${WORK}/a.json "{\"base\": \"studio\", ${tiny}, \"predictor\": {\"speaker_input\": \"audio\", ${tinyp}}}")
+file(WRITE ${WORK}/novq.json "{\"base\": \"studio\", ${tiny}, \"predictor\": {\"speaker_input\": \"concat\", \"no_vq\": true, ${tinyp}}}")
+foreach(variant a novq)
+  execute_process(COMMAND ${CLI} train --data ${WORK}/corpus --config ${WORK}/${variant}.json
+                          --out ${WORK}/${variant}.lsm --max-steps 3 --threads 1
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "train ${variant} failed (${rc}): ${out} ${err}")
+  endif()
+endforeach()
+execute_process(COMMAND ${CLI} eval --model ${MODEL} --data ${WORK}/corpus --split test
+                        --baselines all --samples 2 --bootstrap 20 --out ${WORK}/report
+                        --ablations ${WORK}/a.lsm ${WORK}/novq.lsm
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "eval failed (${rc}): ${out} ${err}")
+endif()
+foreach(f table1.md table1.csv report.json tlcc.png tlcc.svg table2.md table2.csv)
+  if(NOT EXISTS ${WORK}/report/${f})
+    message(FATAL_ERROR "eval did not write ${f}")
+  endif()
+endforeach()
+file(READ ${WORK}/report/table1.md t1)
+foreach(row "| *GT* " "| NN motion " "| NN audio " "| Random " "| Median " "| Mirror "
+            "| Delayed Mirror " "| Random Expression " "| Ours Random Walk " "| Ours ")
+  string(FIND "${t1}" "${row}" pos)
+  if(pos LESS 0)
+    message(FATAL_ERROR "Table 1 lacks the row '${row}':\n${t1}")
+  endif()
+endforeach()
+file(READ ${WORK}/report/table2.md t2)
+foreach(row "| a " "| NoVQ a+m " "| Full ")
+  string(FIND "${t2}" "${row}" pos)
+  if(pos LESS 0)
+    message(FATAL_ERROR "Table 2 lacks the row '${row}':\n${t2}")
+  endif()
+endforeach()
+string(FIND "${out}" "run time: total" pos)
+if(pos LESS 0)
+  message(FATAL_ERROR "no run-time summary:\n${out}")
+endif()
+string(FIND "${err}" "Ours" pos)
+if(pos LESS 0)
+  message(FATAL_ERROR "no progress lines on stderr:\n${err}")
+endif()
+# `evaluate` is an alias; a bad baseline name is refused with a message.
+execute_process(COMMAND ${CLI} evaluate --model ${MODEL} --data ${WORK}/corpus --baselines telepathy
+                        --out ${WORK}/bad
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(rc EQUAL 0 OR NOT err MATCHES "unknown baseline 'telepathy'")
+  message(FATAL_ERROR "a bad baseline was not refused (${rc}): ${err}")
+endif()

@@ -1,0 +1,1 @@
+ls_add_gtest(tst_eval SOURCES tst_eval.cpp LIBS ls_eval ls_synth LABEL eval)
