@@ -728,6 +728,26 @@ std::vector<SynthEvent> plantCues(const Structure& st, int frames, double fps) {
     return events;
 }
 
+// The speaker's motion, the planted cues and the listener's response for a speech structure
+// and its audio. The speaker and listener draw from their own streams of `seed`.
+Conversation assembleConversation(const Structure& st, AudioBuffer speakerAudio,
+                                  const SynthConfig& config, int frames, uint64_t seed) {
+    Rng speakerRng(mixSeed(seed, kSpeakerStream));
+    Rng listenerRng(mixSeed(seed, kListenerStream));
+    Conversation conv;
+    conv.seed = seed;
+    conv.segments = st.segments;
+    conv.speakerAudio = std::move(speakerAudio);
+    conv.speaker = speakerMotion(st, config, frames, speakerRng);
+    conv.events = plantCues(st, frames, config.fps);
+    conv.listener = listenerMotion(conv.events, config, frames, seed, listenerRng);
+    if (config.smoothMotion) {
+        conv.speaker = bilateralSmooth(conv.speaker);
+        conv.listener = bilateralSmooth(conv.listener);
+    }
+    return conv;
+}
+
 }  // namespace
 
 Json SynthEvent::toJson() const {
@@ -754,22 +774,9 @@ Conversation generateConversation(const SynthConfig& config, uint64_t seed) {
 
     Rng structureRng(mixSeed(seed, kStructureStream));
     Rng voiceRng(mixSeed(seed, kVoiceStream));
-    Rng speakerRng(mixSeed(seed, kSpeakerStream));
-    Rng listenerRng(mixSeed(seed, kListenerStream));
-
     const Structure st = buildStructure(config, duration, structureRng);
-    Conversation conv;
-    conv.seed = seed;
-    conv.segments = st.segments;
-    conv.speakerAudio = synthAudio(st, config, config.conversationSamples(), voiceRng);
-    conv.speaker = speakerMotion(st, config, frames, speakerRng);
-    conv.events = plantCues(st, frames, config.fps);
-    conv.listener = listenerMotion(conv.events, config, frames, seed, listenerRng);
-    if (config.smoothMotion) {
-        conv.speaker = bilateralSmooth(conv.speaker);
-        conv.listener = bilateralSmooth(conv.listener);
-    }
-    return conv;
+    return assembleConversation(st, synthAudio(st, config, config.conversationSamples(), voiceRng),
+                                config, frames, seed);
 }
 
 namespace {
@@ -819,22 +826,10 @@ Conversation conversationFromSpeech(const SynthConfig& config, const AudioBuffer
     const int frames = std::max(1, int(std::lround(audio.durationSeconds() * config.fps)));
     const size_t samples = size_t(std::llround(frames * double(config.sampleRate) / config.fps));
 
-    Rng speakerRng(mixSeed(seed, kSpeakerStream));
-    Rng listenerRng(mixSeed(seed, kListenerStream));
-    const Structure st = structureFromSpeech(analyseSpeech(audio));
-    Conversation conv;
-    conv.seed = seed;
-    conv.segments = st.segments;
-    conv.speakerAudio = audio;
-    conv.speakerAudio.samples.resize(samples, 0.0f);
-    conv.speaker = speakerMotion(st, config, frames, speakerRng);
-    conv.events = plantCues(st, frames, config.fps);
-    conv.listener = listenerMotion(conv.events, config, frames, seed, listenerRng);
-    if (config.smoothMotion) {
-        conv.speaker = bilateralSmooth(conv.speaker);
-        conv.listener = bilateralSmooth(conv.listener);
-    }
-    return conv;
+    AudioBuffer speakerAudio = audio;
+    speakerAudio.samples.resize(samples, 0.0f);
+    return assembleConversation(structureFromSpeech(analyseSpeech(audio)), std::move(speakerAudio),
+                                config, frames, seed);
 }
 
 }  // namespace ls
