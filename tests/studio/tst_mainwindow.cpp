@@ -11,6 +11,7 @@
 
 #include "app/studio/mainwindow.h"
 #include "app/studio/playback.h"
+#include "app/studio/studiostyle.h"
 #include "app/studio/studiodocument.h"
 #include "app/studio/takespanel.h"
 #include "core/audio/audiobuffer.h"
@@ -65,6 +66,7 @@ class TestMainWindow : public QObject {
 private Q_SLOTS:
     void initTestCase() {
         qputenv("LS_NO_RECOVERY_PROMPT", "1");
+        ls::studio::applyStudioStyle(*qApp);
         qputenv("LS_RECOVERY_DIR", qgetenv("LS_TEST_TMP") + "/recovery-mainwindow");
     }
 
@@ -136,6 +138,7 @@ private Q_SLOTS:
         QVERIFY(s->tokens()[4].pinned);
         w.selectWindows({3, 4});
         w.playback()->seek(3 * 8 + 4);
+        w.timeAxis()->setVisibleRange(0, 300);
         screenshot(w, "studio-edit.png");
 
         // Takes for window 5: choosing one commits it, pinned.
