@@ -64,7 +64,7 @@ Result<std::unique_ptr<Session>> Session::create(std::shared_ptr<const Clip> cli
                              " input and the clip '" + clip->name() +
                              "' has no speaker motion track: add one (or a video to track) or "
                              "choose an audio-only model");
-    
+
     const Eigen::MatrixXf mel =
         MelSpectrogram(bundle->config().audio).computeForMotion(clip->audio, clip->frames);
     if (progress.isCancelled())
@@ -186,7 +186,18 @@ std::vector<int> Session::setSampling(int begin, int end, const SamplingParams& 
 std::vector<Take> Session::takes(int window, int n, int round) const {
     if (window < 0 || window >= windowCount() || n <= 0)
         return {};
-    return m_impl->generator->takes(window, n, uint64_t(round) + 1);
+    // Candidates with distinct codes: a peaked distribution would otherwise offer the same
+    // code several times. Up to 4n draws, in draw order.
+    std::vector<Take> out;
+    for (const Take& t : m_impl->generator->takes(window, 4 * n, uint64_t(round) + 1)) {
+        const bool seen =
+            std::any_of(out.begin(), out.end(), [&](const Take& o) { return o.code == t.code; });
+        if (!seen)
+            out.push_back(t);
+        if (int(out.size()) == n)
+            break;
+    }
+    return out;
 }
 
 TrackState Session::state() const {

@@ -62,7 +62,8 @@ public:
     std::vector<int> setToken(int window, int code);
     std::vector<int> applyTake(int window, const Take& take);
     std::vector<int> setSampling(int begin, int end, const SamplingParams& params);
-    // n candidates for a window; `round` picks a fresh set (0, 1, 2, ...). Changes nothing.
+    // Up to n candidates with distinct codes for a window (fewer when the distribution is
+    // peaked); `round` picks a fresh set (0, 1, 2, ...). Changes nothing.
     std::vector<Take> takes(int window, int n, int round = 0) const;
 
     TrackState state() const;

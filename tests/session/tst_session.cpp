@@ -166,11 +166,17 @@ TEST(Session, TakesAndSetToken) {
     auto session = makeSession(writeClip(dir, 6.0));
     const auto before = codes(*session);
     const auto takes = session->takes(2, 4);
-    ASSERT_EQ(takes.size(), 4u);
-    EXPECT_EQ(codes(*session), before);  // takes change nothing
+    ASSERT_GE(takes.size(), 1u);
+    ASSERT_LE(takes.size(), 4u);
+    for (size_t i = 0; i < takes.size(); ++i)
+        for (size_t j = i + 1; j < takes.size(); ++j)
+            EXPECT_NE(takes[i].code, takes[j].code);         // distinct codes
+    EXPECT_EQ(codes(*session), before);                      // takes change nothing
+    EXPECT_EQ(session->takes(2, 4)[0].seed, takes[0].seed);  // deterministic
     EXPECT_NE(session->takes(2, 4, 1)[0].seed, takes[0].seed);
-    session->applyTake(2, takes[1]);
-    EXPECT_EQ(session->tokens()[2].code, takes[1].code);
+    const Take& chosen = takes.back();
+    session->applyTake(2, chosen);
+    EXPECT_EQ(session->tokens()[2].code, chosen.code);
     EXPECT_TRUE(session->tokens()[2].pinned);
     session->setToken(5, 17);
     EXPECT_EQ(session->tokens()[5].code, 17);
