@@ -268,16 +268,7 @@ void MainWindow::buildActions() {
     add(QKeySequence(Qt::Key_End), [this]() { m_playback->seek(m_playback->frameCount() - 1); });
     add(QKeySequence(Qt::Key_F), [this]() { m_mesh->frameHead(); });
     add(QKeySequence(Qt::Key_L), [this]() {
-        const QList<int> sel = selection();
-        if (m_playback->isLooping() || sel.isEmpty()) {
-            m_playback->setLoop(0, 0);
-            m_axis->clearLoopRange();
-        } else {
-            const int begin = *std::min_element(sel.begin(), sel.end()) * kWindowFrames;
-            const int end = (*std::max_element(sel.begin(), sel.end()) + 1) * kWindowFrames;
-            m_playback->setLoop(begin, end);
-            m_axis->setLoopRange(begin, end);
-        }
+        setLooping(!m_playback->isLooping());
         m_transport->setLoopEnabled(m_playback->isLooping());
     });
 }
@@ -397,18 +388,7 @@ void MainWindow::connectWidgets() {
             [this]() { m_playback->seek(0); });
     connect(m_transport, &widgets::TransportBar::jumpToEndRequested, this,
             [this]() { m_playback->seek(m_playback->frameCount() - 1); });
-    connect(m_transport, &widgets::TransportBar::loopToggled, this, [this](bool on) {
-        if (!on) {
-            m_playback->setLoop(0, 0);
-            m_axis->clearLoopRange();
-        } else if (!selection().isEmpty()) {
-            const QList<int> sel = selection();
-            const int begin = *std::min_element(sel.begin(), sel.end()) * kWindowFrames;
-            const int end = (*std::max_element(sel.begin(), sel.end()) + 1) * kWindowFrames;
-            m_playback->setLoop(begin, end);
-            m_axis->setLoopRange(begin, end);
-        }
-    });
+    connect(m_transport, &widgets::TransportBar::loopToggled, this, &MainWindow::setLooping);
     auto applySampling = [this]() {
         if (!m_doc->hasSession())
             return;
@@ -760,6 +740,19 @@ void MainWindow::stepWindows(int delta) {
     const int window = m_playback->frame() / kWindowFrames + delta;
     m_playback->seek(std::max(0, window) * kWindowFrames);
     selectWindows({std::clamp(window, 0, std::max(0, m_axis->windowCount() - 1))});
+}
+
+void MainWindow::setLooping(bool on) {
+    const QList<int> sel = selection();
+    if (!on || sel.isEmpty()) {
+        m_playback->setLoop(0, 0);
+        m_axis->clearLoopRange();
+        return;
+    }
+    const int begin = *std::min_element(sel.begin(), sel.end()) * kWindowFrames;
+    const int end = (*std::max_element(sel.begin(), sel.end()) + 1) * kWindowFrames;
+    m_playback->setLoop(begin, end);
+    m_axis->setLoopRange(begin, end);
 }
 
 QList<int> MainWindow::selection() const {

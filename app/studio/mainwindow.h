@@ -95,6 +95,8 @@ private:
     void stepFrames(int delta);
     void stepWindows(int delta);
     QList<int> selection() const;
+    // Loops the selected windows (or stops looping) in playback and on the time axis.
+    void setLooping(bool on);
     void resampleSelection();
     void togglePinSelection();
     void previewTake(int window, int index);
