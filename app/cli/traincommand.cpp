@@ -10,7 +10,7 @@ namespace ls::cli {
 namespace {
 
 struct TrainCliOptions {
-    std::string data, config = "studio", out, resume;
+    std::string data, config = "studio", out, resume, vqFrom;
     int maxSteps = -1, threads = -1;
     double maxMinutes = -1;
     uint64_t seed = 0;
@@ -33,6 +33,7 @@ int runTrain(const TrainCliOptions& o) {
         options.config.train.seed = o.seed;
     options.outPath = o.out;
     options.resumePath = o.resume;
+    options.vqFromPath = o.vqFrom;
     options.maxSteps = o.maxSteps;
     options.maxMinutes = o.maxMinutes;
     options.command = o.command;
@@ -90,6 +91,11 @@ void addTrainCommand(CLI::App& app, int& exitCode) {
         ->required();
     cmd->add_option("--resume", o->resume, "Continue from a checkpoint or bundle")
         ->check(CLI::ExistingFile);
+    cmd->add_option("--vq-from", o->vqFrom,
+                    "Reuse this finished bundle's VQ-VAE (same vq config) and train only the "
+                    "predictor: for ablations that differ only in the predictor")
+        ->check(CLI::ExistingFile)
+        ->excludes("--resume");
     cmd->add_option("--max-steps", o->maxSteps, "Cap the steps of each stage")
         ->check(CLI::NonNegativeNumber);
     cmd->add_option("--max-minutes", o->maxMinutes, "Wall-clock budget for the run")

@@ -14,6 +14,10 @@ struct TrainOptions {
     ModelConfig config;
     std::string outPath;     // the final bundle; checkpoints go to <outPath>.ckpt
     std::string resumePath;  // a checkpoint or bundle written by an earlier run (optional)
+    // A finished bundle whose VQ-VAE (and listener normalisation) to reuse: stage 1 is skipped
+    // and only the predictor trains. The VQ-VAE configs must match (Mismatch otherwise). Used
+    // for the ablations, so variants differ only in their predictors.
+    std::string vqFromPath;
     int maxSteps = -1;       // caps the steps of each stage (-1: the config's counts)
     double maxMinutes = -1;  // wall-clock budget for the whole run, split evenly between stages
     std::string command;     // recorded in provenance

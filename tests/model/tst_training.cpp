@@ -167,3 +167,38 @@ TEST(Training, BadDataGetsNamedErrors) {
     ASSERT_FALSE(r.ok());
     EXPECT_NE(r.error().message.find("train"), std::string::npos);
 }
+
+TEST(Training, VqFromReusesTheVqVaeAndTrainsOnlyThePredictor) {
+    const std::string data = tinyDataset("train_vqfrom_data");
+    const std::string out = test::scratchDir("train_vqfrom_out");
+    TrainOptions o;
+    o.dataDir = data;
+    o.config = tinyConfig();
+    o.outPath = out + "/full.lsm";
+    ASSERT_TRUE(trainModel(o, nullProgress(), nullptr).ok());
+    auto full = ModelBundle::load(o.outPath);
+    ASSERT_TRUE(full.ok());
+
+    // An audio-only variant on the same VQ-VAE: stage 1 skipped, same VQ hash, paired.
+    o.config.predictor.speakerInput = SpeakerInput::Audio;
+    o.vqFromPath = out + "/full.lsm";
+    o.outPath = out + "/audio.lsm";
+    auto audio = trainModel(o, nullProgress(), nullptr);
+    ASSERT_TRUE(audio.ok()) << audio.error().message;
+    EXPECT_EQ(audio->vqSteps, 0);
+    EXPECT_EQ(audio->predictorSteps, 30);
+    auto variant = ModelBundle::load(o.outPath);
+    ASSERT_TRUE(variant.ok()) << variant.error().message;
+    EXPECT_EQ((*variant)->vqHash(), (*full)->vqHash());
+    EXPECT_EQ((*variant)->provenance()["vq_from"]["id"], (*full)->id());
+    EXPECT_EQ((*variant)->listenerStats().mean, (*full)->listenerStats().mean);
+    EXPECT_EQ((*variant)->listenerStats().std, (*full)->listenerStats().std);
+
+    // Another VQ-VAE config cannot reuse it.
+    o.config.vq.codebookSize = 16;
+    o.outPath = out + "/wrong.lsm";
+    auto wrong = trainModel(o, nullProgress(), nullptr);
+    ASSERT_FALSE(wrong.ok());
+    EXPECT_EQ(wrong.error().code, ErrorCode::Mismatch);
+    EXPECT_NE(wrong.error().message.find("full.lsm"), std::string::npos);
+}

@@ -60,7 +60,7 @@ torch::Tensor toTensor(std::vector<float>& values, std::vector<int64_t> shape) {
 }
 
 Result<Data> loadData(const std::string& dir, nn::ModelState& state, const TrainConfig& train,
-                      bool computeStats) {
+                      bool computeStats, bool keepListenerStats) {
     LS_ASSIGN_OR_RETURN(L2LSplit split, readL2LSplit(dir, "train"));
     if (split.count < 2)
         return makeError(
@@ -89,7 +89,8 @@ Result<Data> loadData(const std::string& dir, nn::ModelState& state, const Train
                             all.begin() + (i + 1) * perSeq * dims);
             return rows;
         };
-        state.listenerStats = NormStats::compute(rowsOf(split.listener, t, 56), 56, 1e-3f);
+        if (!keepListenerStats)
+            state.listenerStats = NormStats::compute(rowsOf(split.listener, t, 56), 56, 1e-3f);
         state.speakerStats = NormStats::compute(rowsOf(split.speaker, t, 56), 56, 1e-3f);
         state.audioStats = NormStats::compute(rowsOf(split.audio, 4 * t, 128), 128, 1e-3f);
     }
@@ -301,8 +302,38 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
         bundle = ModelBundle::create(config, config.train.seed);
     }
     nn::ModelState& state = bundle->state();
-    LS_ASSIGN_OR_RETURN(Data data,
-                        loadData(options.dataDir, state, config.train, options.resumePath.empty()));
+    Json vqSource;
+    const bool reuseVq = options.resumePath.empty() && !options.vqFromPath.empty();
+    if (reuseVq) {
+        LS_ASSIGN_OR_RETURN(auto source, ModelBundle::load(options.vqFromPath));
+        if (source->trainingState().value("stage", "done") != "done")
+            return makeError(ErrorCode::InvalidArgument,
+                             options.vqFromPath +
+                                 ": is a checkpoint; --vq-from needs a finished bundle");
+        if (source->config().toJson()["vq"] != config.toJson()["vq"])
+            return makeError(ErrorCode::Mismatch,
+                             options.vqFromPath + ": its VQ-VAE config differs from config '" +
+                                 config.name + "'s; both need the same vq section");
+        torch::NoGradGuard noGrad;
+        auto from = nn::namedTensors(*source->state().vq);
+        auto to = nn::namedTensors(*state.vq);
+        if (from.size() != to.size())
+            return makeError(ErrorCode::Mismatch,
+                             options.vqFromPath + ": VQ-VAE tensors do not match the config");
+        for (size_t i = 0; i < to.size(); ++i) {
+            if (from[i].first != to[i].first || !from[i].second.sizes().equals(to[i].second.sizes()))
+                return makeError(ErrorCode::Mismatch, options.vqFromPath + ": VQ-VAE tensor " +
+                                                          from[i].first + " does not match");
+            to[i].second.copy_(from[i].second);
+        }
+        state.listenerStats = source->listenerStats();
+        vqSource = {{"path", options.vqFromPath},
+                    {"id", source->id()},
+                    {"vq_steps", source->provenance().value("vq_steps", 0)}};
+        stage = "predictor";
+    }
+    LS_ASSIGN_OR_RETURN(Data data, loadData(options.dataDir, state, config.train,
+                                            options.resumePath.empty(), reuseVq));
 
     const int batch = config.train.batchSize;
     const int vqTotal = options.maxSteps >= 0 ? std::min(options.maxSteps, config.train.vqSteps)
@@ -316,6 +347,13 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
     double previousWall = 0;
     double bestValidation = std::numeric_limits<double>::infinity();
     std::string bestBlob;  // the predictor at its best validation loss, serialised
+    if (reuseVq) {
+        std::set<int64_t> codes;
+        summary.vqValidationLoss = validateVq(state.vq, data, int(config.vq.spanFrames), &codes);
+        summary.codesUsed = int(codes.size());
+        summary.vqSteps = 0;
+        state.predictorPairedWith = nn::tensorHash(*state.vq);
+    }
     if (!options.resumePath.empty()) {
         const Json progress = state.training.value("summary", Json::object());
         summary.vqSteps = progress.value("vq_steps", 0);
@@ -550,6 +588,7 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
                         {"predictor_validation_loss", summary.predictorValidationLoss},
                         {"predictor_validation_accuracy", summary.predictorValidationAccuracy},
                         {"commit", LS_GIT_COMMIT},
+                        {"vq_from", vqSource.is_null() ? Json() : vqSource},
                         {"threads", config.train.threads},
                         {"seed", config.train.seed}};
     state.training = {{"stage", "done"}, {"step", summary.predictorSteps}};
