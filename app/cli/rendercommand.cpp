@@ -6,17 +6,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <optional>
 
 #include "app/cli/cliprogress.h"
 #include "app/cli/commands.h"
 #include "core/face/proxyhead.h"
-#include "core/media/imageops.h"
 #include "core/media/mediainfo.h"
-#include "core/media/videoreader.h"
-#include "core/media/videowriter.h"
 #include "core/motion/flamejson.h"
-#include "core/render/facerenderer.h"
+#include "core/render/performancevideo.h"
 #if __has_include("core/face/flamemodel.h")
 #include "core/face/flamemodel.h"
 #define LS_RENDER_HAVE_FLAME 1
@@ -59,18 +55,6 @@ Result<std::unique_ptr<FaceModel>> loadFace(const std::string& face) {
 #endif
 }
 
-// Motion frame at output time `seconds`: linear interpolation between the two nearest
-// frames (the parameters are small rotations and blendshape weights), clamped at the ends.
-void sampleMotion(const MotionSequence& motion, double seconds, std::vector<float>& out) {
-    out.resize(kMotionDims);
-    const double p = std::clamp(seconds * motion.fps(), 0.0, double(motion.frames() - 1));
-    const int a = int(std::floor(p));
-    const int b = std::min(a + 1, motion.frames() - 1);
-    const float w = float(p - a);
-    for (int k = 0; k < kMotionDims; ++k)
-        out[size_t(k)] = (1.0f - w) * motion.data()(a, k) + w * motion.data()(b, k);
-}
-
 std::string secondsText(double s) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.2f s", s);
@@ -98,42 +82,20 @@ int runRender(const RenderOptions& o) {
     if (!face.ok())
         return fail(face.error().message);
 
-    const double fps = o.fps > 0 ? o.fps : motion->fps();
-    const int frames = std::max(1, int(std::lround(motion->durationSeconds() * fps)));
-
-    RenderSettings renderSettings;
-    renderSettings.width = width;
-    renderSettings.height = height;
-    auto renderer = FaceRenderer::create(**face, renderSettings);
-    if (!renderer.ok())
-        return fail(renderer.error().message);
-
-    std::optional<VideoReader> speaker;
-    SideBySideLayout layout;
-    int outWidth = width, outHeight = height;
-    if (!o.speakerVideo.empty()) {
-        auto reader = VideoReader::open(o.speakerVideo);
-        if (!reader.ok())
-            return fail(reader.error().message);
-        speaker.emplace(std::move(*reader));
-        layout = sideBySideLayout(speaker->width(), speaker->height(), width, height);
-        outWidth = layout.width;
-        outHeight = layout.height;
-    }
-
-    VideoWriterSettings writerSettings;
-    writerSettings.width = outWidth;
-    writerSettings.height = outHeight;
-    writerSettings.fps = fps;
-    writerSettings.crf = o.crf;
-    writerSettings.preset = o.preset;
+    PerformanceVideoSettings settings;
+    settings.width = width;
+    settings.height = height;
+    settings.fps = o.fps;
+    settings.crf = o.crf;
+    settings.preset = o.preset;
+    settings.speakerVideo = o.speakerVideo;
     if (!o.noAudio) {
         if (!o.audio.empty()) {
-            writerSettings.audioPath = o.audio;
-        } else if (speaker) {
+            settings.audioPath = o.audio;
+        } else if (!o.speakerVideo.empty()) {
             auto info = probeMedia(o.speakerVideo);
             if (info.ok() && info->hasAudio)
-                writerSettings.audioPath = o.speakerVideo;
+                settings.audioPath = o.speakerVideo;
         }
     }
     if (const fs::path parent = fs::path(o.out).parent_path(); !parent.empty()) {
@@ -142,77 +104,50 @@ int runRender(const RenderOptions& o) {
         if (ec)
             return fail(parent.string() + ": cannot create folder (" + ec.message() + ")");
     }
-    // Ctrl-C: CliProgress turns SIGINT into a flag; the writer's partial file is removed when
-    // it is destroyed unfinished, so the output path never holds a half file.
-    CliProgress progress;
-    auto writer = VideoWriter::open(o.out, writerSettings);
-    if (!writer.ok())
-        return fail(writer.error().message);
+    const double fps = o.fps > 0 ? o.fps : motion->fps();
+    std::fprintf(stderr, "render: %d frames at %g fps%s%s\n",
+                 std::max(1, int(std::lround(motion->durationSeconds() * fps))), fps,
+                 o.speakerVideo.empty() ? "" : " (speaker | listener)",
+                 settings.audioPath.empty()
+                     ? ""
+                     : (", audio from " + fs::path(settings.audioPath).filename().string()).c_str());
+    // Ctrl-C: CliProgress turns SIGINT into cancellation; no file is left at --out. Progress
+    // lines carry the render speed.
+    class RenderProgress final : public Progress {
+    public:
+        void update(int64_t done, int64_t total, std::string_view) override {
+            const auto now = std::chrono::steady_clock::now();
+            if (now - m_lastPrint < std::chrono::milliseconds(500) && done != total)
+                return;
+            m_lastPrint = now;
+            const double elapsed = std::chrono::duration<double>(now - m_start).count();
+            const double rate = elapsed > 0 ? double(done) / elapsed : 0.0;
+            std::fprintf(stderr, "render %lld/%lld frames (%3.0f%%) %.1f frames/s eta %.1fs\n",
+                         static_cast<long long>(done), static_cast<long long>(total),
+                         total > 0 ? 100.0 * double(done) / double(total) : 0.0, rate,
+                         rate > 0 ? double(total - done) / rate : 0.0);
+        }
+        bool isCancelled() const override { return m_cancel.isCancelled(); }
 
-    std::fprintf(
-        stderr, "render: %d frames at %g fps, %dx%d%s%s\n", frames, fps, writer->encodedWidth(),
-        writer->encodedHeight(), speaker ? " (speaker | listener)" : "",
-        writerSettings.audioPath.empty()
-            ? ""
-            : (", audio from " + fs::path(writerSettings.audioPath).filename().string()).c_str());
-    const auto start = std::chrono::steady_clock::now();
-    auto lastPrint = start;
-    std::vector<float> frame;
-    std::optional<VideoFrame> speakerFrame;
-    int64_t speakerIndex = -1;
-    for (int t = 0; t < frames; ++t) {
-        if (progress.isCancelled()) {
-            std::fprintf(stderr,
-                         "listener-cli render: cancelled after %d of %d frames; %s was "
-                         "not written\n",
-                         t, frames, o.out.c_str());
+    private:
+        CliProgress m_cancel;
+        std::chrono::steady_clock::time_point m_start = std::chrono::steady_clock::now();
+        std::chrono::steady_clock::time_point m_lastPrint{};
+    } progress;
+    auto summary = renderPerformanceVideo(**face, *motion, settings, o.out, progress);
+    if (!summary.ok()) {
+        if (summary.error().code == ErrorCode::Cancelled) {
+            std::fprintf(stderr, "listener-cli render: %s; %s was not written\n",
+                         summary.error().message.c_str(), o.out.c_str());
             return 130;
         }
-        const double seconds = double(t) / fps;
-        sampleMotion(*motion, seconds, frame);
-        auto image = (*renderer)->renderFrame(frame.data());
-        if (!image.ok())
-            return fail(image.error().message);
-        if (speaker) {
-            // The speaker frame on screen at this time; past the video's end its last frame
-            // stays. Sequential targets decode forward without seeking.
-            const int64_t want = int64_t(std::floor(seconds * speaker->fps() + 1e-6));
-            if (want != speakerIndex) {
-                auto next = speaker->frameAtTime(seconds);
-                if (next.ok()) {
-                    speakerFrame = std::move(*next);
-                } else if (next.error().code != ErrorCode::NotFound) {
-                    return fail(next.error().message);
-                }
-                speakerIndex = want;
-            }
-            auto composed =
-                composeSideBySide(speakerFrame ? &*speakerFrame : nullptr, *image, layout);
-            if (!composed.ok())
-                return fail(o.out + ": " + composed.error().message);
-            if (auto s = writer->write(*composed); !s.ok())
-                return fail(s.error().message);
-        } else if (auto s = writer->write(*image); !s.ok()) {
-            return fail(s.error().message);
-        }
-        const auto now = std::chrono::steady_clock::now();
-        if (now - lastPrint > std::chrono::milliseconds(500) || t + 1 == frames) {
-            lastPrint = now;
-            const double elapsed = std::chrono::duration<double>(now - start).count();
-            const double rate = elapsed > 0 ? (t + 1) / elapsed : 0.0;
-            std::fprintf(stderr, "render %d/%d frames (%3.0f%%) %.1f frames/s eta %.1fs\n", t + 1,
-                         frames, 100.0 * (t + 1) / frames, rate,
-                         rate > 0 ? (frames - t - 1) / rate : 0.0);
-        }
+        return fail(summary.error().message);
     }
-    if (auto s = writer->finish(); !s.ok())
-        return fail(s.error().message);
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::printf("wrote %s (%d frames, %dx%d, %g fps, %s%s) in %.1f s: %.1f frames/s\n",
-                o.out.c_str(), frames, writer->encodedWidth(), writer->encodedHeight(), fps,
-                secondsText(frames / fps).c_str(), writer->hasAudio() ? ", with audio" : "",
-                elapsed, elapsed > 0 ? frames / elapsed : 0.0);
+                o.out.c_str(), summary->frames, summary->width, summary->height, summary->fps,
+                secondsText(summary->frames / summary->fps).c_str(),
+                summary->hasAudio ? ", with audio" : "", summary->seconds,
+                summary->seconds > 0 ? summary->frames / summary->seconds : 0.0);
     return 0;
 }
 

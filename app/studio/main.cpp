@@ -6,6 +6,7 @@
 #include <QElapsedTimer>
 #include <QTimer>
 
+#include "app/studio/codebookatlas.h"
 #include "app/studio/mainwindow.h"
 #include "app/studio/playback.h"
 #include "app/studio/studiodocument.h"
@@ -103,6 +104,7 @@ int main(int argc, char** argv) {
         const QString path = parser.value(screenshot);
         QTimer::singleShot(300, &window, [&window, path]() {
             window.waitUntilIdle();
+            window.atlasBuilder()->wait();
             QTimer::singleShot(700, &window, [&window, path]() {
                 const bool saved = window.grab().save(path);
                 QApplication::exit(saved ? 0 : 1);

@@ -38,6 +38,7 @@
 #include <QUndoStack>
 #include <QVBoxLayout>
 
+#include "app/studio/codebookatlas.h"
 #include "app/studio/playback.h"
 #include "app/studio/studiodocument.h"
 #include "app/studio/takespanel.h"
@@ -47,8 +48,10 @@
 #include "core/face/proxyhead.h"
 #include "core/media/mediainfo.h"
 #include "core/metrics/synchrony.h"
+#include "core/render/performancevideo.h"
 #include "core/session/project.h"
 #include "core/session/sessionexport.h"
+#include "widgets/codebook/codebookdock.h"
 #include "widgets/common/timeaxis.h"
 #include "widgets/mesh/meshview.h"
 #include "widgets/plots/rollingpearson.h"
@@ -107,7 +110,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     resize(1440, 900);
     m_doc = new StudioDocument(this);
     m_playback = new Playback(this);
-    m_face = std::make_unique<ProxyHead>();
+    m_face = std::make_shared<ProxyHead>();
     const QString dir = modelsDir();
     m_modelPath = dir + "/studio.lsm";
     m_audioModelPath = dir + "/studio-audio.lsm";
@@ -201,6 +204,22 @@ void MainWindow::buildWidgets() {
     dock->setObjectName(QStringLiteral("takesDock"));
     dock->setWidget(m_takes);
     addDockWidget(Qt::RightDockWidgetArea, dock);
+
+    m_codebook = new widgets::CodebookDock(this);
+    m_codebook->setCaption(tr("The codebook of the open model appears here."));
+    auto* codebookDock = new QDockWidget(tr("Codebook"), this);
+    codebookDock->setObjectName(QStringLiteral("codebookDock"));
+    codebookDock->setWidget(m_codebook);
+    addDockWidget(Qt::RightDockWidgetArea, codebookDock);
+    tabifyDockWidget(dock, codebookDock);
+    dock->raise();
+    resizeDocks({dock}, {400}, Qt::Horizontal);
+    m_atlasBuilder = new CodebookAtlasBuilder(this);
+    m_usageTimer = new QTimer(this);
+    m_usageTimer->setSingleShot(true);
+    m_usageTimer->setInterval(250);
+    m_codePreviewTimer = new QTimer(this);
+    m_codePreviewTimer->setInterval(int(1000 / kDefaultFps));
 
     m_progressBar = new QProgressBar(this);
     m_progressBar->setMaximumWidth(220);
@@ -431,6 +450,113 @@ void MainWindow::connectWidgets() {
             m_takes->setTakes(window, m_doc->session()->takes(window, kTakeCount, ++round));
     });
     connect(m_doc->undoStack(), &QUndoStack::indexChanged, this, [this]() { updateTitle(); });
+
+    connect(m_codebook, &widgets::CodebookDock::codePreviewRequested, this,
+            &MainWindow::previewCode);
+    connect(m_atlasBuilder, &CodebookAtlasBuilder::ready, this, &MainWindow::onAtlasReady);
+    connect(m_atlasBuilder, &CodebookAtlasBuilder::failed, this, [this](const QString& message) {
+        m_codebook->setCaption(tr("Codebook unavailable: %1").arg(message));
+    });
+    connect(m_atlasBuilder, &CodebookAtlasBuilder::progressChanged, this, [this](int percent) {
+        m_codebook->setCaption(tr("Building the codebook atlas of %1... %2%")
+                                   .arg(QFileInfo(m_atlasModel).fileName())
+                                   .arg(percent));
+    });
+    connect(m_usageTimer, &QTimer::timeout, this, &MainWindow::updateCodebookUsage);
+    connect(m_codePreviewTimer, &QTimer::timeout, this, [this]() {
+        if (!m_atlas || m_codePreviewCode < 0 ||
+            m_codePreviewCode >= int(m_atlas->snippets.size())) {
+            stopCodePreview();
+            return;
+        }
+        const MotionSequence& snippet = m_atlas->snippets[size_t(m_codePreviewCode)];
+        if (snippet.empty())
+            return;
+        const int f = m_codePreviewFrame++ % snippet.frames();
+        m_face->pose(snippet.data().row(f).data(), m_posed);
+        m_mesh->setVertices(m_posed);
+        m_mesh->setOverlayText(tr("code %1 preview  %2  frame %3/%4")
+                                   .arg(m_codePreviewCode)
+                                   .arg(m_codebook->selectedCode() == m_codePreviewCode &&
+                                                size_t(m_codePreviewCode) < m_atlas->entries.size()
+                                            ? m_atlas->entries[size_t(m_codePreviewCode)].label
+                                            : QString())
+                                   .arg(f + 1)
+                                   .arg(snippet.frames()));
+    });
+}
+
+void MainWindow::previewCode(int code) {
+    m_timeline->tokens()->setHighlightedCode(code);
+    if (m_codebook->selectedCode() != code)
+        m_codebook->setSelectedCode(code);
+    if (m_doc->hasSession()) {
+        int count = 0;
+        for (const TokenEntry& e : m_doc->session()->tokens())
+            count += e.code == code;
+        m_codebook->setOccurrences(count);
+    }
+    if (!m_atlas || code < 0 || code >= int(m_atlas->snippets.size()))
+        return;
+    m_playback->pause();
+    m_codePreviewCode = code;
+    m_codePreviewFrame = 0;
+    m_codePreviewTimer->start();
+}
+
+void MainWindow::stopCodePreview() {
+    if (m_codePreviewCode < 0)
+        return;
+    m_codePreviewTimer->stop();
+    m_codePreviewCode = -1;
+    updateMeshAt(m_playback->frame());
+}
+
+void MainWindow::onAtlasReady(std::shared_ptr<const CodebookAtlasData> atlas) {
+    m_atlas = std::move(atlas);
+    m_codebook->setSummaryColumns(m_atlas->columns);
+    updateCodebookUsage();
+    if (!m_atlas->thumbnails && !m_atlas->note.isEmpty())
+        statusBar()->showMessage(tr("Codebook thumbnails unavailable: %1").arg(m_atlas->note),
+                                 8000);
+}
+
+void MainWindow::updateCodebookUsage() {
+    if (!m_atlas)
+        return;
+    std::vector<widgets::CodebookEntry> entries = m_atlas->entries;  // images are shared
+    const int codes = int(entries.size());
+    std::vector<int> clip(size_t(codes), 0), truth(size_t(codes), 0);
+    int windows = 0;
+    if (m_doc->hasSession() &&
+        m_doc->session()->bundle().config().vq.codebookSize == codes) {
+        for (const TokenEntry& e : m_doc->session()->tokens())
+            if (e.code >= 0 && e.code < codes) {
+                ++clip[size_t(e.code)];
+                ++windows;
+            }
+    }
+    for (int c : m_atlas->groundTruthTokens)
+        if (c >= 0 && c < codes)
+            ++truth[size_t(c)];
+    const int truthWindows = int(m_atlas->groundTruthTokens.size());
+    for (int c = 0; c < codes; ++c) {
+        entries[size_t(c)].predictedShare = windows ? double(clip[size_t(c)]) / windows : 0.0;
+        entries[size_t(c)].encodedShare =
+            truthWindows ? double(truth[size_t(c)]) / truthWindows : 0.0;
+    }
+    const int selected = m_codebook->selectedCode();
+    m_codebook->setEntries(std::move(entries));
+    m_codebook->setCaption(
+        tr("%1 \u00b7 %2 codes \u00b7 usage in this clip (%3 windows%4); unused codes dimmed")
+            .arg(m_atlas->modelId)
+            .arg(codes)
+            .arg(windows)
+            .arg(truthWindows ? tr(", encoded: its ground truth") : QString()));
+    if (selected >= 0 && selected < codes) {
+        m_codebook->setSelectedCode(selected);
+        m_codebook->setOccurrences(clip[size_t(selected)]);
+    }
 }
 
 void MainWindow::showError(const QString& title, const QString& message, bool quiet) {
@@ -604,6 +730,19 @@ void MainWindow::onSessionReplaced() {
         m_truthNod = nodSeries(*clip.groundTruth);
     }
     m_plots->setGroundTruth(m_truthLip, m_truthNod);
+    stopCodePreview();
+    // The atlas follows the model and face (built once, off the GUI thread); a new clip only
+    // re-encodes its ground truth for the dock's encoded usage.
+    m_atlasModel = QString::fromStdString(s->modelPath());
+    if (m_atlas && (m_atlas->modelPath != m_atlasModel || m_atlas->face != m_face.get())) {
+        m_atlas.reset();
+        m_codebook->setEntries({});
+    }
+    m_atlasBuilder->build(
+        m_atlasModel, m_face,
+        clip.groundTruth ? std::make_shared<const MotionSequence>(*clip.groundTruth) : nullptr,
+        m_atlas);
+    updateCodebookUsage();
     m_lastMotion.resize(0, kMotionDims);
     m_listenerLip.clear();
     refreshTokenRow({}, true);
@@ -625,6 +764,7 @@ void MainWindow::onTokensChanged(const std::vector<int>& windows) {
             touched.push_back(j);
     refreshTokenRow(touched, false);
     refreshMotion();
+    m_usageTimer->start();
     if (m_takes->window() >= 0)
         m_takes->setTakes(m_takes->window(),
                           m_doc->session()->takes(m_takes->window(), kTakeCount));
@@ -716,9 +856,10 @@ void MainWindow::updateMeshAt(int frame) {
 }
 
 void MainWindow::onFrame(int frame) {
+    stopCodePreview();  // playing or seeking ends a code preview
     m_axis->setPlayheadFrame(frame);
     m_transport->setPosition(frame);
-    if (m_previewWindow < 0)
+    if (m_previewWindow < 0 && m_codePreviewCode < 0)
         updateMeshAt(frame);
     if (m_videoReader) {
         auto picture = m_videoReader->frameAtTime(frame / kDefaultFps);
@@ -846,7 +987,6 @@ void MainWindow::updateTitle() {
         m_statusSaved->setText(m_doc->isModified() ? tr("modified") : tr("saved"));
     }
     setWindowTitle(name);
-    setWindowModified(m_doc->isModified());
 }
 
 void MainWindow::updateActions() {
@@ -929,7 +1069,60 @@ void MainWindow::exportNpy() {
 }
 
 void MainWindow::exportVideo() {
-    showError(tr("Export MP4"), tr("MP4 export is not available in this build yet."));
+    if (!m_doc->hasSession())
+        return;
+    QString path = QFileDialog::getSaveFileName(
+        this, tr("Export MP4 video"),
+        QString::fromStdString(m_doc->session()->clip().name()) + "_listener.mp4",
+        tr("MP4 video (*.mp4);;Matroska (*.mkv);;QuickTime (*.mov)"));
+    if (path.isEmpty())
+        return;
+    if (QFileInfo(path).suffix().isEmpty())
+        path += QStringLiteral(".mp4");
+    exportVideoTo(path);
+}
+
+bool MainWindow::exportVideoTo(const QString& path, bool quiet) {
+    if (!m_doc->hasSession() || m_doc->isBusy())
+        return false;
+    const Clip& clip = m_doc->session()->clip();
+    PerformanceVideoSettings settings;
+    settings.speakerVideo = clip.sources.video;
+    settings.audioPath = clip.sources.audio.empty() ? clip.sources.video : clip.sources.audio;
+    if (m_videoReader)
+        settings.height = settings.width = std::clamp(m_videoReader->height(), 256, 1024);
+    // The worker renders a snapshot: edits are refused while it runs, and the face is shared.
+    auto motion = std::make_shared<const MotionSequence>(m_doc->session()->motion());
+    std::shared_ptr<const FaceModel> face = m_face;
+    const std::string out = path.toStdString();
+    auto summary = std::make_shared<PerformanceVideoSummary>();
+    m_doc->runJob(
+        tr("Rendering video"),
+        [face, motion, settings, out, summary](Progress& progress) -> Status {
+            LS_ASSIGN_OR_RETURN(*summary,
+                                renderPerformanceVideo(*face, *motion, settings, out, progress));
+            return {};
+        },
+        [this, path, summary, quiet](const Status& s) {
+            if (s.ok())
+                statusBar()->showMessage(
+                    tr("Exported %1: %2 frames, %3x%4%5, %6 frames/s")
+                        .arg(path)
+                        .arg(summary->frames)
+                        .arg(summary->width)
+                        .arg(summary->height)
+                        .arg(summary->hasAudio ? tr(", with audio") : QString())
+                        .arg(summary->seconds > 0 ? summary->frames / summary->seconds : 0.0, 0,
+                             'f', 1),
+                    10000);
+            else if (s.error().code == ErrorCode::Cancelled)
+                statusBar()->showMessage(tr("Video export cancelled; %1 was not written").arg(path),
+                                         8000);
+            else
+                showError(tr("Cannot export video"), QString::fromStdString(s.error().message),
+                          quiet);
+        });
+    return true;
 }
 
 void MainWindow::showOpenDialog() {
@@ -1125,6 +1318,7 @@ void MainWindow::closeEvent(QCloseEvent* event) {
         return;
     }
     m_doc->cancel();
+    m_atlasBuilder->cancel();
     m_doc->waitForWorker();
     QFile::remove(m_autosavePath);
     event->accept();
@@ -1158,6 +1352,7 @@ void MainWindow::showKeyboardSheet() {
            "<tr><td><b>Ctrl+S</b></td><td>save the project</td></tr>"
            "<tr><td><b>Ctrl+O</b></td><td>open a clip</td></tr>"
            "<tr><td><b>Ctrl+E</b></td><td>export FLAME JSON</td></tr>"
+           "<tr><td><b>Ctrl+Shift+E</b></td><td>export an MP4 video</td></tr>"
            "<tr><td><b>F</b></td><td>frame the head in the 3D view</td></tr>"
            "<tr><td><b>G</b></td><td>ground-truth ghost on / off</td></tr>"
            "<tr><td><b>L</b></td><td>loop the selection</td></tr></table>"));

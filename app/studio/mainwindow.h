@@ -21,6 +21,7 @@ class QToolButton;
 class QTimer;
 
 namespace ls::widgets {
+class CodebookDock;
 class MeshView;
 class SynchronyPlots;
 class TimeAxis;
@@ -31,6 +32,8 @@ class VideoView;
 
 namespace ls::studio {
 
+class CodebookAtlasBuilder;
+struct CodebookAtlasData;
 class Playback;
 class StudioDocument;
 class TakesPanel;
@@ -60,12 +63,21 @@ public:
     widgets::TimelinePanel* timeline() const { return m_timeline; }
     widgets::MeshView* meshView() const { return m_mesh; }
     TakesPanel* takesPanel() const { return m_takes; }
+    widgets::CodebookDock* codebookDock() const { return m_codebook; }
+    CodebookAtlasBuilder* atlasBuilder() const { return m_atlasBuilder; }
+    // Selects a code in the Codebook dock: highlights its windows in the token row and plays its
+    // snippet on the 3D listener (until playback or a seek).
+    void previewCode(int code);
+    bool isPreviewingCode() const { return m_codePreviewCode >= 0; }
     QString lastError() const { return m_lastError; }
     QString clipDescription() const;
     QString modelPath() const { return m_modelPath; }
     void setModelPath(const QString& path);
     // Blocks until background work finished (tests).
     void waitUntilIdle();
+    // Renders the current performance to an MP4 (speaker video beside the listener when the
+    // clip has one, with the clip's audio) on the worker thread; false when it cannot start.
+    bool exportVideoTo(const QString& path, bool quiet = false);
     // Selection helpers (the token row drives them; tests call them directly).
     void selectWindows(const QList<int>& windows);
     void openTakes(int window);
@@ -116,6 +128,9 @@ private:
     void autosave();
     void checkRecovery();
     void showKeyboardSheet();
+    void onAtlasReady(std::shared_ptr<const CodebookAtlasData> atlas);
+    void updateCodebookUsage();
+    void stopCodePreview();
     void showAbout();
 
     StudioDocument* m_doc = nullptr;
@@ -127,6 +142,13 @@ private:
     widgets::TimelinePanel* m_timeline = nullptr;
     widgets::SynchronyPlots* m_plots = nullptr;
     TakesPanel* m_takes = nullptr;
+    widgets::CodebookDock* m_codebook = nullptr;
+    CodebookAtlasBuilder* m_atlasBuilder = nullptr;
+    std::shared_ptr<const CodebookAtlasData> m_atlas;
+    QString m_atlasModel;  // the model path the atlas was (or is being) built for
+    QTimer* m_usageTimer = nullptr;
+    QTimer* m_codePreviewTimer = nullptr;
+    int m_codePreviewCode = -1, m_codePreviewFrame = 0;
     QProgressBar* m_progressBar = nullptr;
     QToolButton* m_cancel = nullptr;
     QLabel* m_statusModel = nullptr;
@@ -145,7 +167,7 @@ private:
     QAction* m_saveAsAction = nullptr;
     QList<QAction*> m_sessionActions;
 
-    std::unique_ptr<FaceModel> m_face;
+    std::shared_ptr<FaceModel> m_face;  // shared with worker jobs (video export)
     QString m_faceName = QStringLiteral("proxy");
     QString m_modelPath;
     QString m_audioModelPath;

@@ -56,6 +56,14 @@ void StudioDocument::runWorker(const QString& label, std::function<Status(Progre
     m_worker->start();
 }
 
+void StudioDocument::runJob(const QString& label, std::function<Status(Progress&)> work,
+                            std::function<void(const Status&)> done) {
+    runWorker(label, std::move(work), [done](const Status& s) {
+        if (done)
+            done(s);
+    });
+}
+
 void StudioDocument::waitForWorker() {
     while (m_worker) {
         m_worker->wait();

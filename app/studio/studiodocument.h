@@ -63,6 +63,10 @@ public:
     Status writeAutosave(const QString& path) const;
     Status exportFlameJson(const QString& path);
     Status exportNpy(const QString& path);
+    // Runs `work` on the worker thread (progress, Cancel; edits are refused meanwhile) for jobs
+    // that do not replace the session (video export, tracking); `done` runs on the GUI thread.
+    void runJob(const QString& label, std::function<Status(Progress&)> work,
+                std::function<void(const Status&)> done);
 
     // Called by the undo commands.
     void notifyTokensChanged(const std::vector<int>& windows);

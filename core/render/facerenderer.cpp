@@ -1,4 +1,6 @@
 #include "core/render/facerenderer.h"
+
+#include "core/base/renderlock.h"
 #include "core/render/x11display.h"
 
 #include <algorithm>
@@ -212,10 +214,13 @@ Result<RgbaImage> FaceRenderer::render(const Vertices& vertices) {
     d.normals->Modified();
     // (no d.poly->Modified(): the arrays' times propagate and keep the index buffer)
 
-    d.window->Render();
     const int w = d.settings.width, h = d.settings.height;
-    if (d.window->GetRGBACharPixelData(0, 0, w - 1, h - 1, 0, d.pixels) == VTK_ERROR)
-        return makeError(ErrorCode::Internal, "render: reading the frame buffer failed");
+    {
+        std::lock_guard<std::mutex> lock(vtkRenderMutex());
+        d.window->Render();
+        if (d.window->GetRGBACharPixelData(0, 0, w - 1, h - 1, 0, d.pixels) == VTK_ERROR)
+            return makeError(ErrorCode::Internal, "render: reading the frame buffer failed");
+    }
     RgbaImage image;
     image.width = w;
     image.height = h;

@@ -1,6 +1,6 @@
 # Render tests need an X display (VTK offscreen uses GLX): ctest runs them under Xvfb, with the
 # environment the studio tests use, labelled "render".
-add_executable(tst_render tst_facerenderer.cpp)
+add_executable(tst_render tst_facerenderer.cpp tst_performancevideo.cpp)
 target_link_libraries(tst_render PRIVATE ls_render ls_face GTest::gtest GTest::gtest_main ls_warnings)
 target_compile_definitions(tst_render PRIVATE
   LS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" LS_BINARY_DIR="${PROJECT_BINARY_DIR}")

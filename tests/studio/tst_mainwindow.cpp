@@ -1,5 +1,8 @@
 // The studio window end to end: open a clip, play, edit with the keys, undo/redo, export.
 #include <QAction>
+#include <QDockWidget>
+#include <QDropEvent>
+#include <QMimeData>
 #include <QMenuBar>
 #include <QSignalSpy>
 #include <QTemporaryDir>
@@ -9,28 +12,31 @@
 #include <filesystem>
 #include <fstream>
 
+#include "app/studio/codebookatlas.h"
 #include "app/studio/mainwindow.h"
 #include "app/studio/playback.h"
 #include "app/studio/studiodocument.h"
 #include "app/studio/studiostyle.h"
 #include "app/studio/takespanel.h"
 #include "core/audio/audiobuffer.h"
+#include "core/media/mediainfo.h"
 #include "core/motion/flamejson.h"
+#include "widgets/codebook/codebookdock.h"
+#include "widgets/codebook/codebookentry.h"
 #include "widgets/common/timeaxis.h"
 #include "widgets/mesh/meshview.h"
+#include "widgets/timeline/timelinepanel.h"
+#include "widgets/timeline/tokentimeline.h"
 
 using namespace ls;
 using ls::studio::MainWindow;
 
 namespace {
 
-// The demo clip when it is there, else a generated one (speech-like audio + a nodding speaker).
-QString clipPath(const QTemporaryDir& dir) {
-    const QString demo = QStringLiteral(LS_SOURCE_DIR "/resources/demo/speaker.mp4");
-    if (QFileInfo::exists(demo))
-        return demo;
+// A generated clip: speech-like audio + a nodding speaker, `seconds` long.
+QString generatedClip(const QTemporaryDir& dir, double seconds) {
     AudioBuffer audio;
-    const int n = 10 * audio.sampleRate;
+    const int n = int(seconds * audio.sampleRate);
     audio.samples.resize(size_t(n));
     for (int i = 0; i < n; ++i) {
         const double t = double(i) / audio.sampleRate;
@@ -39,11 +45,19 @@ QString clipPath(const QTemporaryDir& dir) {
     }
     const QString wav = dir.path() + "/clip.wav";
     writeWav(wav.toStdString(), audio);
-    MotionSequence motion(300);
+    MotionSequence motion(int(seconds * kDefaultFps));
     for (int t = 0; t < motion.frames(); ++t)
         motion.data()(t, kRotationOffset) = float(0.1 * std::sin(t * 0.2));
     writeFlameJson((dir.path() + "/speaker.json").toStdString(), FlameSequence{motion, "{}"});
     return wav;
+}
+
+// The demo clip when it is there, else a generated one.
+QString clipPath(const QTemporaryDir& dir) {
+    const QString demo = QStringLiteral(LS_SOURCE_DIR "/resources/demo/speaker.mp4");
+    if (QFileInfo::exists(demo))
+        return demo;
+    return generatedClip(dir, 10);
 }
 
 // LS_SCREENSHOT_DIR=docs/images writes the README's screenshots from this test.
@@ -160,6 +174,92 @@ private Q_SLOTS:
         QCOMPARE(back->motion.frames(), s->frameCount());
         QVERIFY(back->motion.data() == s->motion().data());
         QVERIFY(back->provenanceJson.find("\"pins\":[4,5]") != std::string::npos);
+    }
+
+    // The Codebook dock fills from the model in the background; selecting a code highlights its
+    // windows and plays its snippet on the 3D listener; dropping a code on a window sets that
+    // token as one undoable edit.
+    void codebookDockPreviewsAndDropsACode() {
+        QTemporaryDir dir;
+        MainWindow w;
+        w.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w));
+        QVERIFY(w.openClip(clipPath(dir), true));
+        w.waitUntilIdle();
+        QVERIFY2(w.document()->hasSession(), qPrintable(w.lastError()));
+        w.atlasBuilder()->wait();
+        widgets::CodebookDock* dock = w.codebookDock();
+        Session* s = w.document()->session();
+        const int codes = s->bundle().config().vq.codebookSize;
+        QCOMPARE(int(dock->entries().size()), codes);
+        QVERIFY(!dock->entries()[0].frames.empty());  // thumbnails rendered
+        double share = 0;
+        for (const auto& e : dock->entries())
+            share += e.predictedShare;
+        QVERIFY(std::abs(share - 1.0) < 1e-6);  // this clip's windows, all counted
+
+        // Select the code of window 2: it is highlighted in the token row and previewed.
+        const int code = s->tokens()[2].code;
+        w.previewCode(code);
+        QCOMPARE(w.timeline()->tokens()->highlightedCode(), code);
+        QVERIFY(w.isPreviewingCode());
+        QTest::qWait(200);
+        w.playback()->seek(10);  // a seek ends the preview
+        QVERIFY(!w.isPreviewingCode());
+
+        // Drop another code on window 6.
+        const int dropped = (s->tokens()[6].code + 1) % codes;
+        widgets::TokenTimeline* row = w.timeline()->tokens();
+        w.timeAxis()->showAll();
+        QMimeData mime;
+        mime.setData(widgets::kCodeMimeType, QByteArray::number(dropped));
+        const QPointF at = row->windowRect(6).center();
+        QDragEnterEvent enter(at.toPoint(), Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
+        QApplication::sendEvent(row, &enter);
+        QVERIFY(enter.isAccepted());
+        QDropEvent drop(at, Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
+        QApplication::sendEvent(row, &drop);
+        QCOMPARE(s->tokens()[6].code, dropped);
+        QVERIFY(s->tokens()[6].pinned);
+        w.document()->undoStack()->undo();
+        QVERIFY(s->tokens()[6].code != dropped);
+
+        w.previewCode(code);
+        if (auto* d = qobject_cast<QDockWidget*>(dock->parentWidget())) {
+            d->show();
+            d->raise();
+        }
+        screenshot(w, "studio-codebook.png");
+    }
+
+    // File > Export MP4 renders on the worker (edits refused meanwhile) and writes a video with
+    // every frame and the clip's audio.
+    void exportsAnMp4() {
+        QTemporaryDir dir;
+        MainWindow w;
+        QVERIFY(w.openClip(generatedClip(dir, 2), true));
+        w.waitUntilIdle();
+        QVERIFY2(w.document()->hasSession(), qPrintable(w.lastError()));
+        const QString out = dir.path() + "/out/performance.mp4";
+        QDir().mkpath(dir.path() + "/out");
+        QVERIFY(w.exportVideoTo(out, true));
+        QVERIFY(w.document()->isBusy());
+        QVERIFY(!w.document()->setToken(0, 1));  // refused while rendering
+        w.waitUntilIdle();
+        QVERIFY2(w.lastError().isEmpty(), qPrintable(w.lastError()));
+        auto info = probeMedia(out.toStdString());
+        QVERIFY2(info.ok(), info.ok() ? "" : info.error().message.c_str());
+        QVERIFY(info->hasVideo);
+        QVERIFY(info->hasAudio);
+        QCOMPARE(info->videoFrameCount, int64_t(w.document()->session()->frameCount()));
+
+        // Cancelled: no file.
+        const QString cancelled = dir.path() + "/out/cancelled.mp4";
+        QVERIFY(w.exportVideoTo(cancelled, true));
+        w.document()->cancel();
+        w.waitUntilIdle();
+        QVERIFY(!QFileInfo::exists(cancelled));
+        QCOMPARE(QDir(dir.path() + "/out").entryList(QDir::Files).size(), 1);
     }
 
     void crashRecoveryOffersTheAutosave() {

@@ -1,7 +1,10 @@
+#include <QDropEvent>
 #include <QMenu>
+#include <QMimeData>
 #include <QSignalSpy>
 #include <QTest>
 
+#include "widgets/codebook/codebookentry.h"
 #include "widgets/common/codepalette.h"
 #include "widgets/common/timeaxis.h"
 #include "widgets/timeline/tokentimeline.h"
@@ -256,6 +259,56 @@ private Q_SLOTS:
         const int barY = 46 - 2 - 3;
         QVERIFY(near(img.pixelColor(10 * 40 + 4, barY), outline, 30));
         QVERIFY(!near(img.pixelColor(10 * 40 + 34, barY), outline, 60));
+    }
+
+    // Dropping a code dragged from the Codebook dock on window k asks to set that token; drops
+    // of other data, of an out-of-range code or past the last window are refused.
+    void droppingACodeRequestsSetToken_data() {
+        QTest::addColumn<QByteArray>("format");
+        QTest::addColumn<QByteArray>("payload");
+        QTest::addColumn<int>("window");
+        QTest::addColumn<int>("expected");  // code, or -1: no request
+        QTest::newRow("code on window 6") << QByteArray(kCodeMimeType) << QByteArray("17") << 6
+                                          << 17;
+        QTest::newRow("pinned window 3") << QByteArray(kCodeMimeType) << QByteArray("0") << 3 << 0;
+        QTest::newRow("plain text") << QByteArray("text/plain") << QByteArray("17") << 6 << -1;
+        QTest::newRow("out of range") << QByteArray(kCodeMimeType) << QByteArray("999") << 6
+                                      << -1;
+        QTest::newRow("not a number") << QByteArray(kCodeMimeType) << QByteArray("x") << 6 << -1;
+    }
+    void droppingACodeRequestsSetToken() {
+        QFETCH(QByteArray, format);
+        QFETCH(QByteArray, payload);
+        QFETCH(int, window);
+        QFETCH(int, expected);
+        Fixture f;
+        QSignalSpy spy(&f.row, &TokenTimeline::setTokenRequested);
+        QMimeData mime;
+        mime.setData(QString::fromLatin1(format), payload);
+        QDragEnterEvent enter(f.centreOf(window).toPoint(), Qt::CopyAction, &mime, Qt::LeftButton,
+                              Qt::NoModifier);
+        QApplication::sendEvent(&f.row, &enter);
+        QCOMPARE(enter.isAccepted(), expected >= 0);
+        QDropEvent drop(f.centreOf(window), Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
+        QApplication::sendEvent(&f.row, &drop);
+        if (expected < 0) {
+            QCOMPARE(spy.count(), 0);
+            return;
+        }
+        QCOMPARE(spy.count(), 1);
+        QCOMPARE(spy.last().at(0).toInt(), window);
+        QCOMPARE(spy.last().at(1).toInt(), expected);
+    }
+
+    void highlightedCodeMarksItsWindows() {
+        Fixture f;
+        const QColor light(0xf4, 0xf4, 0xf5);
+        f.row.setHighlightedCode(5 * 37 % 200);  // window 5's code
+        QCOMPARE(f.row.highlightedCode(), 5 * 37 % 200);
+        const QImage img = f.row.grab().toImage();
+        QVERIFY2(near(img.pixelColor(5 * 40 + 20, 3), light, 12),
+                 qPrintable(img.pixelColor(5 * 40 + 20, 3).name()));
+        QVERIFY(!near(img.pixelColor(6 * 40 + 20, 3), light, 40));
     }
 
     void setTokenRepaintsOneBlock() {

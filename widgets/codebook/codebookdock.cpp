@@ -4,6 +4,7 @@
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QScrollArea>
+#include <QResizeEvent>
 #include <QSplitter>
 #include <QToolButton>
 #include <QVBoxLayout>
@@ -21,6 +22,8 @@ CodebookDock::CodebookDock(QWidget* parent) : QWidget(parent) {
     layout->setContentsMargins(4, 4, 4, 4);
     auto* top = new QHBoxLayout;
     m_caption = new QLabel(this);
+    m_caption->setWordWrap(true);
+    m_caption->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
     top->addWidget(m_caption, 1);
     top->addWidget(new QLabel(tr("Sort by"), this));
     m_sortBox = new QComboBox(this);
@@ -31,7 +34,7 @@ CodebookDock::CodebookDock(QWidget* parent) : QWidget(parent) {
     top->addWidget(m_orderButton);
     layout->addLayout(top);
 
-    auto* splitter = new QSplitter(Qt::Horizontal, this);
+    auto* splitter = m_splitter = new QSplitter(Qt::Horizontal, this);
     auto* scroll = new QScrollArea(splitter);
     m_grid = new CodebookGrid;
     scroll->setWidget(m_grid);
@@ -54,6 +57,7 @@ CodebookDock::CodebookDock(QWidget* parent) : QWidget(parent) {
     splitter->setStretchFactor(1, 2);
     layout->addWidget(splitter, 1);
 
+    connect(m_splitter, &QSplitter::splitterMoved, this, [this]() { m_userSplit = true; });
     rebuildSortBox();
     connect(m_sortBox, &QComboBox::activated, this,
             [this](int index) { sortBy(index, m_sortOrder); });
@@ -66,6 +70,21 @@ CodebookDock::CodebookDock(QWidget* parent) : QWidget(parent) {
 }
 
 CodebookDock::~CodebookDock() = default;
+
+void CodebookDock::resizeEvent(QResizeEvent* event) {
+    QWidget::resizeEvent(event);
+    const Qt::Orientation want = width() < 560 ? Qt::Vertical : Qt::Horizontal;
+    if (m_splitter->orientation() != want) {
+        m_splitter->setOrientation(want);
+        m_userSplit = false;
+    }
+    if (!m_userSplit) {
+        // Grid 60 %, map and details 40 %, until the user drags the handle.
+        const QSize inner = event->size() - QSize(8, 8 + m_caption->sizeHint().height());
+        const int extent = want == Qt::Vertical ? inner.height() : inner.width();
+        m_splitter->setSizes({extent * 3 / 5, extent - extent * 3 / 5});
+    }
+}
 
 void CodebookDock::rebuildSortBox() {
     m_sortBox->clear();

@@ -9,6 +9,7 @@
 
 class QComboBox;
 class QLabel;
+class QSplitter;
 class QToolButton;
 
 namespace ls::widgets {
@@ -62,6 +63,10 @@ public:
 Q_SIGNALS:
     void codePreviewRequested(int code);
 
+protected:
+    // Narrow (a side dock): the map and details go under the grid instead of beside it.
+    void resizeEvent(QResizeEvent* event) override;
+
 private:
     void rebuildSortBox();
     void resort();
@@ -74,6 +79,8 @@ private:
     int m_sortKey = ByCode;
     Qt::SortOrder m_sortOrder = Qt::AscendingOrder;
     int m_selected = -1, m_occurrences = -1;
+    QSplitter* m_splitter = nullptr;
+    bool m_userSplit = false;  // the user moved the splitter: keep their sizes
     QComboBox* m_sortBox = nullptr;
     QToolButton* m_orderButton = nullptr;
     QLabel* m_caption = nullptr;

@@ -1,5 +1,9 @@
 #include "widgets/mesh/meshview.h"
 
+#include <mutex>
+
+#include "core/base/renderlock.h"
+
 #include <QKeyEvent>
 #include <QMouseEvent>
 #include <QOpenGLContext>
@@ -230,6 +234,7 @@ MeshView::~MeshView() {
 }
 
 void MeshView::initializeGL() {
+    std::lock_guard<std::mutex> lock(vtkRenderMutex());
     Vtk& v = *m_vtk;
     v.context = context();
     v.surface = context()->surface();
@@ -263,6 +268,7 @@ void MeshView::paintGL() {
     Vtk& v = *m_vtk;
     const qreal dpr = devicePixelRatioF();
     const int w = std::max(1, int(width() * dpr)), h = std::max(1, int(height() * dpr));
+    std::unique_lock<std::mutex> lock(vtkRenderMutex());  // see core/base/renderlock.h
     vtkOpenGLState* state = v.window->GetState();
     state->Reset();  // Qt changed GL state behind VTK's cache
     state->Push();
@@ -284,6 +290,7 @@ void MeshView::paintGL() {
     v.window->BlitDisplayFramebuffer(0, 0, 0, size[0], size[1], 0, 0, w, h, GL_COLOR_BUFFER_BIT,
                                      GL_LINEAR);
     state->Pop();
+    lock.unlock();
 
     if (!m_overlayText.isEmpty()) {
         QPainter painter(this);

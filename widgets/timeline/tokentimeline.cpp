@@ -1,9 +1,14 @@
 #include "widgets/timeline/tokentimeline.h"
 
 #include <QContextMenuEvent>
+#include <QDragEnterEvent>
+#include <QDragLeaveEvent>
+#include <QDragMoveEvent>
+#include <QDropEvent>
 #include <QHelpEvent>
 #include <QInputDialog>
 #include <QMenu>
+#include <QMimeData>
 #include <QPainter>
 #include <QPainterPath>
 #include <QToolTip>
@@ -11,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "widgets/codebook/codebookentry.h"
 #include "widgets/common/codepalette.h"
 #include "widgets/common/timeaxis.h"
 
@@ -60,6 +66,7 @@ TokenTimeline::TokenTimeline(TimeAxis* axis, QWidget* parent) : TimelineRow(axis
     setAttribute(Qt::WA_OpaquePaintEvent);
     setFocusPolicy(Qt::StrongFocus);
     setMouseTracking(true);
+    setAcceptDrops(true);
 }
 
 void TokenTimeline::setTokens(std::vector<TokenEntry> tokens) {
@@ -88,6 +95,64 @@ void TokenTimeline::setWindowAlternatives(int window, std::vector<TokenAlternati
 
 void TokenTimeline::setCodebookSize(int size) {
     m_codebookSize = std::max(1, size);
+}
+
+void TokenTimeline::setHighlightedCode(int code) {
+    if (code == m_highlightCode)
+        return;
+    m_highlightCode = code;
+    update();
+}
+
+namespace {
+
+// The code a drag carries, or -1.
+int draggedCode(const QMimeData* mime, int codebookSize) {
+    if (!mime || !mime->hasFormat(kCodeMimeType))
+        return -1;
+    bool ok = false;
+    const int code = mime->data(kCodeMimeType).toInt(&ok);
+    return ok && code >= 0 && code < codebookSize ? code : -1;
+}
+
+}  // namespace
+
+void TokenTimeline::dragEnterEvent(QDragEnterEvent* event) {
+    if (draggedCode(event->mimeData(), m_codebookSize) >= 0)
+        event->acceptProposedAction();
+    else
+        event->ignore();
+}
+
+void TokenTimeline::dragMoveEvent(QDragMoveEvent* event) {
+    const int window = windowAtX(event->position().x());
+    if (window != m_dropWindow) {
+        m_dropWindow = window;
+        update();
+    }
+    if (window >= 0 && draggedCode(event->mimeData(), m_codebookSize) >= 0)
+        event->acceptProposedAction();
+    else
+        event->ignore();
+}
+
+void TokenTimeline::dragLeaveEvent(QDragLeaveEvent* event) {
+    m_dropWindow = -1;
+    update();
+    event->accept();
+}
+
+void TokenTimeline::dropEvent(QDropEvent* event) {
+    const int window = windowAtX(event->position().x());
+    const int code = draggedCode(event->mimeData(), m_codebookSize);
+    m_dropWindow = -1;
+    update();
+    if (window < 0 || code < 0) {
+        event->ignore();
+        return;
+    }
+    event->acceptProposedAction();
+    Q_EMIT setTokenRequested(window, code);
 }
 
 int TokenTimeline::windowAtX(double x) const {
@@ -243,9 +308,17 @@ void TokenTimeline::paintBlock(QPainter& p, int window) const {
         p.setPen(QPen(QColor(0xf4, 0xf4, 0xf5), 2));
         p.drawRect(r.adjusted(1, 1, -1, -1));
     }
-    if (selected) {
+    if (t.code >= 0 && t.code == m_highlightCode) {
+        // The dock's selected code: a light bar along the top of each window using it.
+        p.fillRect(QRectF(r.left(), r.top(), r.width(), std::min(3.0, r.height() / 6)),
+                   QColor(0xf4, 0xf4, 0xf5));
         p.setBrush(Qt::NoBrush);
-        p.setPen(QPen(accentColour(), 2));
+        p.setPen(QPen(QColor(0xf4, 0xf4, 0xf5, 200), 1, Qt::DotLine));
+        p.drawRect(r.adjusted(0.5, 0.5, -0.5, -0.5));
+    }
+    if (selected || window == m_dropWindow) {
+        p.setBrush(Qt::NoBrush);
+        p.setPen(QPen(accentColour(), window == m_dropWindow ? 3 : 2));
         p.drawRect(full.adjusted(1, 1, -1, -1));
     }
 

@@ -29,6 +29,9 @@ namespace ls::widgets {
 //   T: takesRequested(window) for the first selected window
 //   context menu: the same, plus "Set token" with the alternatives and "Other code..."
 //   double-click: seekRequested(first frame of the window)
+//   dropping a code (kCodeMimeType, dragged from the Codebook dock) on a window:
+//     setTokenRequested(window, code); the window under the drag is outlined meanwhile
+// setHighlightedCode(c) outlines every window whose token is c (the dock's selected code).
 // The app normally binds these keys to window-wide QActions; the slots below do the same work.
 class TokenTimeline final : public TimelineRow {
     Q_OBJECT
@@ -47,6 +50,9 @@ public:
     // The codebook size K, the range of "Other code..." (0..K-1); default 200.
     void setCodebookSize(int size);
     int codebookSize() const { return m_codebookSize; }
+    // Outlines the windows using `code` (-1: none).
+    void setHighlightedCode(int code);
+    int highlightedCode() const { return m_highlightCode; }
 
     // The window under pixel x, or -1 past the tokens.
     int windowAtX(double x) const;
@@ -84,6 +90,10 @@ protected:
     void mouseDoubleClickEvent(QMouseEvent* event) override;
     void keyPressEvent(QKeyEvent* event) override;
     void contextMenuEvent(QContextMenuEvent* event) override;
+    void dragEnterEvent(QDragEnterEvent* event) override;
+    void dragMoveEvent(QDragMoveEvent* event) override;
+    void dragLeaveEvent(QDragLeaveEvent* event) override;
+    void dropEvent(QDropEvent* event) override;
 
 private:
     void select(QList<int> windows);
@@ -92,6 +102,8 @@ private:
     std::vector<TokenEntry> m_tokens;
     WindowAlternatives m_alternatives;
     int m_codebookSize = 200;
+    int m_highlightCode = -1;
+    int m_dropWindow = -1;
     int m_dragOrigin = -1;
     QFont m_smallFont;  // for labels that do not fit the row font (set in paintEvent)
 };
