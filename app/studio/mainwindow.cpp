@@ -8,6 +8,7 @@
 #include <QApplication>
 #include <QCloseEvent>
 #include <QComboBox>
+#include <QCryptographicHash>
 #include <QDateTime>
 #include <QDialog>
 #include <QDialogButtonBox>
@@ -48,7 +49,9 @@
 #include "core/face/proxyhead.h"
 #include "core/media/mediainfo.h"
 #include "core/metrics/synchrony.h"
+#include "core/motion/flamejson.h"
 #include "core/render/performancevideo.h"
+#include "core/track/speakertracker.h"
 #include "core/session/project.h"
 #include "core/session/sessionexport.h"
 #include "widgets/codebook/codebookdock.h"
@@ -71,6 +74,8 @@ constexpr int kTopAlternatives = 5;
 constexpr int kTakeCount = 4;
 constexpr int kRollingWindow = 90;  // frames (3 s) for the rolling PCC
 constexpr int kMaxLag = 60;         // TLCC lags, frames
+// A tracked video whose face was found in fewer frames than this opens without the track.
+constexpr double kMinTrackCoverage = 0.5;
 
 QString modelsDir() {
     if (const QByteArray env = qgetenv("LS_MODELS_DIR"); !env.isEmpty())
@@ -627,6 +632,78 @@ bool MainWindow::openClip(const QString& path, bool quiet) {
 bool MainWindow::openSources(const ClipSources& sources, bool quiet) {
     if (!confirmDiscard())
         return false;
+    if (sources.speakerMotion.empty() && !sources.video.empty()) {
+        const QString cached = trackCachePath(QString::fromStdString(sources.video));
+        if (QFileInfo::exists(cached)) {
+            ClipSources withTrack = sources;
+            withTrack.speakerMotion = cached.toStdString();
+            return openWithModel(withTrack, quiet, tr("speaker motion tracked earlier (cached)"));
+        }
+        trackThenOpen(sources, quiet);
+        return true;
+    }
+    return openWithModel(sources, quiet);
+}
+
+QString MainWindow::trackCachePath(const QString& video) {
+    QString dir = QString::fromLocal8Bit(qgetenv("LS_TRACK_CACHE_DIR"));
+    if (dir.isEmpty())
+        dir = QStandardPaths::writableLocation(QStandardPaths::AppLocalDataLocation) + "/tracks";
+    const QFileInfo info(video);
+    const QByteArray key = (info.absoluteFilePath() + "|" + QString::number(info.size()) + "|" +
+                            QString::number(info.lastModified().toMSecsSinceEpoch()))
+                               .toUtf8();
+    const QString hash =
+        QString::fromLatin1(QCryptographicHash::hash(key, QCryptographicHash::Sha1).toHex().left(12));
+    return dir + "/" + info.completeBaseName() + "-" + hash + ".speaker.json";
+}
+
+void MainWindow::trackThenOpen(const ClipSources& sources, bool quiet) {
+    const std::string video = sources.video;
+    const QString out = trackCachePath(QString::fromStdString(video));
+    QDir().mkpath(QFileInfo(out).absolutePath());
+    std::shared_ptr<const FaceModel> face = m_face;
+    auto summary = std::make_shared<QString>();
+    m_doc->runJob(
+        tr("Tracking the speaker's face"),
+        [video, out, face, summary](Progress& progress) -> Status {
+            LS_ASSIGN_OR_RETURN(auto tracker, SpeakerTracker::create(*face, TrackerSettings{}));
+            LS_ASSIGN_OR_RETURN(SpeakerTrack track, tracker->trackVideo(video, progress));
+            if (track.coverage < kMinTrackCoverage)
+                return makeError(ErrorCode::NotFound,
+                                 video + ": the face tracker found the speaker's face in only " +
+                                     std::to_string(int(std::lround(100 * track.coverage))) +
+                                     "% of the frames");
+            FlameSequence seq;
+            seq.motion = track.motion;
+            Json provenance;
+            provenance["generator"] = "listener-studio (core/track)";
+            provenance["tracking"] = track.summary();
+            seq.provenanceJson = provenance.dump();
+            LS_TRY(writeFlameJson(out.toStdString(), seq));
+            *summary = QObject::tr("tracked the speaker: %1% of %2 frames, %3 frames/s")
+                           .arg(int(std::lround(100 * track.coverage)))
+                           .arg(track.frames.size())
+                           .arg(track.framesPerSecond, 0, 'f', 1);
+            return {};
+        },
+        [this, sources, out, summary, quiet](const Status& s) {
+            ClipSources next = sources;
+            QString note;
+            if (s.ok()) {
+                next.speakerMotion = out.toStdString();
+                note = *summary;
+            } else if (s.error().code == ErrorCode::Cancelled) {
+                statusBar()->showMessage(tr("Tracking cancelled; the clip was not opened"), 8000);
+                return;
+            } else {
+                note = tr("no speaker motion (%1)").arg(QString::fromStdString(s.error().message));
+            }
+            openWithModel(next, quiet, note);
+        });
+}
+
+bool MainWindow::openWithModel(const ClipSources& sources, bool quiet, const QString& note) {
     QString model = m_modelPath;
     if (sources.speakerMotion.empty()) {
         // Without a speaker motion track only an audio-only model can listen.
@@ -634,10 +711,9 @@ bool MainWindow::openSources(const ClipSources& sources, bool quiet) {
         if (bundle.ok() && (*bundle)->config().predictor.speakerInput != SpeakerInput::Audio) {
             if (QFileInfo::exists(m_audioModelPath)) {
                 model = m_audioModelPath;
-                statusBar()->showMessage(tr("No speaker motion track: using the audio-only model "
-                                            "%1")
-                                             .arg(QFileInfo(model).fileName()),
-                                         8000);
+                m_openNote = tr("No speaker motion track%1: using the audio-only model %2")
+                                 .arg(note.isEmpty() ? QString() : " (" + note + ")")
+                                 .arg(QFileInfo(model).fileName());
             } else {
                 showError(tr("Cannot open clip"),
                           tr("The clip has no speaker motion track and the model %1 needs one. "
@@ -649,12 +725,19 @@ bool MainWindow::openSources(const ClipSources& sources, bool quiet) {
             }
         }
     }
+    if (m_openNote.isEmpty() && !note.isEmpty())
+        m_openNote = note;
     const QString usedModel = model;
     m_doc->open(sources, model, 7, [this, quiet, usedModel](const Status& s) {
-        if (!s.ok())
+        const QString openNote = std::exchange(m_openNote, QString());
+        if (!s.ok()) {
             showError(tr("Cannot open clip"), QString::fromStdString(s.error().message), quiet);
-        else
-            m_statusModel->setText(tr("model: %1").arg(QFileInfo(usedModel).fileName()));
+            return;
+        }
+        m_statusModel->setText(tr("model: %1").arg(QFileInfo(usedModel).fileName()));
+        if (!openNote.isEmpty())
+            statusBar()->showMessage(tr("Opened %1 \u00b7 %2").arg(clipDescription(), openNote),
+                                     15000);
     });
     return true;
 }

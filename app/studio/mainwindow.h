@@ -51,7 +51,13 @@ public:
     // siblingSources) or a project (.lsproj). Returns false at once, with a dialog unless
     // `quiet`, when the file cannot be used; otherwise loading continues on a worker thread.
     bool openClip(const QString& path, bool quiet = false);
+    // A video without a speaker motion track is tracked first (core/track, on the worker, with
+    // progress and Cancel; the track is cached, see trackCachePath) and then opened with the
+    // audio+motion model; if no face is found it opens with the audio-only model and says so.
     bool openSources(const ClipSources& sources, bool quiet = false);
+    // Where the tracked speaker motion of `video` is kept: the app's data folder, keyed by the
+    // file's path, size and modification time (LS_TRACK_CACHE_DIR overrides the folder).
+    static QString trackCachePath(const QString& video);
     // The speaker motion / ground-truth files found next to a media file: <stem>.speaker.json,
     // <stem>_speaker.json, speaker.json or speaker_motion.npy; <stem>.listener.json, ...,
     // listener.json or listener_motion.npy.
@@ -96,6 +102,8 @@ private:
     void buildMenus();
     void connectWidgets();
     void showError(const QString& title, const QString& message, bool quiet = false);
+    bool openWithModel(const ClipSources& sources, bool quiet, const QString& note = {});
+    void trackThenOpen(const ClipSources& sources, bool quiet);
     void onSessionReplaced();
     void onTokensChanged(const std::vector<int>& windows);
     void onFrame(int frame);
@@ -180,6 +188,7 @@ private:
     widgets::WindowAlternatives m_alternatives;
     int m_previewWindow = -1;
     QString m_lastError;
+    QString m_openNote;  // said in the status bar once the clip being opened is ready
     QString m_autosavePath;
     double m_longestStallMs = 0;
     qint64 m_lastTick = 0;

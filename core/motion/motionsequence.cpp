@@ -92,4 +92,19 @@ Status MotionSequence::checkFinite(const std::string& name) const {
     return {};
 }
 
+MotionSequence MotionSequence::resampled(double fps) const {
+    if (fps <= 0 || std::abs(fps - m_fps) < 1e-9 || empty())
+        return *this;
+    const int n = std::max(1, int(std::lround(durationSeconds() * fps)));
+    MotionSequence out(n, fps);
+    for (int t = 0; t < n; ++t) {
+        const double p = std::clamp(t / fps * m_fps, 0.0, double(frames() - 1));
+        const int a = int(std::floor(p));
+        const int b = std::min(a + 1, frames() - 1);
+        const float w = float(p - a);
+        out.m_data.row(t) = (1.0f - w) * m_data.row(a) + w * m_data.row(b);
+    }
+    return out;
+}
+
 }  // namespace ls

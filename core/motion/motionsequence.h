@@ -59,6 +59,10 @@ public:
     MotionSequence slice(int start, int count) const;
     // Fails with Value naming `name`, the frame and the column of the first non-finite value.
     Status checkFinite(const std::string& name) const;
+    // The same motion at another frame rate: each output frame linearly interpolated between
+    // the two nearest input frames (the parameters are small rotations and blendshape weights),
+    // round(duration * fps) frames. Returns *this unchanged when the rates agree.
+    MotionSequence resampled(double fps) const;
 
 private:
     MotionMatrix m_data;

@@ -11,8 +11,10 @@ namespace ls {
 namespace {
 
 Result<MotionSequence> loadTrack(const std::string& path, const char* what, int frames) {
-    LS_ASSIGN_OR_RETURN(MotionSequence motion, readMotionFile(path));
-    LS_TRY(motion.checkFinite(path));
+    LS_ASSIGN_OR_RETURN(MotionSequence read, readMotionFile(path));
+    LS_TRY(read.checkFinite(path));
+    // Tracks of a 25 or 60 fps video come at its rate; the session works at kDefaultFps.
+    MotionSequence motion = read.resampled(kDefaultFps);
     const double audioSeconds = frames / kDefaultFps;
     if (std::abs(motion.durationSeconds() - audioSeconds) > 1.0)
         return makeError(ErrorCode::Mismatch,

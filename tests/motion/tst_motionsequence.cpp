@@ -98,3 +98,17 @@ TEST(Smoothing, BilateralKeepsConstantsAndReducesJitter) {
     }
     EXPECT_LT(smoothVar, 0.3 * rawVar);
 }
+
+TEST(MotionSequence, ResampledKeepsDurationAndInterpolates) {
+    MotionSequence m(25, 25.0);  // 1 s at 25 fps, a ramp in column 0
+    for (int t = 0; t < 25; ++t)
+        m.data()(t, 0) = float(t);
+    const MotionSequence r = m.resampled(30.0);
+    EXPECT_EQ(r.frames(), 30);
+    EXPECT_DOUBLE_EQ(r.fps(), 30.0);
+    EXPECT_FLOAT_EQ(r.data()(0, 0), 0.0f);
+    EXPECT_NEAR(r.data()(6, 0), 5.0f, 1e-5);  // 0.2 s = input frame 5
+    EXPECT_NEAR(r.data()(3, 0), 2.5f, 1e-5);  // between frames 2 and 3
+    EXPECT_FLOAT_EQ(r.data()(29, 0), 24.0f);  // clamped at the end
+    EXPECT_EQ(m.resampled(25.0).data(), m.data());
+}

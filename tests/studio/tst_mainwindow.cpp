@@ -3,6 +3,7 @@
 #include <QDockWidget>
 #include <QDropEvent>
 #include <QMimeData>
+#include <QStatusBar>
 #include <QMenuBar>
 #include <QSignalSpy>
 #include <QTemporaryDir>
@@ -19,7 +20,10 @@
 #include "app/studio/studiostyle.h"
 #include "app/studio/takespanel.h"
 #include "core/audio/audiobuffer.h"
+#include "core/face/proxyhead.h"
 #include "core/media/mediainfo.h"
+#include "core/metrics/synchrony.h"
+#include "core/render/performancevideo.h"
 #include "core/motion/flamejson.h"
 #include "widgets/codebook/codebookdock.h"
 #include "widgets/codebook/codebookentry.h"
@@ -260,6 +264,59 @@ private Q_SLOTS:
         w.waitUntilIdle();
         QVERIFY(!QFileInfo::exists(cancelled));
         QCOMPARE(QDir(dir.path() + "/out").entryList(QDir::Files).size(), 1);
+    }
+
+    // A video without a speaker motion track: the studio tracks the face on the worker, caches
+    // the track and opens the clip with the audio+motion model; the tracked nod follows the
+    // rendered one.
+    void tracksAVideoWithoutAMotionTrack() {
+        QTemporaryDir dir;
+        qputenv("LS_TRACK_CACHE_DIR", (dir.path() + "/tracks").toLocal8Bit());
+        const QString wav = generatedClip(dir, 3);
+        auto known = readMotionFile((dir.path() + "/speaker.json").toStdString());
+        QVERIFY(known.ok());
+        QDir().mkpath(dir.path() + "/video");
+        const QString video = dir.path() + "/video/interview.mp4";
+        PerformanceVideoSettings settings;
+        settings.width = settings.height = 320;
+        settings.audioPath = wav.toStdString();
+        const ProxyHead head;
+        auto rendered =
+            renderPerformanceVideo(head, *known, settings, video.toStdString(), nullProgress());
+        QVERIFY2(rendered.ok(), rendered.ok() ? "" : rendered.error().message.c_str());
+
+        MainWindow w;
+        QVERIFY(w.openClip(video, true));
+        w.waitUntilIdle();
+        QVERIFY2(w.document()->hasSession(), qPrintable(w.lastError()));
+        const Clip& clip = w.document()->session()->clip();
+        QVERIFY(clip.speakerMotion.has_value());
+        QCOMPARE(QString::fromStdString(clip.sources.speakerMotion), MainWindow::trackCachePath(video));
+        QVERIFY(w.document()->session()->bundle().config().predictor.speakerInput !=
+                SpeakerInput::Audio);
+        const std::vector<double> a = known->pitchSeries(), b = clip.speakerMotion->pitchSeries();
+        const size_t n = std::min(a.size(), b.size());
+        const double r = pearson(std::vector<double>(a.begin(), a.begin() + long(n)),
+                                 std::vector<double>(b.begin(), b.begin() + long(n)));
+        QVERIFY2(r > 0.8, qPrintable(QString::number(r)));
+        qputenv("LS_TRACK_CACHE_DIR", QByteArray());
+    }
+
+    // Audio alone (no video, no motion file): the audio-only model listens, and the status bar
+    // says so.
+    void audioAloneUsesTheAudioOnlyModel() {
+        QTemporaryDir dir;
+        const QString wav = generatedClip(dir, 3);
+        QFile::remove(dir.path() + "/speaker.json");
+        MainWindow w;
+        QVERIFY(w.openClip(wav, true));
+        w.waitUntilIdle();
+        QVERIFY2(w.document()->hasSession(), qPrintable(w.lastError()));
+        QCOMPARE(w.document()->session()->bundle().config().predictor.speakerInput,
+                 SpeakerInput::Audio);
+        QVERIFY(!w.document()->session()->clip().speakerMotion.has_value());
+        QVERIFY2(w.statusBar()->currentMessage().contains("audio-only"),
+                 qPrintable(w.statusBar()->currentMessage()));
     }
 
     void crashRecoveryOffersTheAutosave() {
