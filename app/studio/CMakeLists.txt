@@ -5,7 +5,8 @@ set(CMAKE_AUTOMOC ON)
 add_library(ls_studio_app STATIC
   mainwindow.cpp mainwindow.h studiostyle.cpp studiostyle.h
   studiodocument.cpp studiodocument.h editcommand.cpp editcommand.h
-  playback.cpp playback.h takespanel.cpp takespanel.h codebookatlas.cpp codebookatlas.h)
+  playback.cpp playback.h takespanel.cpp takespanel.h codebookatlas.cpp codebookatlas.h
+  sessionviews.cpp sessionviews.h)
 target_include_directories(ls_studio_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(ls_studio_app PRIVATE LS_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 target_link_libraries(ls_studio_app

@@ -1,5 +1,7 @@
 #include "app/studio/codebookatlas.h"
 
+#include "app/studio/studiodocument.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -146,6 +148,7 @@ void CodebookAtlasBuilder::build(const QString& modelPath, std::shared_ptr<const
             makeError(ErrorCode::Internal, "codebook atlas: not built"));
         auto progress = m_progress;
         m_thread = QThread::create([model, face, groundTruth, previous, progress, result]() {
+            lowerCurrentThreadPriority();
             *result = buildData(model, *face, groundTruth.get(), previous.get(), *progress);
         });
         connect(m_thread, &QThread::finished, this, [this, result]() {
@@ -161,7 +164,7 @@ void CodebookAtlasBuilder::build(const QString& modelPath, std::shared_ptr<const
             else if (result->error().code != ErrorCode::Cancelled)
                 Q_EMIT failed(QString::fromStdString(result->error().message));
         });
-        m_thread->start(QThread::LowPriority);
+        m_thread->start();
     };
     if (m_thread)
         cancel();

@@ -27,12 +27,29 @@ void runBenchmark(ls::studio::MainWindow& window, const QElapsedTimer& launch) {
                 return;
             first = false;
             std::printf("launch to playable: %.2f s\n", launch.nsecsElapsed() * 1e-9);
+            // Steady state: the Codebook atlas (built in the background after opening) done.
+            window.atlasBuilder()->wait();
+            std::printf("codebook atlas ready: %.2f s after launch\n", launch.nsecsElapsed() * 1e-9);
+            std::fflush(stdout);
             window.playback()->play();
             QTimer::singleShot(4000, &window, [&window, doc]() {
                 const QSize size = window.meshView()->size();
+                std::printf("3D view while playing: %.1f fps at %dx%d (default layout)\n",
+                            window.meshView()->measuredFps(), size.width(), size.height());
+                std::fflush(stdout);
+                // The reference size: the 3D view at 800 x 600.
+                window.meshView()->setFixedSize(800, 600);
+            });
+            QTimer::singleShot(8000, &window, [&window, doc]() {
+                const QSize size = window.meshView()->size();
                 std::printf("3D view while playing: %.1f fps at %dx%d\n",
                             window.meshView()->measuredFps(), size.width(), size.height());
+                window.meshView()->setMinimumSize(320, 240);
+                window.meshView()->setMaximumSize(QWIDGETSIZE_MAX, QWIDGETSIZE_MAX);
                 window.playback()->pause();
+            });
+            // After the layout settled: generate the whole clip again on the worker.
+            QTimer::singleShot(8500, &window, [&window, doc]() {
                 window.resetStallMeter();
                 QElapsedTimer gen;
                 gen.start();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <QAbstractButton>
 #include <QAction>
@@ -41,6 +42,7 @@
 
 #include "app/studio/codebookatlas.h"
 #include "app/studio/playback.h"
+#include "app/studio/sessionviews.h"
 #include "app/studio/studiodocument.h"
 #include "app/studio/takespanel.h"
 #include "core/base/rng.h"
@@ -116,6 +118,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     m_doc = new StudioDocument(this);
     m_playback = new Playback(this);
     m_face = std::make_shared<ProxyHead>();
+    m_doc->setViewFace(m_face);
     const QString dir = modelsDir();
     m_modelPath = dir + "/studio.lsm";
     m_audioModelPath = dir + "/studio-audio.lsm";
@@ -146,12 +149,15 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     m_autosaveTimer->start();
 
     // GUI-thread stall meter: a 10 ms timer that notes how late it fires.
+    m_logStalls = qEnvironmentVariableIsSet("LS_PROFILE");
     m_stallTimer = new QTimer(this);
     m_stallTimer->setInterval(10);
     connect(m_stallTimer, &QTimer::timeout, this, [this]() {
         const qint64 now = QDateTime::currentMSecsSinceEpoch();
         if (m_lastTick > 0)
             m_longestStallMs = std::max(m_longestStallMs, double(now - m_lastTick - 10));
+        if (m_lastTick > 0 && now - m_lastTick > 60 && m_logStalls)  // LS_PROFILE=1
+            std::fprintf(stderr, "GUI stall %lld ms\n", static_cast<long long>(now - m_lastTick - 10));
         m_lastTick = now;
     });
     m_stallTimer->start();
@@ -780,7 +786,15 @@ void MainWindow::onSessionReplaced() {
     m_transport->setTemperature(s->sampling(0).temperature);
     m_transport->setTopP(s->sampling(0).topP);
     m_transport->blockSignals(false);
-    m_timeline->waveform()->setAudio(clip.audio);
+    // The worker that opened the session derived the waveform and the synchrony series (unless
+    // the face changed since: then they are measured here).
+    const std::shared_ptr<const SessionViews> views = m_doc->views();
+    const bool fresh = views && views->face == m_face.get() &&
+                       int(views->listenerLip.size()) == s->motion().frames();
+    if (fresh && views->waveform)
+        m_timeline->waveform()->setWaveform(views->waveform);
+    else
+        m_timeline->waveform()->setAudio(clip.audio);
     m_timeline->tokens()->setCodebookSize(s->bundle().config().vq.codebookSize);
     m_takes->clear();
 
@@ -796,22 +810,12 @@ void MainWindow::onSessionReplaced() {
     if (!m_videoReader)
         m_video->setPlaceholderText(tr("No speaker video\n(audio-only clip)"));
 
-    m_speakerLip.clear();
-    m_speakerNod.clear();
-    m_truthLip.clear();
-    m_truthNod.clear();
-    if (clip.speakerMotion) {
-        auto lip = lipCurvatureSeries(*m_face, *clip.speakerMotion);
-        if (lip.ok())
-            m_speakerLip = *lip;
-        m_speakerNod = nodSeries(*clip.speakerMotion);
-    }
-    if (clip.groundTruth) {
-        auto lip = lipCurvatureSeries(*m_face, *clip.groundTruth);
-        if (lip.ok())
-            m_truthLip = *lip;
-        m_truthNod = nodSeries(*clip.groundTruth);
-    }
+    const SessionViews measured = fresh ? SessionViews{} : computeSessionViews(*s, *m_face);
+    const SessionViews& v = fresh ? *views : measured;
+    m_speakerLip = v.speakerLip;
+    m_speakerNod = v.speakerNod;
+    m_truthLip = v.truthLip;
+    m_truthNod = v.truthNod;
     m_plots->setGroundTruth(m_truthLip, m_truthNod);
     stopCodePreview();
     // The atlas follows the model and face (built once, off the GUI thread); a new clip only
@@ -826,8 +830,9 @@ void MainWindow::onSessionReplaced() {
         clip.groundTruth ? std::make_shared<const MotionSequence>(*clip.groundTruth) : nullptr,
         m_atlas);
     updateCodebookUsage();
-    m_lastMotion.resize(0, kMotionDims);
-    m_listenerLip.clear();
+    // refreshMotion re-poses only frames that differ from m_lastMotion: none here.
+    m_listenerLip = v.listenerLip;
+    m_lastMotion = s->motion().data();
     refreshTokenRow({}, true);
     refreshMotion();
     onFrame(0);
@@ -1329,6 +1334,7 @@ void MainWindow::chooseFace() {
         return;
     }
     m_face = std::move(*flame);
+    m_doc->setViewFace(m_face);
     m_faceName = path;
     m_mesh->setMesh(m_face->triangles(), m_face->vertexColors(), m_face->neutral());
     if (m_doc->hasSession())

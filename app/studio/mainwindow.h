@@ -191,6 +191,7 @@ private:
     QString m_openNote;  // said in the status bar once the clip being opened is ready
     QString m_autosavePath;
     double m_longestStallMs = 0;
+    bool m_logStalls = false;
     qint64 m_lastTick = 0;
 };
 

@@ -1,5 +1,8 @@
 #include "app/studio/studiodocument.h"
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <QCoreApplication>
 #include <QFileInfo>
 #include <QPointer>
@@ -10,6 +13,14 @@
 #include "core/session/sessionexport.h"
 
 namespace ls::studio {
+
+void lowerCurrentThreadPriority() {
+    // Linux: a nice value per thread. Worker threads (and the torch/OpenMP threads they start,
+    // which inherit it) yield the CPU to the GUI thread on this 2-core machine, so playback and
+    // input stay smooth while a clip generates. Qt's QThread priorities do nothing under
+    // SCHED_OTHER.
+    (void)setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), 10);
+}
 
 StudioDocument::StudioDocument(QObject* parent) : QObject(parent) {
     connect(&m_undo, &QUndoStack::cleanChanged, this,
@@ -43,7 +54,10 @@ void StudioDocument::runWorker(const QString& label, std::function<Status(Progre
         });
     auto status = std::make_shared<Status>();
     auto progress = m_progress;
-    m_worker = QThread::create([work, progress, status]() { *status = work(*progress); });
+    m_worker = QThread::create([work, progress, status]() {
+        lowerCurrentThreadPriority();
+        *status = work(*progress);
+    });
     connect(m_worker, &QThread::finished, this, [this, status, finished]() {
         m_worker->deleteLater();
         m_worker = nullptr;
@@ -81,10 +95,11 @@ void StudioDocument::cancel() {
 void StudioDocument::open(const ClipSources& sources, const QString& modelPath, uint64_t seed,
                           std::function<void(const Status&)> done) {
     auto result = std::make_shared<std::unique_ptr<Session>>();
+    auto views = std::make_shared<std::shared_ptr<const SessionViews>>();
     const std::string model = modelPath.toStdString();
     runWorker(
         tr("Opening clip"),
-        [sources, model, seed, result](Progress& progress) -> Status {
+        [sources, model, seed, result, views, face = m_viewFace](Progress& progress) -> Status {
             SubProgress loadProgress(progress, 0, 30, 100);
             LS_ASSIGN_OR_RETURN(auto bundle, ModelBundle::load(model));
             LS_ASSIGN_OR_RETURN(Clip clip, Clip::load(sources, loadProgress));
@@ -94,12 +109,15 @@ void StudioDocument::open(const ClipSources& sources, const QString& modelPath, 
                                               model, seed, createProgress));
             SubProgress generateProgress(progress, 40, 60, 100);
             LS_TRY(session->generate(generateProgress));
+            if (face)
+                *views = std::make_shared<const SessionViews>(computeSessionViews(*session, *face));
             *result = std::move(session);
             return {};
         },
-        [this, result, done](const Status& status) {
+        [this, result, views, done](const Status& status) {
             if (status.ok()) {
                 m_session = std::move(*result);
+                m_views = *views;
                 m_projectPath.clear();
                 m_undo.clear();
                 Q_EMIT sessionReplaced();
@@ -113,19 +131,24 @@ void StudioDocument::open(const ClipSources& sources, const QString& modelPath, 
 void StudioDocument::openProject(const QString& path, std::function<void(const Status&)> done,
                                  bool asRecovery) {
     auto result = std::make_shared<std::unique_ptr<Session>>();
+    auto views = std::make_shared<std::shared_ptr<const SessionViews>>();
     auto face = std::make_shared<std::string>();
     const std::string file = path.toStdString();
     runWorker(
         tr("Opening project"),
-        [file, result, face](Progress& progress) -> Status {
+        [file, result, face, views, viewFace = m_viewFace](Progress& progress) -> Status {
             LS_ASSIGN_OR_RETURN(Project project, ls::readProject(file));
             *face = project.face;
             LS_ASSIGN_OR_RETURN(*result, ls::openProject(project, progress));
+            if (viewFace)
+                *views =
+                    std::make_shared<const SessionViews>(computeSessionViews(**result, *viewFace));
             return {};
         },
-        [this, result, face, path, done, asRecovery](const Status& status) {
+        [this, result, face, views, path, done, asRecovery](const Status& status) {
             if (status.ok()) {
                 m_session = std::move(*result);
+                m_views = *views;
                 m_face = QString::fromStdString(*face);
                 m_projectPath = asRecovery ? QString() : path;
                 m_undo.clear();

@@ -8,6 +8,7 @@
 #include <QString>
 #include <QUndoStack>
 
+#include "app/studio/sessionviews.h"
 #include "core/base/result.h"
 #include "core/session/project.h"
 #include "core/session/session.h"
@@ -19,6 +20,9 @@ class CallbackProgress;
 }
 
 namespace ls::studio {
+
+// Gives the calling (worker) thread a lower CPU priority than the GUI thread.
+void lowerCurrentThreadPriority();
 
 // The open performance: a core Session, its undo stack and the project file it belongs to.
 // Widgets never see it; MainWindow turns their intents into calls here. Every edit is a
@@ -38,6 +42,10 @@ public:
     QString projectPath() const { return m_projectPath; }
     QString face() const { return m_face; }
     bool isModified() const { return hasSession() && !m_undo.isClean(); }
+    // The face the worker measures lip curvature with when it opens a session (views()).
+    void setViewFace(std::shared_ptr<const FaceModel> face) { m_viewFace = std::move(face); }
+    // What the worker derived from the current session when it opened it (null before any).
+    std::shared_ptr<const SessionViews> views() const { return m_views; }
 
     // Loads clip + model and generates every window, on a worker thread. `done` runs on the GUI
     // thread with the result (the previous session stays if it fails).
@@ -89,6 +97,8 @@ private:
     QUndoStack m_undo;
     QString m_projectPath;
     QString m_face = QStringLiteral("proxy");
+    std::shared_ptr<const FaceModel> m_viewFace;
+    std::shared_ptr<const SessionViews> m_views;
     QThread* m_worker = nullptr;
     std::shared_ptr<CallbackProgress> m_progress;
 };

@@ -130,10 +130,10 @@ struct MeshActor {
                 n[3 * i + 2] = 1.0f;
             }
         }
+        // The arrays' modification times propagate to the mapper; poly->Modified() would also
+        // make VTK rebuild the triangle index buffer every frame (~1 ms of 19k triangles).
         points->Modified();
         normals->Modified();
-        poly->GetPoints()->Modified();
-        poly->Modified();
     }
 };
 

@@ -1,5 +1,7 @@
 #include "widgets/plots/synchronyplots.h"
 
+#include <QTimer>
+
 #include <QChart>
 #include <QChartView>
 #include <QGraphicsLineItem>
@@ -88,7 +90,10 @@ SynchronyPlots::SynchronyPlots(TimeAxis* axis, QWidget* parent)
 
     connect(m_axis, &TimeAxis::visibleRangeChanged, this, &SynchronyPlots::followAxis);
     connect(m_axis, &TimeAxis::frameCountChanged, this, &SynchronyPlots::followAxis);
-    connect(m_axis, &TimeAxis::playheadChanged, this, &SynchronyPlots::updatePlayheads);
+    m_playheadTimer = new QTimer(this);
+    m_playheadTimer->setSingleShot(true);
+    connect(m_playheadTimer, &QTimer::timeout, this, &SynchronyPlots::updatePlayheads);
+    connect(m_axis, &TimeAxis::playheadChanged, this, &SynchronyPlots::schedulePlayheads);
     followAxis();
     setTlcc({});
     applyPalette();
@@ -370,7 +375,19 @@ void SynchronyPlots::followAxis() {
     updatePlayheads();
 }
 
+void SynchronyPlots::schedulePlayheads() {
+    const int interval = 1000 / kPlayheadHz;
+    if (!m_playheadClock.isValid() || m_playheadClock.elapsed() >= interval) {
+        updatePlayheads();
+        return;
+    }
+    if (!m_playheadTimer->isActive())
+        m_playheadTimer->start(interval - int(m_playheadClock.elapsed()));
+}
+
 void SynchronyPlots::updatePlayheads() {
+    m_playheadClock.start();
+    m_playheadTimer->stop();
     for (Plot which : {LipCurvature, Nod, RollingPcc})
         updatePlayhead(m_plots[which]);
 }
@@ -401,6 +418,8 @@ QList<QLineSeries*> SynchronyPlots::lineSeries(Plot plot) const {
 }
 
 double SynchronyPlots::playheadX(Plot plot) const {
+    if (m_playheadTimer->isActive())  // a coalesced move is pending: apply it first
+        const_cast<SynchronyPlots*>(this)->updatePlayheads();
     const TimePlot& p = m_plots[plot];
     if (!p.playhead || !p.playhead->isVisible())
         return -1.0;

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <QElapsedTimer>
 #include <QString>
 #include <QWidget>
 
@@ -12,6 +13,7 @@ class QLineSeries;
 class QScatterSeries;
 class QValueAxis;
 class QGraphicsLineItem;
+class QTimer;
 
 namespace ls::widgets {
 
@@ -59,7 +61,7 @@ public:
     QList<QLineSeries*> lineSeries(Plot plot) const;
     QScatterSeries* tlccPeakPoint() const { return m_peakPoint; }
     // The playhead line's x in the chart view's pixels (for tests); < 0 when hidden.
-    double playheadX(Plot plot) const;
+    double playheadX(Plot plot) const;  // applies a pending (coalesced) playhead move first
 
     QSize sizeHint() const override { return {900, 360}; }
 
@@ -72,6 +74,9 @@ protected:
     void changeEvent(QEvent* event) override;
 
 private:
+    static constexpr int kPlayheadHz = 15;
+    QTimer* m_playheadTimer = nullptr;
+    QElapsedTimer m_playheadClock;
     struct TimePlot {
         QChart* chart = nullptr;
         QChartView* view = nullptr;
@@ -94,6 +99,9 @@ private:
     void refreshSeries(TimePlot& plot);
     void followAxis();
     void updatePlayheads();
+    // Playhead moves are coalesced to at most kPlayheadHz redraws a second: redrawing a chart
+    // scene costs far more than the other rows' playheads under software GL.
+    void schedulePlayheads();
     void updatePlayhead(TimePlot& plot);
     void styleChart(QChart* chart);
     void applyPalette();

@@ -1,0 +1,24 @@
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "core/audio/waveformpyramid.h"
+#include "core/face/facemodel.h"
+#include "core/session/session.h"
+
+namespace ls::studio {
+
+// What the window derives from a freshly opened session before showing it: the waveform
+// pyramid and the per-frame synchrony series. Computed on the worker that opened the session, so
+// the GUI thread only hands them to the widgets (STUDIO.md: the GUI never stalls).
+struct SessionViews {
+    const FaceModel* face = nullptr;  // identity: the face the lip curvatures were measured on
+    std::shared_ptr<const WaveformPyramid> waveform;
+    std::vector<double> speakerLip, speakerNod, truthLip, truthNod, listenerLip;
+};
+
+// Decodes the motion if needed (hence not const).
+SessionViews computeSessionViews(Session& session, const FaceModel& face);
+
+}  // namespace ls::studio
