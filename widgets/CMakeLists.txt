@@ -6,7 +6,7 @@ set(CMAKE_AUTOMOC ON)
 # and the torch-free headers of core/model (TokenEntry) and core/media (VideoFrame) through the
 # include root, without linking those layers.
 add_library(ls_widgets STATIC
-  common/codepalette.cpp common/codepalette.h
+  common/codepalette.cpp common/codepalette.h common/imageconvert.h
   common/timeaxis.cpp common/timeaxis.h
   common/timelinerow.cpp common/timelinerow.h
   common/timeruler.cpp common/timeruler.h

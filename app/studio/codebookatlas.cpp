@@ -15,6 +15,7 @@
 #include "core/model/codebook.h"
 #include "core/model/modelbundle.h"
 #include "core/render/facerenderer.h"
+#include "widgets/common/imageconvert.h"
 
 namespace ls::studio {
 
@@ -22,14 +23,6 @@ namespace {
 
 constexpr int kThumbnailSide = 84;
 constexpr int kThumbnailFrames = 8;
-
-QImage toQImage(const RgbaImage& image) {
-    QImage out(image.width, image.height, QImage::Format_RGBA8888);
-    for (int y = 0; y < image.height; ++y)
-        std::copy_n(image.pixels.data() + size_t(y) * size_t(image.width) * 4, image.width * 4,
-                    out.scanLine(y));
-    return out.convertToFormat(QImage::Format_RGB32);
-}
 
 Result<CodebookAtlasData> buildData(const std::string& modelPath, const FaceModel& face,
                                     const MotionSequence* groundTruth,
@@ -90,7 +83,7 @@ Result<CodebookAtlasData> buildData(const std::string& modelPath, const FaceMode
         e.code = c;
         if (size_t(c) < thumbs.size())
             for (const RgbaImage& img : thumbs[size_t(c)])
-                e.frames.push_back(toQImage(img));
+                e.frames.push_back(widgets::toQImage(img));
         e.label = QString::fromStdString(s.label);
         e.mapPosition = QPointF(atlas.map.coordinates(c, 0), atlas.map.coordinates(c, 1));
         e.values = {s.jawRange,   s.lipMean,  s.lipDelta, s.pitchMean,

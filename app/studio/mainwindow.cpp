@@ -133,6 +133,12 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     connectWidgets();
     updateActions();
     updateTitle();
+    // The layout (window size, docks, splitters) is remembered between runs.
+    {
+        QSettings settings;
+        restoreGeometry(settings.value(QStringLiteral("window/geometry")).toByteArray());
+        restoreState(settings.value(QStringLiteral("window/state")).toByteArray());
+    }
     statusBar()->showMessage(
         tr("Open a speaker clip with File > Open Clip (Ctrl+O), or drop one "
            "here"));
@@ -1410,6 +1416,9 @@ void MainWindow::closeEvent(QCloseEvent* event) {
     m_atlasBuilder->cancel();
     m_doc->waitForWorker();
     QFile::remove(m_autosavePath);
+    QSettings settings;
+    settings.setValue(QStringLiteral("window/geometry"), saveGeometry());
+    settings.setValue(QStringLiteral("window/state"), saveState());
     event->accept();
 }
 

@@ -23,6 +23,7 @@
 #include "core/model/modelbundle.h"
 #include "core/motion/l2ldataset.h"
 #include "core/render/facerenderer.h"
+#include "widgets/common/imageconvert.h"
 #include "core/synth/conversation.h"
 #include "core/synth/corpus.h"
 #include "core/synth/synthconfig.h"
@@ -41,14 +42,6 @@ namespace {
 int fail(const std::string& message) {
     std::fprintf(stderr, "codebook-gallery: %s\n", message.c_str());
     return 1;
-}
-
-QImage toQImage(const RgbaImage& image) {
-    QImage out(image.width, image.height, QImage::Format_RGBA8888);
-    for (int y = 0; y < image.height; ++y)
-        std::copy_n(image.pixels.data() + size_t(y) * size_t(image.width) * 4, image.width * 4,
-                    out.scanLine(y));
-    return out.convertToFormat(QImage::Format_RGB32);
 }
 
 bool save(QWidget* w, const QString& path, QSize size) {
