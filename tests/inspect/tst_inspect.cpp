@@ -20,6 +20,7 @@
 #include "core/model/modelbundle.h"
 #include "core/model/trainer.h"
 #include "core/motion/l2ldataset.h"
+#include "tests/model/tinyconfig.h"
 #include "tests/testutil.h"
 
 using namespace ls;
@@ -27,29 +28,7 @@ using namespace ls;
 namespace {
 
 ModelConfig tinyConfig() {
-    ModelConfig c = ModelConfig::studio();
-    c.vq.layers = 1;
-    c.vq.hidden = 64;
-    c.vq.heads = 2;
-    c.vq.ffn = 64;
-    c.vq.codeDim = 32;
-    c.vq.codebookSize = 32;
-    c.predictor.speakerHidden = 32;
-    c.predictor.speakerHeads = 2;
-    c.predictor.speakerFfn = 32;
-    c.predictor.speakerLayers = 1;
-    c.predictor.fusionHidden = 32;
-    c.predictor.fusionHeads = 2;
-    c.predictor.fusionFfn = 32;
-    c.predictor.fusionLayers = 1;
-    c.train.batchSize = 8;
-    c.train.vqSteps = 24;
-    c.train.predictorSteps = 12;
-    c.train.validateEvery = 12;
-    c.train.checkpointEvery = 1000;
-    c.train.vqWarmupSteps = 10;
-    c.train.predictorWarmupSteps = 10;
-    return c;
+    return test::tinyModelConfig(24, 12, 12, 1000);
 }
 
 // Structured listener motion (sines of different speeds per sequence) and speaker motion/audio.

@@ -6,6 +6,7 @@
 #include "core/model/nn/modelstate.h"
 #include "core/model/trainer.h"
 #include "core/motion/l2ldataset.h"
+#include "tests/model/tinyconfig.h"
 #include "tests/testutil.h"
 
 using namespace ls;
@@ -13,29 +14,7 @@ using namespace ls;
 namespace {
 
 ModelConfig tinyConfig() {
-    ModelConfig c = ModelConfig::studio();
-    c.vq.layers = 1;
-    c.vq.hidden = 64;
-    c.vq.heads = 2;
-    c.vq.ffn = 64;
-    c.vq.codeDim = 32;
-    c.vq.codebookSize = 32;
-    c.predictor.speakerHidden = 32;
-    c.predictor.speakerHeads = 2;
-    c.predictor.speakerFfn = 32;
-    c.predictor.speakerLayers = 1;
-    c.predictor.fusionHidden = 32;
-    c.predictor.fusionHeads = 2;
-    c.predictor.fusionFfn = 32;
-    c.predictor.fusionLayers = 1;
-    c.train.batchSize = 8;
-    c.train.vqSteps = 30;
-    c.train.predictorSteps = 30;
-    c.train.validateEvery = 10;
-    c.train.checkpointEvery = 10;
-    c.train.vqWarmupSteps = 10;
-    c.train.predictorWarmupSteps = 10;
-    return c;
+    return test::tinyModelConfig(30, 30, 10, 10);
 }
 
 // A tiny L2L folder with structured (learnable) motion.

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "app/studio/studiodocument.h"
+#include "tests/studio/studiotestutil.h"
 #include "core/audio/audiobuffer.h"
 #include "core/motion/flamejson.h"
 
@@ -15,23 +16,7 @@ using namespace ls::studio;
 namespace {
 
 ClipSources writeClip(const QString& dir, double seconds) {
-    AudioBuffer audio;
-    const int n = int(seconds * audio.sampleRate);
-    audio.samples.resize(size_t(n));
-    for (int i = 0; i < n; ++i) {
-        const double t = double(i) / audio.sampleRate;
-        const double env = std::fmod(t, 1.5) < 1.0 ? std::pow(std::sin(M_PI * t * 4), 2) : 0;
-        audio.samples[size_t(i)] = float(0.3 * env * std::sin(2 * M_PI * 140 * t));
-    }
-    ClipSources s;
-    s.audio = (dir + "/speech.wav").toStdString();
-    writeWav(s.audio, audio);
-    MotionSequence motion(int(std::lround(seconds * 30)));
-    for (int t = 0; t < motion.frames(); ++t)
-        motion.data()(t, kRotationOffset) = float(0.1 * std::sin(t * 0.2));
-    s.speakerMotion = (dir + "/speaker.json").toStdString();
-    writeFlameJson(s.speakerMotion, FlameSequence{motion, "{}"});
-    return s;
+    return test::writeTestClip(dir, seconds, QStringLiteral("speech.wav"));
 }
 
 const QString kModel = QStringLiteral(LS_SOURCE_DIR "/models/studio.lsm");

@@ -19,6 +19,7 @@
 #include "app/studio/studiodocument.h"
 #include "app/studio/studiostyle.h"
 #include "app/studio/takespanel.h"
+#include "tests/studio/studiotestutil.h"
 #include "core/audio/audiobuffer.h"
 #include "core/face/proxyhead.h"
 #include "core/media/mediainfo.h"
@@ -39,21 +40,7 @@ namespace {
 
 // A generated clip: speech-like audio + a nodding speaker, `seconds` long.
 QString generatedClip(const QTemporaryDir& dir, double seconds) {
-    AudioBuffer audio;
-    const int n = int(seconds * audio.sampleRate);
-    audio.samples.resize(size_t(n));
-    for (int i = 0; i < n; ++i) {
-        const double t = double(i) / audio.sampleRate;
-        const double env = std::fmod(t, 1.5) < 1.0 ? std::pow(std::sin(M_PI * t * 4), 2) : 0;
-        audio.samples[size_t(i)] = float(0.3 * env * std::sin(2 * M_PI * 140 * t));
-    }
-    const QString wav = dir.path() + "/clip.wav";
-    writeWav(wav.toStdString(), audio);
-    MotionSequence motion(int(seconds * kDefaultFps));
-    for (int t = 0; t < motion.frames(); ++t)
-        motion.data()(t, kRotationOffset) = float(0.1 * std::sin(t * 0.2));
-    writeFlameJson((dir.path() + "/speaker.json").toStdString(), FlameSequence{motion, "{}"});
-    return wav;
+    return QString::fromStdString(test::writeTestClip(dir.path(), seconds).audio);
 }
 
 // The demo clip when it is there, else a generated one.
