@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <string>
 
+#include <unistd.h>
+
 namespace ls::test {
 
 // A fresh scratch directory for one test: $LS_TEST_TMP/<name> (or the system temp dir).
@@ -14,6 +16,13 @@ inline std::string scratchDir(const std::string& name) {
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
     return dir.string();
+}
+
+// A scratch directory private to this test process: ctest runs the cases of one gtest binary
+// as parallel processes, so a fixture shared by a process's cases must not share a folder with
+// another process.
+inline std::string processScratchDir(const std::string& name) {
+    return scratchDir(name + "-" + std::to_string(::getpid()));
 }
 
 }  // namespace ls::test

@@ -102,8 +102,10 @@ CodebookAtlasBuilder::CodebookAtlasBuilder(QObject* parent) : QObject(parent) {}
 CodebookAtlasBuilder::~CodebookAtlasBuilder() {
     m_pending = nullptr;
     cancel();
-    if (m_thread)
+    if (m_thread) {
         m_thread->wait();
+        delete m_thread;  // its finished() handler will not run any more
+    }
 }
 
 void CodebookAtlasBuilder::cancel() {

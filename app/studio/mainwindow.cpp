@@ -413,6 +413,14 @@ void MainWindow::connectWidgets() {
     connect(m_cancel, &QToolButton::clicked, m_doc, &StudioDocument::cancel);
 
     connect(m_playback, &Playback::frameChanged, this, &MainWindow::onFrame);
+    connect(m_playback, &Playback::positionChanged, this, [this](double position) {
+        if (m_previewWindow < 0 && m_codePreviewCode < 0)
+            updateMeshAt(position);
+    });
+    connect(m_playback, &Playback::playingChanged, this, [this](bool playing) {
+        if (!playing && m_previewWindow < 0 && m_codePreviewCode < 0)
+            updateMeshAt(m_playback->frame());  // stop on the frame shown everywhere else
+    });
     connect(m_playback, &Playback::playingChanged, m_transport, &widgets::TransportBar::setPlaying);
     connect(m_transport, &widgets::TransportBar::playPauseRequested, m_playback,
             &Playback::togglePlay);
@@ -925,14 +933,22 @@ void MainWindow::refreshMotion() {
     updateMeshAt(m_playback->frame());
 }
 
-void MainWindow::updateMeshAt(int frame) {
+void MainWindow::updateMeshAt(double position) {
     Session* s = m_doc->session();
     if (!s)
         return;
     const MotionSequence& motion = s->motion();
+    const int frame = int(std::floor(position));
     if (frame < 0 || frame >= motion.frames())
         return;
-    m_face->pose(motion.data().row(frame).data(), m_posed);
+    const int next = std::min(frame + 1, motion.frames() - 1);
+    const float w = float(position - frame);
+    if (w > 0 && next != frame) {
+        m_poseRow = (1.0f - w) * motion.data().row(frame) + w * motion.data().row(next);
+        m_face->pose(m_poseRow.data(), m_posed);
+    } else {
+        m_face->pose(motion.data().row(frame).data(), m_posed);
+    }
     m_mesh->setVertices(m_posed);
     const Clip& clip = s->clip();
     if (m_mesh->ghostVisible() && clip.groundTruth && frame < clip.groundTruth->frames()) {
@@ -953,7 +969,8 @@ void MainWindow::onFrame(int frame) {
     stopCodePreview();  // playing or seeking ends a code preview
     m_axis->setPlayheadFrame(frame);
     m_transport->setPosition(frame);
-    if (m_previewWindow < 0 && m_codePreviewCode < 0)
+    // While playing, positionChanged poses the mesh at the display rate.
+    if (m_previewWindow < 0 && m_codePreviewCode < 0 && !m_playback->isPlaying())
         updateMeshAt(frame);
     if (m_videoReader) {
         auto picture = m_videoReader->frameAtTime(frame / kDefaultFps);

@@ -109,7 +109,9 @@ private:
     void onFrame(int frame);
     void refreshTokenRow(const std::vector<int>& windows, bool all);
     void refreshMotion();
-    void updateMeshAt(int frame);
+    // Poses the 3D listener at a (fractional) frame: linear between the two motion frames, so
+    // playback draws at the display rate, not only at the motion's 30 fps.
+    void updateMeshAt(double frame);
     void updateTitle();
     void updateActions();
     void stepFrames(int delta);
@@ -181,6 +183,7 @@ private:
     QString m_audioModelPath;
     std::optional<VideoReader> m_videoReader;
     Vertices m_posed;
+    Eigen::Matrix<float, 1, kMotionDims> m_poseRow;  // an interpolated frame
     // Synchrony caches: per-frame series of the speaker (fixed per clip) and the listener
     // (re-posed only where the motion changed).
     std::vector<double> m_speakerLip, m_speakerNod, m_listenerLip, m_truthLip, m_truthNod;

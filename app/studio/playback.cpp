@@ -150,6 +150,7 @@ void Playback::tick() {
         m_frame = frame;
         Q_EMIT frameChanged(frame);
     }
+    Q_EMIT positionChanged(m_startFrame + seconds * m_fps);
 }
 
 }  // namespace ls::studio

@@ -41,6 +41,9 @@ public Q_SLOTS:
 
 Q_SIGNALS:
     void frameChanged(int frame);
+    // While playing, on every tick (~60 Hz): the exact position in frames (fractional), for
+    // views that draw between motion frames (the 3D listener).
+    void positionChanged(double frame);
     void playingChanged(bool playing);
 
 private:

@@ -24,7 +24,7 @@ struct Corpus {
 
 const Corpus& corpus() {
     static const Corpus c = [] {
-        const std::string dir = test::scratchDir("eval-corpus");
+        const std::string dir = test::processScratchDir("eval-corpus");
         SynthConfig config;
         config.trainConversations = 3;
         config.testConversations = 1;

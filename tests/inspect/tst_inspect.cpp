@@ -71,7 +71,7 @@ const Tiny& tiny() {
             x.bundle = *cached;
             return x;
         }
-        const std::string data = test::scratchDir("inspect-data");
+        const std::string data = test::processScratchDir("inspect-data");
         EXPECT_TRUE(writeL2LSplit(data, "train", x.split).ok());
         std::filesystem::create_directories(dir);
         TrainOptions o;

@@ -55,8 +55,9 @@ TEST(SpeechAnalysis, FindsThePausesAndLaughsOfAKnownRecording) {
     // Pause onsets within 100 ms: at least 80% recall, and few invented pauses.
     EXPECT_GE(matched(truePauses, foundPauses, 0.10), int(0.8 * truePauses.size()));
     EXPECT_LE(foundPauses.size(), truePauses.size() + 3 + trueLaughs.size());
-    if (!trueLaughs.empty())
+    if (!trueLaughs.empty()) {
         EXPECT_GE(matched(trueLaughs, foundLaughs, 0.25), int(0.5 * trueLaughs.size()));
+    }
     EXPECT_LE(foundLaughs.size(), trueLaughs.size() + 1);
 
     // Syllables at a speaking rate, segments tile the recording in order.
