@@ -5,7 +5,15 @@
 #include <cmath>
 #include <limits>
 
+#include <vector>
+
 #include <Eigen/Eigenvalues>
+
+#ifdef LS_HAVE_LAPACK
+extern "C" void dsyevd_(const char* jobz, const char* uplo, const int* n, double* a,
+                        const int* lda, double* w, double* work, const int* lwork, int* iwork,
+                        const int* liwork, int* info);
+#endif
 
 namespace ls {
 
@@ -13,14 +21,37 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// Eigenvalues of a symmetric matrix. LAPACK's divide-and-conquer dsyevd (blocked, on OpenBLAS)
+// takes 0.06 s for 1024 x 1024 where Eigen's solver takes 0.10-0.15 s; Eigen is the fallback.
+Eigen::VectorXd symmetricEigenvalues(Eigen::MatrixXd s) {
+#ifdef LS_HAVE_LAPACK
+    const int n = int(s.rows());
+    Eigen::VectorXd w(n);
+    int lwork = -1, liwork = -1, info = 0, iworkQuery = 0;
+    double workQuery = 0;
+    dsyevd_("N", "L", &n, s.data(), &n, w.data(), &workQuery, &lwork, &iworkQuery, &liwork, &info);
+    if (info == 0) {
+        lwork = int(workQuery);
+        liwork = std::max(1, iworkQuery);
+        std::vector<double> work(static_cast<size_t>(std::max(1, lwork)));
+        std::vector<int> iwork(static_cast<size_t>(liwork));
+        dsyevd_("N", "L", &n, s.data(), &n, w.data(), work.data(), &lwork, iwork.data(), &liwork,
+                &info);
+        if (info == 0)
+            return w;
+    }
+    // Not converged (info > 0): fall through to Eigen's QR iteration.
+#endif
+    return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(s, Eigen::EigenvaluesOnly).eigenvalues();
+}
+
 double sumSqrtEigenvalues(const Eigen::MatrixXd& symmetric) {
     if (symmetric.rows() == 0)
         return 0.0;
-    const Eigen::MatrixXd s = 0.5 * (symmetric + symmetric.transpose());
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(s, Eigen::EigenvaluesOnly);
+    const Eigen::VectorXd values = symmetricEigenvalues(0.5 * (symmetric + symmetric.transpose()));
     double sum = 0.0;
-    for (Eigen::Index i = 0; i < solver.eigenvalues().size(); ++i)
-        sum += std::sqrt(std::max(solver.eigenvalues()(i), 0.0));
+    for (Eigen::Index i = 0; i < values.size(); ++i)
+        sum += std::sqrt(std::max(values(i), 0.0));
     return sum;
 }
 
