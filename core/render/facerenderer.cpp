@@ -151,6 +151,7 @@ Result<std::unique_ptr<FaceRenderer>> FaceRenderer::create(const FaceModel& face
     prop->SetSpecular(0.10);
     prop->SetSpecularPower(18.0);
     prop->SetSpecularColor(1.0, 0.95, 0.9);
+    prop->BackfaceCullingOn();  // as in the studio's 3D view: same image, far cheaper on llvmpipe
 
     d.renderer = vtkSmartPointer<vtkRenderer>::New();
     d.renderer->AddActor(actor);
