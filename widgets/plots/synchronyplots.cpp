@@ -64,8 +64,9 @@ SynchronyPlots::SynchronyPlots(TimeAxis* axis, QWidget* parent)
     // TLCC: lag on x, no playhead.
     TimePlot& t = m_plots[Tlcc];
     t = makePlot(tr("TLCC speaker \u2192 listener"), QString());
-    t.x->setTitleText(tr("lag (frames)"));
-    t.x->setLabelFormat(QStringLiteral("%d"));
+    // No axis title: the label unit says it, and a title left the short chart too little height
+    // for its tick labels (Qt Charts elided them all to "...").
+    t.x->setLabelFormat(QStringLiteral("%d fr"));
     addSeries(t, tr("TLCC"), kCurveColour);
     addSeries(t, tr("peak"), kPeakColour, Qt::DashLine);
     t.chart->legend()->markers(t.series[1]).first()->setVisible(false);
