@@ -76,6 +76,7 @@ constexpr int kTopAlternatives = 5;
 constexpr int kTakeCount = 4;
 constexpr int kRollingWindow = 90;  // frames (3 s) for the rolling PCC
 constexpr int kMaxLag = 60;         // TLCC lags, frames
+constexpr int kPlayheadHz = 15;     // timeline playhead updates while playing
 // A tracked video whose face was found in fewer frames than this opens without the track.
 constexpr double kMinTrackCoverage = 0.5;
 
@@ -418,7 +419,10 @@ void MainWindow::connectWidgets() {
             updateMeshAt(position);
     });
     connect(m_playback, &Playback::playingChanged, this, [this](bool playing) {
-        if (!playing && m_previewWindow < 0 && m_codePreviewCode < 0)
+        if (playing)
+            return;
+        m_axis->setPlayheadFrame(m_playback->frame());
+        if (m_previewWindow < 0 && m_codePreviewCode < 0)
             updateMeshAt(m_playback->frame());  // stop on the frame shown everywhere else
     });
     connect(m_playback, &Playback::playingChanged, m_transport, &widgets::TransportBar::setPlaying);
@@ -967,7 +971,16 @@ void MainWindow::updateMeshAt(double position) {
 
 void MainWindow::onFrame(int frame) {
     stopCodePreview();  // playing or seeking ends a code preview
-    m_axis->setPlayheadFrame(frame);
+    // While playing, the timeline's playhead (waveform, token row, heatmap, ruler, plots) moves
+    // at most kPlayheadHz times a second: each move dirties strips across the whole window,
+    // which Qt re-uploads for its GL composition (with the 3D view in the window), and that
+    // costs more 3D frames than the smoother playhead is worth. Seeks and pauses are exact.
+    const int playheadInterval = 1000 / kPlayheadHz;
+    if (!m_playback->isPlaying() || !m_playheadClock.isValid() ||
+        m_playheadClock.elapsed() >= playheadInterval) {
+        m_playheadClock.start();
+        m_axis->setPlayheadFrame(frame);
+    }
     m_transport->setPosition(frame);
     // While playing, positionChanged poses the mesh at the display rate.
     if (m_previewWindow < 0 && m_codePreviewCode < 0 && !m_playback->isPlaying())

@@ -4,6 +4,7 @@
 #include <optional>
 #include <vector>
 
+#include <QElapsedTimer>
 #include <QMainWindow>
 #include <QStringList>
 
@@ -193,6 +194,7 @@ private:
     QString m_lastError;
     QString m_openNote;  // said in the status bar once the clip being opened is ready
     QString m_autosavePath;
+    QElapsedTimer m_playheadClock;
     double m_longestStallMs = 0;
     bool m_logStalls = false;
     qint64 m_lastTick = 0;
