@@ -3,8 +3,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 #include <unistd.h>
+
+#include "core/base/progress.h"
 
 namespace ls::test {
 
@@ -24,5 +27,16 @@ inline std::string scratchDir(const std::string& name) {
 inline std::string processScratchDir(const std::string& name) {
     return scratchDir(name + "-" + std::to_string(::getpid()));
 }
+
+// Progress that asks to cancel once `n` units are reported done (Ctrl-C in the middle of work).
+class CancelAfter final : public Progress {
+public:
+    explicit CancelAfter(int64_t n) : m_n(n) {}
+    void update(int64_t done, int64_t, std::string_view) override { m_done = done; }
+    bool isCancelled() const override { return m_done >= m_n; }
+
+private:
+    int64_t m_n, m_done = 0;
+};
 
 }  // namespace ls::test

@@ -38,15 +38,6 @@ std::string tinyDataset(const std::string& name) {
     return dir;
 }
 
-class CancelAfter final : public Progress {
-public:
-    explicit CancelAfter(int64_t n) : m_n(n) {}
-    void update(int64_t done, int64_t, std::string_view) override { m_done = done; }
-    bool isCancelled() const override { return m_done >= m_n; }
-
-private:
-    int64_t m_n, m_done = 0;
-};
 
 }  // namespace
 
@@ -119,7 +110,7 @@ TEST(Training, TwoStagesCheckpointResumeAndReproducibility) {
 
     // Cancelled mid-way (Ctrl-C): a checkpoint is saved; --resume finishes the run.
     o.outPath = out + "/c.lsm";
-    CancelAfter cancel(15);
+    test::CancelAfter cancel(15);
     auto interrupted = trainModel(o, cancel, nullptr);
     ASSERT_TRUE(interrupted.ok()) << interrupted.error().message;
     EXPECT_TRUE(interrupted->interrupted);

@@ -21,15 +21,6 @@ MotionSequence nodding(int frames) {
     return m;
 }
 
-class CancelAt final : public Progress {
-public:
-    explicit CancelAt(int64_t n) : m_n(n) {}
-    void update(int64_t done, int64_t, std::string_view) override { m_done = done; }
-    bool isCancelled() const override { return m_done >= m_n; }
-
-private:
-    int64_t m_n, m_done = 0;
-};
 
 TEST(PerformanceVideo, RendersEveryFrameAndDecodesBack) {
     const ProxyHead head;
@@ -57,7 +48,7 @@ TEST(PerformanceVideo, CancelLeavesNoFileAndBadInputIsNamed) {
     PerformanceVideoSettings s;
     s.width = 64;
     s.height = 64;
-    CancelAt cancel(5);
+    test::CancelAfter cancel(5);
     auto cancelled = renderPerformanceVideo(head, nodding(40), s, dir + "/c.mp4", cancel);
     ASSERT_FALSE(cancelled.ok());
     EXPECT_EQ(cancelled.error().code, ErrorCode::Cancelled);

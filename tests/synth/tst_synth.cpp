@@ -20,6 +20,7 @@
 #include "core/synth/conversation.h"
 #include "core/synth/corpus.h"
 #include "core/synth/synthconfig.h"
+#include "tests/testutil.h"
 
 namespace fs = std::filesystem;
 
@@ -656,14 +657,7 @@ TEST(Corpus, ReportsProgressAndHonoursCancellation) {
 
     const std::string cancelled = tempDir("cancelled");
     // Cancel after the first conversation: the call stops and leaves nothing behind.
-    class CancelAfterFirst final : public Progress {
-    public:
-        void update(int64_t d, int64_t, std::string_view) override { m_cancel = d >= 1; }
-        bool isCancelled() const override { return m_cancel; }
-
-    private:
-        bool m_cancel = false;
-    } cancelAfterFirst;
+    test::CancelAfter cancelAfterFirst(1);
     auto status = writeCorpus(tinyConfig(), 1, cancelled, cancelAfterFirst);
     ASSERT_FALSE(status.ok());
     EXPECT_EQ(status.error().code, ErrorCode::Cancelled);
@@ -694,14 +688,7 @@ TEST(Corpus, ReplacesAnEarlierCorpusAndKeepsOtherFiles) {
     const std::string mixed = tempDir("cancel_existing");
     fs::create_directories(mixed);
     std::ofstream(mixed + "/notes.txt") << "user data";
-    class CancelAfterFirst final : public Progress {
-    public:
-        void update(int64_t d, int64_t, std::string_view) override { m_cancel = d >= 1; }
-        bool isCancelled() const override { return m_cancel; }
-
-    private:
-        bool m_cancel = false;
-    } cancelAfterFirst;
+    test::CancelAfter cancelAfterFirst(1);
     auto status = writeCorpus(tinyConfig(), 1, mixed, cancelAfterFirst);
     ASSERT_FALSE(status.ok());
     EXPECT_EQ(status.error().code, ErrorCode::Cancelled);
