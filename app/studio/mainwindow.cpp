@@ -654,6 +654,14 @@ bool MainWindow::openClip(const QString& path, bool quiet) {
 }
 
 bool MainWindow::openSources(const ClipSources& sources, bool quiet) {
+    if (m_doc->isBusy()) {
+        showError(tr("Cannot open clip"),
+                  tr("The studio is still busy (%1); wait for it or press Cancel, then open the "
+                     "clip again.")
+                      .arg(statusBar()->currentMessage()),
+                  quiet);
+        return false;
+    }
     if (!confirmDiscard())
         return false;
     if (sources.speakerMotion.empty() && !sources.video.empty()) {
