@@ -9,14 +9,10 @@
 
 #include "app/cli/cliprogress.h"
 #include "app/cli/commands.h"
-#include "core/face/proxyhead.h"
+#include "app/cli/faceoption.h"
 #include "core/media/mediainfo.h"
 #include "core/motion/flamejson.h"
 #include "core/render/performancevideo.h"
-#if __has_include("core/face/flamemodel.h")
-#include "core/face/flamemodel.h"
-#define LS_RENDER_HAVE_FLAME 1
-#endif
 
 namespace fs = std::filesystem;
 
@@ -35,24 +31,6 @@ struct RenderOptions {
 int fail(const std::string& message) {
     std::fprintf(stderr, "listener-cli render: %s\n", message.c_str());
     return 1;
-}
-
-Result<std::unique_ptr<FaceModel>> loadFace(const std::string& face) {
-    if (face == "proxy")
-        return std::unique_ptr<FaceModel>(std::make_unique<ProxyHead>());
-#ifdef LS_RENDER_HAVE_FLAME
-    LS_ASSIGN_OR_RETURN(auto flame, FlameModel::load(face));
-    return std::unique_ptr<FaceModel>(std::move(flame));
-#else
-    if (!fs::exists(face)) {
-        return makeError(ErrorCode::Io,
-                         face + ": no such face file (use --face proxy or a FLAME .npz)");
-    }
-    return makeError(ErrorCode::Unsupported,
-                     face +
-                         ": FLAME .npz faces are not supported by this build yet; use "
-                         "--face proxy");
-#endif
 }
 
 std::string secondsText(double s) {
@@ -78,7 +56,7 @@ int runRender(const RenderOptions& o) {
         return fail(o.motion + ": no motion frames");
     if (auto finite = motion->checkFinite(o.motion); !finite.ok())
         return fail(finite.error().message);
-    auto face = loadFace(o.face);
+    auto face = loadFaceOption(o.face);
     if (!face.ok())
         return fail(face.error().message);
 
@@ -105,12 +83,13 @@ int runRender(const RenderOptions& o) {
             return fail(parent.string() + ": cannot create folder (" + ec.message() + ")");
     }
     const double fps = o.fps > 0 ? o.fps : motion->fps();
-    std::fprintf(stderr, "render: %d frames at %g fps%s%s\n",
-                 std::max(1, int(std::lround(motion->durationSeconds() * fps))), fps,
-                 o.speakerVideo.empty() ? "" : " (speaker | listener)",
-                 settings.audioPath.empty()
-                     ? ""
-                     : (", audio from " + fs::path(settings.audioPath).filename().string()).c_str());
+    std::fprintf(
+        stderr, "render: %d frames at %g fps%s%s\n",
+        std::max(1, int(std::lround(motion->durationSeconds() * fps))), fps,
+        o.speakerVideo.empty() ? "" : " (speaker | listener)",
+        settings.audioPath.empty()
+            ? ""
+            : (", audio from " + fs::path(settings.audioPath).filename().string()).c_str());
     // Ctrl-C: CliProgress turns SIGINT into cancellation; no file is left at --out. Progress
     // lines carry the render speed.
     class RenderProgress final : public Progress {

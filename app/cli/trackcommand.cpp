@@ -6,8 +6,7 @@
 
 #include "app/cli/cliprogress.h"
 #include "app/cli/commands.h"
-#include "core/face/flamemodel.h"
-#include "core/face/proxyhead.h"
+#include "app/cli/faceoption.h"
 #include "core/media/imageops.h"
 #include "core/media/videowriter.h"
 #include "core/motion/flamejson.h"
@@ -30,13 +29,6 @@ struct Options {
 int fail(const std::string& message) {
     std::fprintf(stderr, "listener-cli track: %s\n", message.c_str());
     return 1;
-}
-
-Result<std::unique_ptr<FaceModel>> loadFace(const std::string& face) {
-    if (face == "proxy")
-        return std::unique_ptr<FaceModel>(std::make_unique<ProxyHead>());
-    LS_ASSIGN_OR_RETURN(auto flame, FlameModel::load(face));
-    return std::unique_ptr<FaceModel>(std::move(flame));
 }
 
 // Decodes the video again and draws the tracking result on every frame.
@@ -67,7 +59,7 @@ Status writeDebugVideo(const std::string& path, const SpeakerTrack& track,
 }
 
 int runTrack(const Options& o) {
-    auto face = loadFace(o.face);
+    auto face = loadFaceOption(o.face);
     if (!face.ok())
         return fail(face.error().message);
     if (const fs::path dir = fs::path(o.out).parent_path(); !dir.empty() && !fs::is_directory(dir))

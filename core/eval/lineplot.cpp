@@ -137,6 +137,22 @@ Range yRange(const PlotPanel& p) {
 
 constexpr int kLeft = 56, kRight = 16, kTop = 30, kBottom = 40;
 
+// Panel `index`'s plot area (pixels) and its data-to-pixel scales; shared by the PNG and the SVG.
+struct PanelFrame {
+    int x0, x1, y0, y1;
+    Range r;
+    int n;  // points along x (at least 2)
+    PanelFrame(const PlotPanel& p, size_t index, int panelWidth, int height)
+        : x0(int(index) * panelWidth + kLeft),
+          x1(int(index) * panelWidth + panelWidth - kRight),
+          y0(kTop),
+          y1(height - kBottom),
+          r(yRange(p)),
+          n(std::max(r.n, 2)) {}
+    double px(double i) const { return x0 + (x1 - x0) * i / double(n - 1); }
+    double py(double v) const { return y1 - (y1 - y0) * (v - r.lo) / (r.hi - r.lo); }
+};
+
 }  // namespace
 
 RgbaImage renderLinePlot(const std::vector<PlotPanel>& panels, int panelWidth, int height) {
@@ -144,12 +160,11 @@ RgbaImage renderLinePlot(const std::vector<PlotPanel>& panels, int panelWidth, i
     const std::array<uint8_t, 3> ink{0, 0, 0}, grid{220, 220, 220};
     for (size_t pi = 0; pi < panels.size(); ++pi) {
         const PlotPanel& p = panels[pi];
-        const int ox = int(pi) * panelWidth;
-        const int x0 = ox + kLeft, x1 = ox + panelWidth - kRight, y0 = kTop, y1 = height - kBottom;
-        const Range r = yRange(p);
-        const int n = std::max(r.n, 2);
-        auto px = [&](double i) { return x0 + (x1 - x0) * i / double(n - 1); };
-        auto py = [&](double v) { return y1 - (y1 - y0) * (v - r.lo) / (r.hi - r.lo); };
+        const PanelFrame f(p, pi, panelWidth, height);
+        const int x0 = f.x0, x1 = f.x1, y0 = f.y0, y1 = f.y1, n = f.n;
+        const Range& r = f.r;
+        auto px = [&f](double i) { return f.px(i); };
+        auto py = [&f](double v) { return f.py(v); };
         for (int k = 0; k <= 4; ++k) {
             const double v = r.lo + (r.hi - r.lo) * k / 4.0;
             c.line(x0, py(v), x1, py(v), grid);
@@ -227,12 +242,11 @@ std::string linePlotSvg(const std::vector<PlotPanel>& panels, int panelWidth, in
       << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
     for (size_t pi = 0; pi < panels.size(); ++pi) {
         const PlotPanel& p = panels[pi];
-        const int ox = int(pi) * panelWidth;
-        const int x0 = ox + kLeft, x1 = ox + panelWidth - kRight, y0 = kTop, y1 = height - kBottom;
-        const Range r = yRange(p);
-        const int n = std::max(r.n, 2);
-        auto px = [&](double i) { return x0 + (x1 - x0) * i / double(n - 1); };
-        auto py = [&](double v) { return y1 - (y1 - y0) * (v - r.lo) / (r.hi - r.lo); };
+        const PanelFrame f(p, pi, panelWidth, height);
+        const int x0 = f.x0, x1 = f.x1, y0 = f.y0, y1 = f.y1, n = f.n;
+        const Range& r = f.r;
+        auto px = [&f](double i) { return f.px(i); };
+        auto py = [&f](double v) { return f.py(v); };
         for (int k = 0; k <= 4; ++k) {
             const double v = r.lo + (r.hi - r.lo) * k / 4.0;
             s << "<line x1=\"" << x0 << "\" y1=\"" << py(v) << "\" x2=\"" << x1 << "\" y2=\""

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <optional>
-#include <vector>
 
 #include "core/media/imageops.h"
 #include "core/media/videoreader.h"
@@ -12,22 +11,6 @@
 #include "core/render/facerenderer.h"
 
 namespace ls {
-
-namespace {
-
-// Motion frame at output time `seconds`: linear interpolation between the two nearest frames
-// (the parameters are small rotations and blendshape weights), clamped at the ends.
-void sampleMotion(const MotionSequence& motion, double seconds, std::vector<float>& out) {
-    out.resize(kMotionDims);
-    const double p = std::clamp(seconds * motion.fps(), 0.0, double(motion.frames() - 1));
-    const int a = int(std::floor(p));
-    const int b = std::min(a + 1, motion.frames() - 1);
-    const float w = float(p - a);
-    for (int k = 0; k < kMotionDims; ++k)
-        out[size_t(k)] = (1.0f - w) * motion.data()(a, k) + w * motion.data()(b, k);
-}
-
-}  // namespace
 
 Result<PerformanceVideoSummary> renderPerformanceVideo(const FaceModel& face,
                                                        const MotionSequence& motion,
@@ -37,7 +20,9 @@ Result<PerformanceVideoSummary> renderPerformanceVideo(const FaceModel& face,
         return makeError(ErrorCode::Value, out + ": the motion has no frames to render");
     LS_TRY(motion.checkFinite(out));
     const double fps = settings.fps > 0 ? settings.fps : motion.fps();
-    const int frames = std::max(1, int(std::lround(motion.durationSeconds() * fps)));
+    // One motion frame per output frame, interpolated at the output times.
+    const MotionSequence timed = motion.resampled(fps);
+    const int frames = timed.frames();
 
     RenderSettings renderSettings;
     renderSettings.width = settings.width;
@@ -52,8 +37,8 @@ Result<PerformanceVideoSummary> renderPerformanceVideo(const FaceModel& face,
     if (!settings.speakerVideo.empty()) {
         LS_ASSIGN_OR_RETURN(VideoReader reader, VideoReader::open(settings.speakerVideo));
         speaker.emplace(std::move(reader));
-        layout = sideBySideLayout(speaker->width(), speaker->height(), settings.width,
-                                  settings.height);
+        layout =
+            sideBySideLayout(speaker->width(), speaker->height(), settings.width, settings.height);
         writerSettings.width = layout.width;
         writerSettings.height = layout.height;
     }
@@ -66,7 +51,6 @@ Result<PerformanceVideoSummary> renderPerformanceVideo(const FaceModel& face,
     LS_ASSIGN_OR_RETURN(VideoWriter writer, VideoWriter::open(out, writerSettings));
 
     const auto start = std::chrono::steady_clock::now();
-    std::vector<float> frame;
     std::optional<VideoFrame> speakerFrame;
     int64_t speakerIndex = -1;
     for (int t = 0; t < frames; ++t) {
@@ -75,8 +59,7 @@ Result<PerformanceVideoSummary> renderPerformanceVideo(const FaceModel& face,
                                                        std::to_string(t) + " of " +
                                                        std::to_string(frames) + " frames");
         const double seconds = double(t) / fps;
-        sampleMotion(motion, seconds, frame);
-        LS_ASSIGN_OR_RETURN(RgbaImage image, renderer->renderFrame(frame.data()));
+        LS_ASSIGN_OR_RETURN(RgbaImage image, renderer->renderFrame(timed.data().row(t).data()));
         if (speaker) {
             // The speaker frame on screen at this time; past the video's end its last frame
             // stays. Sequential targets decode forward without seeking.

@@ -23,11 +23,12 @@
 #include "core/model/modelbundle.h"
 #include "core/motion/l2ldataset.h"
 #include "core/render/facerenderer.h"
-#include "widgets/common/imageconvert.h"
 #include "core/synth/conversation.h"
 #include "core/synth/corpus.h"
 #include "core/synth/synthconfig.h"
+#include "tests/widgets/widgettestutil.h"
 #include "widgets/codebook/codebookdock.h"
+#include "widgets/common/imageconvert.h"
 #include "widgets/common/timeaxis.h"
 #include "widgets/timeline/probabilityheatmap.h"
 #include "widgets/timeline/timelinepanel.h"
@@ -42,19 +43,6 @@ namespace {
 int fail(const std::string& message) {
     std::fprintf(stderr, "codebook-gallery: %s\n", message.c_str());
     return 1;
-}
-
-bool save(QWidget* w, const QString& path, QSize size) {
-    w->resize(size);
-    w->show();
-    QApplication::processEvents();
-    w->resize(size);
-    QApplication::processEvents();
-    const bool ok = w->grab().save(path);
-    std::printf("%s %s (%dx%d)\n", ok ? "wrote" : "FAILED", qPrintable(path), size.width(),
-                size.height());
-    w->hide();
-    return ok;
 }
 
 }  // namespace
@@ -157,7 +145,7 @@ int main(int argc, char** argv) {
     dock.setSelectedCode(selected);
     const int occurrences = clipCount[size_t(selected)];
     dock.setOccurrences(occurrences);
-    bool ok = save(&dock, out + "/codebook-dock.png", QSize(1100, 640));
+    bool ok = test::saveGrab(&dock, out + "/codebook-dock.png", QSize(1100, 640));
 
     // The heatmap under the token row of the generated clip, ~20 s in view.
     TimeAxis axis;
@@ -187,7 +175,7 @@ int main(int argc, char** argv) {
     panel.setHeatmapVisible(true);
     axis.setVisibleRange(0, 600);
     axis.setPlayheadFrame(212);
-    ok &= save(&panel, out + "/heatmap.png", QSize(1400, 330));
+    ok &= test::saveGrab(&panel, out + "/heatmap.png", QSize(1400, 330));
 
     std::printf(
         "codebook: %d codes, decode/re-encode %.1f%%, %lld test windows, perplexity "

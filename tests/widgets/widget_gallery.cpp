@@ -17,6 +17,7 @@
 #include "app/studio/studiostyle.h"
 #include "core/synth/conversation.h"
 #include "core/synth/synthconfig.h"
+#include "tests/widgets/widgettestutil.h"
 #include "widgets/common/timeaxis.h"
 #include "widgets/plots/rollingpearson.h"
 #include "widgets/plots/synchronyplots.h"
@@ -126,17 +127,7 @@ QImage speakerFrame(const ls::MotionSequence& speaker, int frame) {
 }
 
 bool save(QWidget* w, const QString& dir, const QString& name, QSize size) {
-    w->resize(size);
-    w->show();
-    QApplication::processEvents();
-    w->resize(size);
-    QApplication::processEvents();
-    const QString path = dir + "/widget-" + name + ".png";
-    const bool ok = w->grab().save(path);
-    std::printf("%s %s (%dx%d)\n", ok ? "wrote" : "FAILED", qPrintable(path), size.width(),
-                size.height());
-    w->hide();
-    return ok;
+    return test::saveGrab(w, dir + "/widget-" + name + ".png", size);
 }
 
 }  // namespace

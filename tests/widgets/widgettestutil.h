@@ -11,7 +11,24 @@
 #include <QWheelEvent>
 #include <QWidget>
 
+#include <cstdio>
+
 namespace ls::widgets::test {
+
+// The galleries' screenshot: shows `w` at `size` (twice resized: the first show may lay it out
+// at another size), grabs it to `path`, prints what it wrote and hides it again.
+inline bool saveGrab(QWidget* w, const QString& path, QSize size) {
+    w->resize(size);
+    w->show();
+    QApplication::processEvents();
+    w->resize(size);
+    QApplication::processEvents();
+    const bool ok = w->grab().save(path);
+    std::printf("%s %s (%dx%d)\n", ok ? "wrote" : "FAILED", qPrintable(path), size.width(),
+                size.height());
+    w->hide();
+    return ok;
+}
 
 inline const QColor kAccent(0xff, 0x9f, 0x1c);
 inline const QColor kBase(0x1f, 0x21, 0x24);
