@@ -26,7 +26,7 @@ namespace ls::studio {
 struct CodebookAtlasData {
     QString modelPath, modelId;
     const FaceModel* face = nullptr;  // identity only: the face the thumbnails show
-    QStringList columns;  // summary column names, matching CodebookEntry::values
+    QStringList columns;              // summary column names, matching CodebookEntry::values
     std::vector<widgets::CodebookEntry> entries;
     std::vector<MotionSequence> snippets;  // K, denormalised
     // Ground-truth listener tokens of the clip (empty without ground truth): the dock's

@@ -29,7 +29,8 @@ void runBenchmark(ls::studio::MainWindow& window, const QElapsedTimer& launch) {
             std::printf("launch to playable: %.2f s\n", launch.nsecsElapsed() * 1e-9);
             // Steady state: the Codebook atlas (built in the background after opening) done.
             window.atlasBuilder()->wait();
-            std::printf("codebook atlas ready: %.2f s after launch\n", launch.nsecsElapsed() * 1e-9);
+            std::printf("codebook atlas ready: %.2f s after launch\n",
+                        launch.nsecsElapsed() * 1e-9);
             std::fflush(stdout);
             window.playback()->play();
             QTimer::singleShot(4000, &window, [&window, doc]() {

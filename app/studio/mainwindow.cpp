@@ -53,9 +53,9 @@
 #include "core/metrics/synchrony.h"
 #include "core/motion/flamejson.h"
 #include "core/render/performancevideo.h"
-#include "core/track/speakertracker.h"
 #include "core/session/project.h"
 #include "core/session/sessionexport.h"
+#include "core/track/speakertracker.h"
 #include "widgets/codebook/codebookdock.h"
 #include "widgets/common/timeaxis.h"
 #include "widgets/mesh/meshview.h"
@@ -164,7 +164,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
         if (m_lastTick > 0)
             m_longestStallMs = std::max(m_longestStallMs, double(now - m_lastTick - 10));
         if (m_lastTick > 0 && now - m_lastTick > 60 && m_logStalls)  // LS_PROFILE=1
-            std::fprintf(stderr, "GUI stall %lld ms\n", static_cast<long long>(now - m_lastTick - 10));
+            std::fprintf(stderr, "GUI stall %lld ms\n",
+                         static_cast<long long>(now - m_lastTick - 10));
         m_lastTick = now;
     });
     m_stallTimer->start();
@@ -557,8 +558,7 @@ void MainWindow::updateCodebookUsage() {
     const int codes = int(entries.size());
     std::vector<int> clip(size_t(codes), 0), truth(size_t(codes), 0);
     int windows = 0;
-    if (m_doc->hasSession() &&
-        m_doc->session()->bundle().config().vq.codebookSize == codes) {
+    if (m_doc->hasSession() && m_doc->session()->bundle().config().vq.codebookSize == codes) {
         for (const TokenEntry& e : m_doc->session()->tokens())
             if (e.code >= 0 && e.code < codes) {
                 ++clip[size_t(e.code)];
@@ -685,8 +685,8 @@ QString MainWindow::trackCachePath(const QString& video) {
     const QByteArray key = (info.absoluteFilePath() + "|" + QString::number(info.size()) + "|" +
                             QString::number(info.lastModified().toMSecsSinceEpoch()))
                                .toUtf8();
-    const QString hash =
-        QString::fromLatin1(QCryptographicHash::hash(key, QCryptographicHash::Sha1).toHex().left(12));
+    const QString hash = QString::fromLatin1(
+        QCryptographicHash::hash(key, QCryptographicHash::Sha1).toHex().left(12));
     return dir + "/" + info.completeBaseName() + "-" + hash + ".speaker.json";
 }
 

@@ -43,7 +43,9 @@ int main(int argc, char** argv) {
         } else if (!std::strcmp(argv[i], "--sphere")) {
             sphere = true;
         } else {
-            std::fprintf(stderr, "usage: bench_meshview [--seconds S] [--size WxH] [--window WxH] [--sphere]\n");
+            std::fprintf(
+                stderr,
+                "usage: bench_meshview [--seconds S] [--size WxH] [--window WxH] [--sphere]\n");
             return 2;
         }
     }
@@ -92,12 +94,11 @@ int main(int argc, char** argv) {
         "meshview %dx%d%s, %s mesh of %d vertices re-posed every frame: %.1f fps "
         "(%lld frames painted in %.2f s; MeshView::measuredFps %.1f; posing %.2f ms/frame)\n",
         width, height,
-        windowWidth > 0
-            ? (" in a " + std::to_string(windowWidth) + "x" + std::to_string(windowHeight) + " window")
-                  .c_str()
-            : "",
-        mesh.name.c_str(), view.vertexCount(), double(painted) / wall,
-        (long long)painted, wall, view.measuredFps(),
-        poseMs / double(std::max<int64_t>(1, updates)));
+        windowWidth > 0 ? (" in a " + std::to_string(windowWidth) + "x" +
+                           std::to_string(windowHeight) + " window")
+                              .c_str()
+                        : "",
+        mesh.name.c_str(), view.vertexCount(), double(painted) / wall, (long long)painted, wall,
+        view.measuredFps(), poseMs / double(std::max<int64_t>(1, updates)));
     return 0;
 }

@@ -38,7 +38,6 @@ std::string tinyDataset(const std::string& name) {
     return dir;
 }
 
-
 }  // namespace
 
 TEST(Training, TinyModelOverfitsATinyBatch) {

@@ -21,7 +21,6 @@ MotionSequence nodding(int frames) {
     return m;
 }
 
-
 TEST(PerformanceVideo, RendersEveryFrameAndDecodesBack) {
     const ProxyHead head;
     const std::string out = test::scratchDir("perfvideo") + "/listener.mp4";

@@ -6,9 +6,9 @@
 #include <cmath>
 
 #include "app/studio/studiodocument.h"
-#include "tests/studio/studiotestutil.h"
 #include "core/audio/audiobuffer.h"
 #include "core/motion/flamejson.h"
+#include "tests/studio/studiotestutil.h"
 
 using namespace ls;
 using namespace ls::studio;

@@ -2,10 +2,10 @@
 #include <QAction>
 #include <QDockWidget>
 #include <QDropEvent>
-#include <QMimeData>
-#include <QStatusBar>
 #include <QMenuBar>
+#include <QMimeData>
 #include <QSignalSpy>
+#include <QStatusBar>
 #include <QTemporaryDir>
 #include <QTest>
 
@@ -19,13 +19,13 @@
 #include "app/studio/studiodocument.h"
 #include "app/studio/studiostyle.h"
 #include "app/studio/takespanel.h"
-#include "tests/studio/studiotestutil.h"
 #include "core/audio/audiobuffer.h"
 #include "core/face/proxyhead.h"
 #include "core/media/mediainfo.h"
 #include "core/metrics/synchrony.h"
-#include "core/render/performancevideo.h"
 #include "core/motion/flamejson.h"
+#include "core/render/performancevideo.h"
+#include "tests/studio/studiotestutil.h"
 #include "widgets/codebook/codebookdock.h"
 #include "widgets/codebook/codebookentry.h"
 #include "widgets/common/timeaxis.h"
@@ -278,7 +278,8 @@ private Q_SLOTS:
         QVERIFY2(w.document()->hasSession(), qPrintable(w.lastError()));
         const Clip& clip = w.document()->session()->clip();
         QVERIFY(clip.speakerMotion.has_value());
-        QCOMPARE(QString::fromStdString(clip.sources.speakerMotion), MainWindow::trackCachePath(video));
+        QCOMPARE(QString::fromStdString(clip.sources.speakerMotion),
+                 MainWindow::trackCachePath(video));
         QVERIFY(w.document()->session()->bundle().config().predictor.speakerInput !=
                 SpeakerInput::Audio);
         const std::vector<double> a = known->pitchSeries(), b = clip.speakerMotion->pitchSeries();

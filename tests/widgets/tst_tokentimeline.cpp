@@ -268,12 +268,11 @@ private Q_SLOTS:
         QTest::addColumn<QByteArray>("payload");
         QTest::addColumn<int>("window");
         QTest::addColumn<int>("expected");  // code, or -1: no request
-        QTest::newRow("code on window 6") << QByteArray(kCodeMimeType) << QByteArray("17") << 6
-                                          << 17;
+        QTest::newRow("code on window 6")
+            << QByteArray(kCodeMimeType) << QByteArray("17") << 6 << 17;
         QTest::newRow("pinned window 3") << QByteArray(kCodeMimeType) << QByteArray("0") << 3 << 0;
         QTest::newRow("plain text") << QByteArray("text/plain") << QByteArray("17") << 6 << -1;
-        QTest::newRow("out of range") << QByteArray(kCodeMimeType) << QByteArray("999") << 6
-                                      << -1;
+        QTest::newRow("out of range") << QByteArray(kCodeMimeType) << QByteArray("999") << 6 << -1;
         QTest::newRow("not a number") << QByteArray(kCodeMimeType) << QByteArray("x") << 6 << -1;
     }
     void droppingACodeRequestsSetToken() {

@@ -307,9 +307,9 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
     if (reuseVq) {
         LS_ASSIGN_OR_RETURN(auto source, ModelBundle::load(options.vqFromPath));
         if (source->trainingState().value("stage", "done") != "done")
-            return makeError(ErrorCode::InvalidArgument,
-                             options.vqFromPath +
-                                 ": is a checkpoint; --vq-from needs a finished bundle");
+            return makeError(
+                ErrorCode::InvalidArgument,
+                options.vqFromPath + ": is a checkpoint; --vq-from needs a finished bundle");
         if (source->config().toJson()["vq"] != config.toJson()["vq"])
             return makeError(ErrorCode::Mismatch,
                              options.vqFromPath + ": its VQ-VAE config differs from config '" +
@@ -321,7 +321,8 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
             return makeError(ErrorCode::Mismatch,
                              options.vqFromPath + ": VQ-VAE tensors do not match the config");
         for (size_t i = 0; i < to.size(); ++i) {
-            if (from[i].first != to[i].first || !from[i].second.sizes().equals(to[i].second.sizes()))
+            if (from[i].first != to[i].first ||
+                !from[i].second.sizes().equals(to[i].second.sizes()))
                 return makeError(ErrorCode::Mismatch, options.vqFromPath + ": VQ-VAE tensor " +
                                                           from[i].first + " does not match");
             to[i].second.copy_(from[i].second);
