@@ -1,10 +1,7 @@
 #include "widgets/plots/synchronyplots.h"
 
-#include <QTimer>
-
 #include <QChart>
 #include <QChartView>
-#include <QGraphicsLineItem>
 #include <QGridLayout>
 #include <QLegendMarker>
 #include <QLineSeries>
@@ -27,6 +24,7 @@ const QColor kListenerColour(0xe0, 0x8f, 0xc0);  // the generated listener
 const QColor kTruthColour(0xb8, 0xba, 0xbd);     // ground truth, dashed
 const QColor kCurveColour(0x9a, 0xd1, 0x8a);     // single curves (PCC, TLCC)
 const QColor kPeakColour(0xf4, 0xf4, 0xf5);
+constexpr int kPlayheadWidth = 2;
 
 QList<QPointF> toPoints(const std::vector<double>& values, double xScale) {
     QList<QPointF> points;
@@ -91,10 +89,7 @@ SynchronyPlots::SynchronyPlots(TimeAxis* axis, QWidget* parent)
 
     connect(m_axis, &TimeAxis::visibleRangeChanged, this, &SynchronyPlots::followAxis);
     connect(m_axis, &TimeAxis::frameCountChanged, this, &SynchronyPlots::followAxis);
-    m_playheadTimer = new QTimer(this);
-    m_playheadTimer->setSingleShot(true);
-    connect(m_playheadTimer, &QTimer::timeout, this, &SynchronyPlots::updatePlayheads);
-    connect(m_axis, &TimeAxis::playheadChanged, this, &SynchronyPlots::schedulePlayheads);
+    connect(m_axis, &TimeAxis::playheadChanged, this, &SynchronyPlots::updatePlayheads);
     followAxis();
     setTlcc({});
     applyPalette();
@@ -132,8 +127,11 @@ void SynchronyPlots::applyPalette() {
             a->setTitleBrush(text);
         }
         plot.view->setBackgroundBrush(palette().color(QPalette::Base));
-        if (plot.playhead)
-            plot.playhead->setPen(QPen(palette().color(QPalette::Highlight), 2));
+        if (plot.playhead) {
+            QPalette overlay = plot.playhead->palette();
+            overlay.setColor(QPalette::Window, palette().color(QPalette::Highlight));
+            plot.playhead->setPalette(overlay);
+        }
     }
     if (m_peakPoint)
         m_peakPoint->setPointLabelsColor(text);
@@ -179,12 +177,15 @@ SynchronyPlots::TimePlot SynchronyPlots::makePlot(const QString& title, const QS
     plot.view->setBackgroundBrush(palette().color(QPalette::Base));
     plot.view->setFrameShape(QFrame::NoFrame);
     plot.view->setMinimumSize(200, 120);
-    plot.view->viewport()->installEventFilter(this);
 
-    plot.playhead = new QGraphicsLineItem(plot.chart);
-    plot.playhead->setPen(QPen(palette().color(QPalette::Highlight), 2));
-    plot.playhead->setZValue(100);
-    plot.playhead->setVisible(false);
+    plot.playhead = new QWidget(plot.view->viewport());
+    plot.playhead->setAttribute(Qt::WA_TransparentForMouseEvents);
+    plot.playhead->setAutoFillBackground(true);
+    QPalette overlay = plot.playhead->palette();
+    overlay.setColor(QPalette::Window, palette().color(QPalette::Highlight));
+    plot.playhead->setPalette(overlay);
+    plot.playhead->hide();
+    plot.view->viewport()->installEventFilter(this);
     QChart* chart = plot.chart;
     connect(chart, &QChart::plotAreaChanged, this, [this, chart]() {
         for (TimePlot& p : m_plots) {
@@ -376,19 +377,7 @@ void SynchronyPlots::followAxis() {
     updatePlayheads();
 }
 
-void SynchronyPlots::schedulePlayheads() {
-    const int interval = 1000 / kPlayheadHz;
-    if (!m_playheadClock.isValid() || m_playheadClock.elapsed() >= interval) {
-        updatePlayheads();
-        return;
-    }
-    if (!m_playheadTimer->isActive())
-        m_playheadTimer->start(interval - int(m_playheadClock.elapsed()));
-}
-
 void SynchronyPlots::updatePlayheads() {
-    m_playheadClock.start();
-    m_playheadTimer->stop();
     for (Plot which : {LipCurvature, Nod, RollingPcc})
         updatePlayhead(m_plots[which]);
 }
@@ -401,9 +390,18 @@ void SynchronyPlots::updatePlayhead(TimePlot& plot) {
     const double x = plot.chart->mapToPosition(QPointF(t, plot.y->min()), plot.series[0]).x();
     const bool inside =
         m_axis->frameCount() > 0 && x >= area.left() - 0.5 && x <= area.right() + 0.5;
-    plot.playhead->setVisible(inside);
-    if (inside)
-        plot.playhead->setLine(x, area.top(), x, area.bottom());
+    if (!inside) {
+        plot.playhead->hide();
+        plot.view->viewport()->installEventFilter(this);
+        return;
+    }
+    // Chart coordinates are the scene's (the chart fills it); the viewport's are the view's.
+    const QPoint top = plot.view->mapFromScene(plot.chart->mapToScene(QPointF(x, area.top())));
+    const QPoint bottom =
+        plot.view->mapFromScene(plot.chart->mapToScene(QPointF(x, area.bottom())));
+    plot.playhead->setGeometry(top.x() - kPlayheadWidth / 2, top.y(), kPlayheadWidth,
+                               std::max(1, bottom.y() - top.y()));
+    plot.playhead->show();
 }
 
 QChart* SynchronyPlots::chart(Plot plot) const {
@@ -419,19 +417,16 @@ QList<QLineSeries*> SynchronyPlots::lineSeries(Plot plot) const {
 }
 
 double SynchronyPlots::playheadX(Plot plot) const {
-    if (m_playheadTimer->isActive())  // a coalesced move is pending: apply it first
-        const_cast<SynchronyPlots*>(this)->updatePlayheads();
     const TimePlot& p = m_plots[plot];
-    if (!p.playhead || !p.playhead->isVisible())
+    if (!p.playhead || p.playhead->isHidden())
         return -1.0;
-    const QPointF scene = p.playhead->mapToScene(p.playhead->line().p1());
-    return p.view->mapFromScene(scene).x();
+    return p.playhead->x() + kPlayheadWidth / 2;
 }
 
 bool SynchronyPlots::eventFilter(QObject* watched, QEvent* event) {
     for (Plot which : {LipCurvature, Nod, RollingPcc}) {
         TimePlot& p = m_plots[which];
-        if (watched != p.view->viewport())
+        if (!p.view || watched != p.view->viewport())
             continue;
         if (event->type() == QEvent::Wheel) {
             auto* wheel = static_cast<QWheelEvent*>(event);

@@ -1,6 +1,5 @@
 #pragma once
 
-#include <QElapsedTimer>
 #include <QString>
 #include <QWidget>
 
@@ -61,7 +60,7 @@ public:
     QList<QLineSeries*> lineSeries(Plot plot) const;
     QScatterSeries* tlccPeakPoint() const { return m_peakPoint; }
     // The playhead line's x in the chart view's pixels (for tests); < 0 when hidden.
-    double playheadX(Plot plot) const;  // applies a pending (coalesced) playhead move first
+    double playheadX(Plot plot) const;
 
     QSize sizeHint() const override { return {900, 360}; }
 
@@ -74,9 +73,6 @@ protected:
     void changeEvent(QEvent* event) override;
 
 private:
-    static constexpr int kPlayheadHz = 15;
-    QTimer* m_playheadTimer = nullptr;
-    QElapsedTimer m_playheadClock;
     struct TimePlot {
         QChart* chart = nullptr;
         QChartView* view = nullptr;
@@ -84,7 +80,11 @@ private:
         QValueAxis* y = nullptr;
         QList<QLineSeries*> series;
         std::vector<std::vector<double>> data;  // per series, by frame (what the setters gave)
-        QGraphicsLineItem* playhead = nullptr;
+        // A 2-pixel child widget over the view's viewport, not an item in the chart's scene: a
+        // scene change reaches the viewport one event-loop pass later, so in the studio each
+        // playhead move cost a second whole-window GL composition after the 3D view's frame;
+        // a moved child widget repaints its two strips in the same pass.
+        QWidget* playhead = nullptr;
         bool fixedY = false;
     };
 
@@ -99,9 +99,6 @@ private:
     void refreshSeries(TimePlot& plot);
     void followAxis();
     void updatePlayheads();
-    // Playhead moves are coalesced to at most kPlayheadHz redraws a second: redrawing a chart
-    // scene costs far more than the other rows' playheads under software GL.
-    void schedulePlayheads();
     void updatePlayhead(TimePlot& plot);
     void styleChart(QChart* chart);
     void applyPalette();
