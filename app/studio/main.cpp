@@ -124,7 +124,7 @@ int main(int argc, char** argv) {
             window.waitUntilIdle();
             window.atlasBuilder()->wait();
             QTimer::singleShot(700, &window, [&window, path]() {
-                const bool saved = window.grab().save(path);
+                const bool saved = window.screenshot().save(path);
                 QApplication::exit(saved ? 0 : 1);
             });
         });

@@ -28,6 +28,7 @@
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
+#include <QPainter>
 #include <QProgressBar>
 #include <QPushButton>
 #include <QSettings>
@@ -772,6 +773,15 @@ bool MainWindow::openWithModel(const ClipSources& sources, bool quiet, const QSt
                                      15000);
     });
     return true;
+}
+
+QPixmap MainWindow::screenshot() {
+    QPixmap shot = grab();
+    if (m_mesh->isVisible()) {
+        QPainter painter(&shot);
+        painter.drawImage(m_mesh->mapTo(this, QPoint(0, 0)), m_mesh->grabFramebuffer());
+    }
+    return shot;
 }
 
 void MainWindow::waitUntilIdle() {

@@ -6,6 +6,7 @@
 
 #include <QElapsedTimer>
 #include <QMainWindow>
+#include <QPixmap>
 #include <QStringList>
 
 #include "core/face/facemodel.h"
@@ -82,6 +83,9 @@ public:
     void setModelPath(const QString& path);
     // Blocks until background work finished (tests).
     void waitUntilIdle();
+    // The window as on screen. QWidget::grab leaves out the 3D view (a native child window):
+    // this paints its pixels in.
+    QPixmap screenshot();
     // Renders the current performance to an MP4 (speaker video beside the listener when the
     // clip has one, with the clip's audio) on the worker thread; false when it cannot start.
     bool exportVideoTo(const QString& path, bool quiet = false);

@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
     for (int i = 0; i < 10; ++i) {
         view.setVertices(sphere ? ls::test::posedSphere(mesh, 0.1 * i)
                                 : ls::test::posedTestMesh(mesh, 0.1 * i));
-        view.update();
+        view.requestRender();
         app.processEvents();
     }
     QElapsedTimer timer;

@@ -52,12 +52,12 @@ QString clipPath(const QTemporaryDir& dir) {
 }
 
 // LS_SCREENSHOT_DIR=docs/images writes the README's screenshots from this test.
-void screenshot(QWidget& w, const char* name) {
+void screenshot(ls::studio::MainWindow& w, const char* name) {
     const QString dir = QString::fromLocal8Bit(qgetenv("LS_SCREENSHOT_DIR"));
     if (dir.isEmpty())
         return;
     QTest::qWait(300);
-    w.grab().save(dir + "/" + name);
+    w.screenshot().save(dir + "/" + name);
 }
 
 void press(QWidget* w, Qt::Key key, Qt::KeyboardModifiers mods = Qt::NoModifier) {

@@ -8,8 +8,10 @@
 #include <QMouseEvent>
 #include <QOpenGLContext>
 #include <QOpenGLExtraFunctions>
+#include <QOpenGLWindow>
 #include <QPainter>
 #include <QSurfaceFormat>
+#include <QVBoxLayout>
 #include <QWheelEvent>
 
 #include <algorithm>
@@ -152,7 +154,29 @@ struct MeshView::Vtk {
     Eigen::Vector3f boundsMax{0.1f, 0.1f, 0.1f};
 };
 
-MeshView::MeshView(QWidget* parent) : QOpenGLWidget(parent), m_vtk(std::make_unique<Vtk>()) {
+// The native GL window inside the view. It never takes keyboard focus (the studio's shortcuts
+// stay with the widgets); mouse and wheel events go to the MeshView's handlers.
+class MeshView::Surface final : public QOpenGLWindow {
+public:
+    explicit Surface(MeshView* view) : QOpenGLWindow(QOpenGLWindow::NoPartialUpdate), m_view(view) {
+        setFlag(Qt::WindowDoesNotAcceptFocus);
+    }
+
+protected:
+    void initializeGL() override { m_view->initializeSurface(); }
+    void resizeGL(int w, int h) override { m_view->resizeSurface(w, h); }
+    void paintGL() override { m_view->paintSurface(); }
+    bool event(QEvent* event) override {
+        if (m_view->forwardInput(event))
+            return true;
+        return QOpenGLWindow::event(event);
+    }
+
+private:
+    MeshView* m_view;
+};
+
+MeshView::MeshView(QWidget* parent) : QWidget(parent), m_vtk(std::make_unique<Vtk>()) {
     // The context VTK needs: desktop OpenGL 3.2 core, no MSAA (STACK.md pitfall 8).
     QSurfaceFormat format = QSurfaceFormat::defaultFormat();
     format.setRenderableType(QSurfaceFormat::OpenGL);
@@ -162,7 +186,14 @@ MeshView::MeshView(QWidget* parent) : QOpenGLWidget(parent), m_vtk(std::make_uni
     format.setStencilBufferSize(0);
     format.setSamples(0);
     format.setSwapInterval(0);
-    setFormat(format);
+    m_surface = new Surface(this);
+    m_surface->setFormat(format);
+    m_container = QWidget::createWindowContainer(m_surface, this);
+    m_container->setFocusPolicy(Qt::NoFocus);
+    m_container->setMinimumSize(1, 1);
+    auto* layout = new QVBoxLayout(this);
+    layout->setContentsMargins(0, 0, 0, 0);
+    layout->addWidget(m_container);
     setFocusPolicy(Qt::StrongFocus);
     setMouseTracking(false);
     m_clock.start();
@@ -205,7 +236,7 @@ MeshView::MeshView(QWidget* parent) : QOpenGLWidget(parent), m_vtk(std::make_uni
     v.renderer->GetActiveCamera()->SetViewAngle(kViewAngle);
 
     // VTK asks for its context through these events: make Qt's context current directly
-    // (QOpenGLWidget::makeCurrent would rebind Qt's FBO behind VTK's state cache).
+    // (the surface's own makeCurrent would do too; this skips its checks).
     v.contextCallback->SetClientData(m_vtk.get());
     v.contextCallback->SetCallback([](vtkObject*, unsigned long event, void* client, void* call) {
         auto* vtk = static_cast<Vtk*>(client);
@@ -226,88 +257,90 @@ MeshView::MeshView(QWidget* parent) : QOpenGLWidget(parent), m_vtk(std::make_uni
 MeshView::~MeshView() {
     QObject::disconnect(m_contextConnection);
     if (m_glReady) {
-        makeCurrent();
+        m_surface->makeCurrent();
         m_vtk->window->Finalize();
         m_vtk->window->SetReadyForRendering(false);
-        doneCurrent();
+        m_surface->doneCurrent();
         m_glReady = false;
     }
     m_vtk->context = nullptr;
     m_vtk->window->RemoveObserver(m_vtk->contextCallback);
 }
 
-void MeshView::initializeGL() {
+void MeshView::initializeSurface() {
     std::lock_guard<std::mutex> lock(vtkRenderMutex());
     Vtk& v = *m_vtk;
-    v.context = context();
-    v.surface = context()->surface();
+    v.context = m_surface->context();
+    v.surface = m_surface;
     v.window->SetOwnContext(0);
     v.window->SetReadyForRendering(true);
     v.window->SetForceMaximumHardwareLineWidth(1);
     v.window->OpenGLInitContext();
-    const qreal dpr = devicePixelRatioF();
-    v.window->SetSize(int(width() * dpr), int(height() * dpr));
+    const qreal dpr = m_surface->devicePixelRatio();
+    v.window->SetSize(std::max(1, int(m_surface->width() * dpr)),
+                      std::max(1, int(m_surface->height() * dpr)));
     m_glReady = true;
     QObject::disconnect(m_contextConnection);
-    m_contextConnection = connect(context(), &QOpenGLContext::aboutToBeDestroyed, this, [this] {
-        if (!m_glReady)
-            return;
-        makeCurrent();
-        m_vtk->window->Finalize();
-        doneCurrent();
-        m_glReady = false;
-        m_vtk->context = nullptr;
-    });
+    m_contextConnection =
+        connect(m_surface->context(), &QOpenGLContext::aboutToBeDestroyed, this, [this] {
+            if (!m_glReady)
+                return;
+            m_surface->makeCurrent();
+            m_vtk->window->Finalize();
+            m_surface->doneCurrent();
+            m_glReady = false;
+            m_vtk->context = nullptr;
+        });
 }
 
-void MeshView::resizeGL(int w, int h) {
-    const qreal dpr = devicePixelRatioF();
+void MeshView::resizeSurface(int w, int h) {
+    const qreal dpr = m_surface->devicePixelRatio();
     m_vtk->window->SetSize(std::max(1, int(w * dpr)), std::max(1, int(h * dpr)));
 }
 
-void MeshView::paintGL() {
+void MeshView::renderVtk() {
+    Vtk& v = *m_vtk;
+    vtkOpenGLState* state = v.window->GetState();
+    state->vtkglDepthFunc(GL_LEQUAL);  // Qt leaves GL_LESS
+    v.renderer->ResetCameraClippingRange();
+    v.window->Render();
+}
+
+void MeshView::paintSurface() {
     if (!m_glReady)
         return;
     Vtk& v = *m_vtk;
-    const qreal dpr = devicePixelRatioF();
-    const int w = std::max(1, int(width() * dpr)), h = std::max(1, int(height() * dpr));
+    const qreal dpr = m_surface->devicePixelRatio();
+    const int w = std::max(1, int(m_surface->width() * dpr));
+    const int h = std::max(1, int(m_surface->height() * dpr));
     std::unique_lock<std::mutex> lock(vtkRenderMutex());  // see core/base/renderlock.h
     vtkOpenGLState* state = v.window->GetState();
     state->Reset();  // Qt changed GL state behind VTK's cache
     state->Push();
-    state->vtkglDepthFunc(GL_LEQUAL);  // Qt leaves GL_LESS
-    v.renderer->ResetCameraClippingRange();
-    v.window->Render();
+    renderVtk();
 
-    // Blit VTK's display framebuffer into Qt's.
-    QOpenGLExtraFunctions* f = context()->extraFunctions();
-    f->glBindFramebuffer(GL_DRAW_FRAMEBUFFER, defaultFramebufferObject());
-    const GLenum buffers[1] = {GL_COLOR_ATTACHMENT0};
-    f->glDrawBuffers(1, buffers);
+    // Blit VTK's display framebuffer into the window's.
+    QOpenGLExtraFunctions* f = m_surface->context()->extraFunctions();
+    f->glBindFramebuffer(GL_DRAW_FRAMEBUFFER, m_surface->defaultFramebufferObject());
+    const GLenum backBuffer =
+        m_surface->defaultFramebufferObject() ? GL_COLOR_ATTACHMENT0 : GL_BACK;
+    f->glDrawBuffers(1, &backBuffer);
     const GLboolean scissor = f->glIsEnabled(GL_SCISSOR_TEST);
     if (scissor) {
         state->vtkglDisable(GL_SCISSOR_TEST);
         f->glDisable(GL_SCISSOR_TEST);
     }
     const int* size = v.window->GetRenderFramebuffer()->GetLastSize();
+    // Same size (the usual case): a plain copy; llvmpipe filters a GL_LINEAR blit per pixel.
+    const GLenum filter = size[0] == w && size[1] == h ? GL_NEAREST : GL_LINEAR;
     v.window->BlitDisplayFramebuffer(0, 0, 0, size[0], size[1], 0, 0, w, h, GL_COLOR_BUFFER_BIT,
-                                     GL_LINEAR);
+                                     filter);
     state->Pop();
     lock.unlock();
 
     if (!m_overlayText.isEmpty()) {
-        QPainter painter(this);
-        QFont font = painter.font();
-        font.setPointSizeF(std::max(8.0, font.pointSizeF()));
-        painter.setFont(font);
-        const QRect box =
-            painter.fontMetrics()
-                .boundingRect(QRect(0, 0, width(), height()), Qt::AlignLeft, m_overlayText)
-                .adjusted(-6, -3, 6, 3)
-                .translated(10, 10);
-        painter.fillRect(box, QColor(0, 0, 0, 110));
-        painter.setPen(QColor(235, 235, 235));
-        painter.drawText(box, Qt::AlignCenter, m_overlayText);
+        QPainter painter(m_surface);
+        drawOverlay(painter, m_surface->size());
     }
 
     ++m_painted;
@@ -316,6 +349,102 @@ void MeshView::paintGL() {
     const auto old = std::find_if(m_paintTimes.begin(), m_paintTimes.end(),
                                   [&](qint64 t) { return now - t <= kFpsWindowMs; });
     m_paintTimes.erase(m_paintTimes.begin(), old);
+}
+
+void MeshView::drawOverlay(QPainter& painter, const QSize& size) const {
+    QFont font = painter.font();
+    font.setPointSizeF(std::max(8.0, font.pointSizeF()));
+    painter.setFont(font);
+    const QRect box = painter.fontMetrics()
+                          .boundingRect(QRect(QPoint(0, 0), size), Qt::AlignLeft, m_overlayText)
+                          .adjusted(-6, -3, 6, 3)
+                          .translated(10, 10);
+    painter.fillRect(box, QColor(0, 0, 0, 110));
+    painter.setPen(QColor(235, 235, 235));
+    painter.drawText(box, Qt::AlignCenter, m_overlayText);
+}
+
+QImage MeshView::grabFramebuffer() {
+    if (!m_glReady || !m_surface->isExposed())
+        return {};
+    Vtk& v = *m_vtk;
+    m_surface->makeCurrent();
+    const qreal dpr = m_surface->devicePixelRatio();
+    const int w = std::max(1, int(m_surface->width() * dpr));
+    const int h = std::max(1, int(m_surface->height() * dpr));
+    QImage image(w, h, QImage::Format_RGBX8888);
+    {
+        std::lock_guard<std::mutex> lock(vtkRenderMutex());
+        vtkOpenGLState* state = v.window->GetState();
+        state->Reset();
+        state->Push();
+        renderVtk();
+        vtkOpenGLFramebufferObject* display = v.window->GetDisplayFramebuffer();
+        display->Bind(GL_READ_FRAMEBUFFER);
+        display->ActivateReadBuffer(0);
+        QOpenGLExtraFunctions* f = m_surface->context()->extraFunctions();
+        f->glPixelStorei(GL_PACK_ALIGNMENT, 4);
+        const int* size = v.window->GetRenderFramebuffer()->GetLastSize();
+        if (size[0] == w && size[1] == h) {
+            f->glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, image.bits());
+        } else {
+            image.fill(Qt::black);
+        }
+        state->Pop();
+    }
+    m_surface->doneCurrent();
+    image = image.mirrored();  // GL rows run bottom-up
+    image.setDevicePixelRatio(dpr);
+    if (!m_overlayText.isEmpty()) {
+        QPainter painter(&image);
+        drawOverlay(painter, size());
+    }
+    return image;
+}
+
+void MeshView::requestRender() {
+    // QWindow::requestUpdate (what QOpenGLWindow::update uses) waits 5 ms on xcb before it
+    // paints: a quarter of a 60 fps frame. Render on the next event-loop pass instead, once
+    // however many changes arrive before it.
+    if (m_renderPending)
+        return;
+    m_renderPending = true;
+    QMetaObject::invokeMethod(
+        this,
+        [this]() {
+            m_renderPending = false;
+            if (!m_glReady || !m_surface->isExposed()) {
+                m_surface->update();  // Qt paints it when the window is exposed
+                return;
+            }
+            m_surface->makeCurrent();
+            paintSurface();
+            m_surface->context()->swapBuffers(m_surface);
+        },
+        Qt::QueuedConnection);
+}
+
+bool MeshView::forwardInput(QEvent* event) {
+    switch (event->type()) {
+        case QEvent::MouseButtonPress:
+            setFocus(Qt::MouseFocusReason);
+            mousePressEvent(static_cast<QMouseEvent*>(event));
+            return true;
+        case QEvent::MouseMove:
+            mouseMoveEvent(static_cast<QMouseEvent*>(event));
+            return true;
+        case QEvent::MouseButtonRelease:
+            mouseReleaseEvent(static_cast<QMouseEvent*>(event));
+            return true;
+        case QEvent::MouseButtonDblClick:
+            mouseDoubleClickEvent(static_cast<QMouseEvent*>(event));
+            return true;
+        case QEvent::Wheel:
+            wheelEvent(static_cast<QWheelEvent*>(event));
+            return true;
+        default:
+            return false;
+    }
 }
 
 double MeshView::measuredFps() const {
@@ -340,7 +469,7 @@ bool MeshView::setMesh(const Triangles& triangles, const VertexColors& colors,
         m_triangles.resize(0, 3);
         m_neutral.resize(0, 3);
         v.mesh.actor->VisibilityOff();
-        update();
+        requestRender();
         return n == 0 && triangles.rows() == 0;  // clearing with an empty mesh is fine
     }
     m_triangles = triangles;
@@ -367,7 +496,7 @@ bool MeshView::setVertices(const Vertices& vertices) {
     if (m_neutral.rows() == 0 || vertices.rows() != m_neutral.rows())
         return false;
     m_vtk->mesh.setVertices(vertices, m_triangles);
-    update();
+    requestRender();
     return true;
 }
 
@@ -381,20 +510,20 @@ bool MeshView::setGhostVertices(const Vertices& vertices) {
     m_vtk->ghost.setVertices(vertices, m_triangles);
     m_haveGhost = true;
     m_vtk->ghost.actor->SetVisibility(m_ghostVisible);
-    update();
+    requestRender();
     return true;
 }
 
 void MeshView::setGhostVisible(bool visible) {
     m_ghostVisible = visible;
     m_vtk->ghost.actor->SetVisibility(visible && m_haveGhost);
-    update();
+    requestRender();
 }
 
 void MeshView::setGhostPlacement(GhostPlacement placement) {
     m_ghostPlacement = placement;
     updateGhostPlacement();
-    update();
+    requestRender();
 }
 
 void MeshView::updateGhostPlacement() {
@@ -410,7 +539,7 @@ void MeshView::updateGhostPlacement() {
 
 void MeshView::setOverlayText(const QString& text) {
     m_overlayText = text;
-    update();
+    requestRender();
 }
 
 void MeshView::resetView() {
@@ -446,7 +575,7 @@ void MeshView::frameHead() {
     camera->SetPosition(eye.x(), eye.y(), eye.z());
     camera->OrthogonalizeViewUp();
     v.renderer->ResetCameraClippingRange();
-    update();
+    requestRender();
 }
 
 void MeshView::orbit(double azimuthDegrees, double elevationDegrees) {
@@ -455,7 +584,7 @@ void MeshView::orbit(double azimuthDegrees, double elevationDegrees) {
     camera->Elevation(std::clamp(elevationDegrees, -89.0, 89.0));
     camera->OrthogonalizeViewUp();
     m_vtk->renderer->ResetCameraClippingRange();
-    update();
+    requestRender();
 }
 
 void MeshView::zoom(double factor) {
@@ -463,7 +592,7 @@ void MeshView::zoom(double factor) {
         return;
     m_vtk->renderer->GetActiveCamera()->Dolly(factor);
     m_vtk->renderer->ResetCameraClippingRange();
-    update();
+    requestRender();
 }
 
 void MeshView::pan(double dxPixels, double dyPixels) {
@@ -483,7 +612,7 @@ void MeshView::pan(double dxPixels, double dyPixels) {
     const Eigen::Vector3d newEye = eye + shift, newAt = at + shift;
     camera->SetPosition(newEye.data());
     camera->SetFocalPoint(newAt.data());
-    update();
+    requestRender();
 }
 
 void MeshView::mousePressEvent(QMouseEvent* event) {
@@ -534,7 +663,7 @@ void MeshView::keyPressEvent(QKeyEvent* event) {
         event->accept();
         return;
     }
-    QOpenGLWidget::keyPressEvent(event);
+    QWidget::keyPressEvent(event);
 }
 
 }  // namespace ls::widgets

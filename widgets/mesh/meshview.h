@@ -1,9 +1,10 @@
 #pragma once
 
 #include <QElapsedTimer>
-#include <QOpenGLWidget>
+#include <QImage>
 #include <QPoint>
 #include <QString>
+#include <QWidget>
 
 #include <memory>
 #include <vector>
@@ -12,13 +13,22 @@
 
 #include "core/face/facemodel.h"  // Vertices / Triangles / VertexColors (plain Eigen types)
 
+class QPainter;
+
 namespace ls::widgets {
 
-// The studio's 3D listener view: VTK rendering hosted in a Qt 6 QOpenGLWidget through
-// vtkGenericOpenGLRenderWindow (STACK.md pitfall 1; docs/rendering.md). VTK renders into its
-// own framebuffer in paintGL with Qt's context current and the result is blitted into
-// defaultFramebufferObject(). Needs a GLX context (QT_XCB_GL_INTEGRATION=xcb_glx, an X
-// display: Xvfb in tests).
+// The studio's 3D listener view: VTK rendering through vtkGenericOpenGLRenderWindow (STACK.md
+// pitfall 1; docs/rendering.md) into a native child window: a QOpenGLWindow embedded with
+// QWidget::createWindowContainer, not a QOpenGLWidget. A QOpenGLWidget turns its whole
+// top-level window into a GL-composited one: every 3D frame then redraws and swaps the entire
+// studio window through software GL (~5 ms of a frame at 1440x900) and every repaint of any
+// other widget costs one more composition. The native window swaps only its own pixels and the
+// rest of the window stays plain raster. VTK renders into its own framebuffer with the
+// window's context current and the result is blitted into the window. Needs a GLX context
+// (QT_XCB_GL_INTEGRATION=xcb_glx, an X display: Xvfb in tests).
+//
+// Like any native child window it does not show in QWidget::grab() of an ancestor: use
+// grabFramebuffer() for its pixels.
 //
 // Plain data in, no core/render dependency: one fixed-topology mesh (setMesh once, then
 // setVertices every frame, updated in place), an optional ghost mesh of the same topology
@@ -27,7 +37,7 @@ namespace ls::widgets {
 //
 // Mouse: left drag orbits, right drag or the wheel zooms, middle drag (or Shift+left) pans,
 // double-click resets the view. Key F frames the head.
-class MeshView final : public QOpenGLWidget {
+class MeshView final : public QWidget {
     Q_OBJECT
 public:
     enum class GhostPlacement { Beside, Overlay };
@@ -66,8 +76,14 @@ public:
     void orbit(double azimuthDegrees, double elevationDegrees);
     void zoom(double factor);
 
+    // Renders the current view (with its overlay text) and returns it at the view's size in
+    // device pixels; a null image before the window's GL context exists (not yet shown).
+    QImage grabFramebuffer();
+    // Schedules a repaint of the 3D view (the setters above do it themselves).
+    void requestRender();
+
     // Frames actually painted per second, over the last ~2 s of paints (0 before two paints),
-    // and the number of paintGL calls so far. For the studio's --benchmark.
+    // and the number of paints so far. For the studio's --benchmark.
     double measuredFps() const;
     int64_t paintedFrames() const { return m_painted; }
 
@@ -75,9 +91,6 @@ public:
     QSize minimumSizeHint() const override { return {120, 100}; }
 
 protected:
-    void initializeGL() override;
-    void resizeGL(int w, int h) override;
-    void paintGL() override;
     void mousePressEvent(QMouseEvent* event) override;
     void mouseMoveEvent(QMouseEvent* event) override;
     void mouseReleaseEvent(QMouseEvent* event) override;
@@ -86,11 +99,22 @@ protected:
     void keyPressEvent(QKeyEvent* event) override;
 
 private:
-    struct Vtk;  // VTK objects, kept out of this header
+    struct Vtk;     // VTK objects, kept out of this header
+    class Surface;  // the QOpenGLWindow; hands its GL callbacks and input events to this view
+    void initializeSurface();
+    void resizeSurface(int w, int h);
+    void paintSurface();
+    // Renders VTK with the surface's context current into VTK's framebuffer; the caller holds
+    // the render lock and has pushed VTK's GL state.
+    void renderVtk();
+    void drawOverlay(QPainter& painter, const QSize& size) const;
+    bool forwardInput(QEvent* event);  // the surface's mouse and wheel events
     void updateGhostPlacement();
     void pan(double dxPixels, double dyPixels);
 
     std::unique_ptr<Vtk> m_vtk;
+    Surface* m_surface = nullptr;  // owned by m_container
+    QWidget* m_container = nullptr;
     Triangles m_triangles;
     Vertices m_neutral;
     bool m_ghostVisible = false;
@@ -98,6 +122,7 @@ private:
     GhostPlacement m_ghostPlacement = GhostPlacement::Beside;
     QString m_overlayText;
     bool m_glReady = false;
+    bool m_renderPending = false;
     QMetaObject::Connection m_contextConnection;
     QPoint m_lastMouse;
     Qt::MouseButton m_dragButton = Qt::NoButton;
