@@ -1,6 +1,6 @@
 // MeshView under Xvfb: the mesh shows (compared with a committed baseline PNG), setVertices
 // changes the picture, resetView restores it, the ghost and overlay draw, an empty mesh is
-// harmless.
+// harmless, input on the native GL window reaches the view.
 //
 // Baseline tolerance: the views are compared per pixel on RGB. They match when the mean
 // absolute channel difference is below 2.0 (of 255) and fewer than 0.5% of the pixels differ
@@ -10,9 +10,12 @@
 // committed baselines instead.
 
 #include <QDir>
+#include <QGuiApplication>
 #include <QImage>
 #include <QKeyEvent>
+#include <QOpenGLWindow>
 #include <QTest>
+#include <QWindow>
 
 #include <cmath>
 #include <cstdlib>
@@ -210,6 +213,35 @@ private Q_SLOTS:
         QVERIFY(d.bigFraction > 0.001);
         // Only the top-left corner changed.
         QVERIFY(matches(compare(plain.copy(0, 60, 320, 180), overlay.copy(0, 60, 320, 180))));
+    }
+
+    // The view is a native child window (docs/rendering.md): what X delivers to that window
+    // reaches the view's handlers, the view (not the window) takes keyboard focus, and repaints
+    // are rendered and swapped on the next event-loop pass.
+    void theNativeWindowForwardsInputAndRepaints() {
+        auto view = makeView();
+        QVERIFY(view);
+        const ls::test::TestMesh mesh = ls::test::testMesh();
+        QVERIFY(view->setMesh(mesh.triangles, mesh.colors, mesh.neutral));
+        QWindow* surface = nullptr;
+        for (QWindow* w : QGuiApplication::allWindows())
+            if (qobject_cast<QOpenGLWindow*>(w) && w->isVisible())
+                surface = w;
+        QVERIFY(surface);
+        QVERIFY(QTest::qWaitForWindowExposed(surface));
+        QVERIFY(surface->flags() & Qt::WindowDoesNotAcceptFocus);
+        const QImage before = view->grabFramebuffer();
+
+        QTest::mousePress(surface, Qt::LeftButton, {}, QPoint(160, 120));
+        QTest::mouseMove(surface, QPoint(230, 110));
+        QTest::mouseRelease(surface, Qt::LeftButton, {}, QPoint(230, 110));
+        QCOMPARE(view->window()->focusWidget(), view.get());  // the widget, not the GL window
+        QVERIFY2(compare(before, view->grabFramebuffer()).bigFraction > 0.01,
+                 "a drag on the native window did not orbit");
+
+        const int64_t painted = view->paintedFrames();
+        QVERIFY(view->setVertices(ls::test::posedTestMesh(mesh, 0.8)));
+        QTRY_VERIFY(view->paintedFrames() > painted);
     }
 
     void emptyAndBadMeshesAreHarmless() {
