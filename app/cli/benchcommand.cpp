@@ -2,6 +2,7 @@
 #include <memory>
 
 #include "app/cli/commands.h"
+#include "core/base/memorytuning.h"
 #include "core/model/benchmark.h"
 #include "core/model/modelbundle.h"
 
@@ -100,6 +101,8 @@ void addBenchCommand(CLI::App& app, int& exitCode) {
             }
             if (o->cpuTime)
                 std::printf("\n(timings are process CPU time)\n");
+            std::printf("\nmalloc: %s (core/base/memorytuning.h)\n",
+                        tuneAllocator() ? "keeps freed memory for reuse" : "glibc defaults");
             print(runModelBenchmark(*config, o->threads, o->quick, trained, o->cpuTime), true);
         }
     });

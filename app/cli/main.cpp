@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "app/cli/commands.h"
+#include "core/base/memorytuning.h"
 
 namespace {
 std::string g_invocation;
@@ -12,9 +13,10 @@ const std::string& ls::cli::invocation() {
 }
 
 int main(int argc, char** argv) {
+    ls::tuneAllocator();  // before the first large allocation
     CLI::App app{
-        "listener-cli: synthesise data, inspect files (and, as the project grows, train, generate, "
-        "evaluate, render and export listener motion)",
+        "listener-cli: synthesise data, train, generate, evaluate, render, track, inspect and "
+        "benchmark listener models",
         "listener-cli"};
     app.require_subcommand(1);
     app.set_version_flag("--version", "listener-cli 0.1.0");

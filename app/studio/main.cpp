@@ -11,6 +11,7 @@
 #include "app/studio/playback.h"
 #include "app/studio/studiodocument.h"
 #include "app/studio/studiostyle.h"
+#include "core/base/memorytuning.h"
 #include "widgets/mesh/meshview.h"
 
 namespace {
@@ -73,6 +74,7 @@ void runBenchmark(ls::studio::MainWindow& window, const QElapsedTimer& launch) {
 int main(int argc, char** argv) {
     QElapsedTimer launch;
     launch.start();
+    ls::tuneAllocator();  // before the first large allocation
     // Debian's VTK is GLX-only: the 3D view needs an xcb/GLX context (STACK.md, pitfall 2).
     if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM"))
         qputenv("QT_QPA_PLATFORM", "xcb");

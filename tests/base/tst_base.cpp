@@ -1,9 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <malloc.h>
+
+#include <cstdlib>
+#include <cstring>
 #include <set>
 
 #include "core/base/fileio.h"
 #include "core/base/json.h"
+#include "core/base/memorytuning.h"
 #include "core/base/progress.h"
 #include "core/base/result.h"
 #include "core/base/rng.h"
@@ -109,4 +114,23 @@ TEST(FileIo, AtomicWriteReplacesAndLeavesNoTemporaries) {
     EXPECT_EQ(files, 1);
     EXPECT_FALSE(writeFileAtomic(dir + "/no/such/dir/f.txt", std::string("x")).ok());
     EXPECT_FALSE(readFileBytes(dir).ok());
+}
+
+TEST(MemoryTuning, FreedLargeBlocksStayForReuse) {
+    const char* tunables = std::getenv("GLIBC_TUNABLES");
+    if (tunables && std::strstr(tunables, "glibc.malloc.")) {
+        EXPECT_FALSE(ls::tuneAllocator());  // the user's tunables win
+        GTEST_SKIP() << "GLIBC_TUNABLES sets malloc tunables";
+    }
+    ASSERT_TRUE(ls::tuneAllocator());
+    EXPECT_TRUE(ls::tuneAllocator());  // idempotent
+    // 8 MiB is above glibc's default mmap threshold (128 KiB, rising to at most 32 MiB): by
+    // default it is mapped and unmapped again on free. Tuned, it comes from the heap and stays
+    // there, free, for the next allocation.
+    constexpr size_t kBlock = 8u << 20;
+    void* block = std::malloc(kBlock);
+    ASSERT_NE(block, nullptr);
+    std::memset(block, 1, kBlock);
+    std::free(block);
+    EXPECT_GE(mallinfo2().fordblks, kBlock);
 }
