@@ -162,12 +162,24 @@ public:
         setFlag(Qt::WindowDoesNotAcceptFocus);
     }
 
+    // The view is going away: no more calls into it (the window outlives its destructor body).
+    void detach() { m_view = nullptr; }
+
 protected:
-    void initializeGL() override { m_view->initializeSurface(); }
-    void resizeGL(int w, int h) override { m_view->resizeSurface(w, h); }
-    void paintGL() override { m_view->paintSurface(); }
+    void initializeGL() override {
+        if (m_view)
+            m_view->initializeSurface();
+    }
+    void resizeGL(int w, int h) override {
+        if (m_view)
+            m_view->resizeSurface(w, h);
+    }
+    void paintGL() override {
+        if (m_view)
+            m_view->paintSurface();
+    }
     bool event(QEvent* event) override {
-        if (m_view->forwardInput(event))
+        if (m_view && m_view->forwardInput(event))
             return true;
         return QOpenGLWindow::event(event);
     }
@@ -265,6 +277,8 @@ MeshView::~MeshView() {
     }
     m_vtk->context = nullptr;
     m_vtk->window->RemoveObserver(m_vtk->contextCallback);
+    m_surface->detach();
+    delete m_container;  // and the surface with it, before the VTK objects go
 }
 
 void MeshView::initializeSurface() {
