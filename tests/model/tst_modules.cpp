@@ -1,6 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <array>
+#include <vector>
+
 #include "core/model/modelconfig.h"
+#include "core/model/nn/layers.h"
 #include "core/model/nn/predictor.h"
 #include "core/model/nn/vqvae.h"
 
@@ -108,4 +112,42 @@ TEST(Modules, PredictorStepperMatchesTheModule) {
             }
         }
     }
+}
+
+// nn::batchedMatmul against torch::matmul: values and both gradients, for b as given and used
+// transposed, with non-contiguous inputs (as attention passes them), and the fallback dtypes.
+TEST(Modules, BatchedMatmulMatchesTorchMatmulAndItsGradients) {
+    torch::manual_seed(3);
+    for (const bool transposeB : {false, true}) {
+        for (const auto& shape :
+             std::vector<std::array<int64_t, 4>>{{6, 5, 7, 3}, {64, 32, 32, 32}, {3, 1, 9, 40}}) {
+            const int64_t n = shape[0], m = shape[1], k = shape[2], p = shape[3];
+            // Non-contiguous: built transposed and transposed back.
+            const torch::Tensor a0 = torch::randn({n, k, m}).transpose(1, 2).requires_grad_(true);
+            const torch::Tensor b0 = (transposeB ? torch::randn({n, k, p}).transpose(1, 2)
+                                                 : torch::randn({n, p, k}).transpose(1, 2))
+                                         .requires_grad_(true);
+            const torch::Tensor a1 = a0.detach().clone().requires_grad_(true);
+            const torch::Tensor b1 = b0.detach().clone().requires_grad_(true);
+            const torch::Tensor out = ls::nn::batchedMatmul(a0, b0, transposeB);
+            const torch::Tensor expected = torch::matmul(a1, transposeB ? b1.transpose(1, 2) : b1);
+            ASSERT_EQ(out.sizes(), expected.sizes());
+            EXPECT_TRUE(torch::allclose(out, expected, 1e-5, 1e-5));
+            const torch::Tensor weight = torch::randn_like(expected);
+            (out * weight).sum().backward();
+            (expected * weight).sum().backward();
+            EXPECT_TRUE(torch::allclose(a0.grad(), a1.grad(), 1e-5, 1e-5));
+            EXPECT_TRUE(torch::allclose(b0.grad(), b1.grad(), 1e-5, 1e-5));
+        }
+    }
+    // Only one side needs a gradient.
+    const torch::Tensor a = torch::randn({4, 3, 5});
+    const torch::Tensor b = torch::randn({4, 5, 2}).requires_grad_(true);
+    ls::nn::batchedMatmul(a, b, false).sum().backward();
+    EXPECT_TRUE(
+        torch::allclose(b.grad(), torch::matmul(a.transpose(1, 2), torch::ones({4, 3, 2}))));
+    // float64 takes torch::matmul.
+    const torch::Tensor ad = torch::randn({2, 3, 4}, torch::kDouble),
+                        bd = torch::randn({2, 4, 5}, torch::kDouble);
+    EXPECT_TRUE(torch::equal(ls::nn::batchedMatmul(ad, bd, false), torch::matmul(ad, bd)));
 }

@@ -8,6 +8,15 @@ namespace ls::nn {
 
 class PredictorStepper;
 
+// Batched matrix product for float32 CPU tensors, with its gradient: a [N, M, K] times b
+// [N, K, P] (or, with transposeB, b [N, P, K], multiplied as its transpose), giving [N, M, P].
+// The same values as torch::matmul, computed as one sgemm per matrix straight from the tensors'
+// memory, in parallel over N. libtorch 1.13 without MKL runs such a product (when it is not
+// tiny) as a loop that dispatches select + addmm per matrix: for attention's many small
+// matrices (e.g. 256 of 32 x 32 per call) that dispatch cost 5x the arithmetic. Other dtypes
+// and devices fall back to torch::matmul.
+torch::Tensor batchedMatmul(const torch::Tensor& a, const torch::Tensor& b, bool transposeB);
+
 // Multi-head attention with separate query / key / value projections.
 class AttentionImpl : public torch::nn::Module {
 public:
