@@ -33,6 +33,8 @@ void print(const ModelBenchmark& b, bool reference) {
     row("decode + re-encode + predict step", b.fullStepMs, "ms", kRefStepMs, true);
     std::printf("  generation and resampling with model: %s\n", b.generationModel.c_str());
     row("generate 60 s of listener motion", b.generate60sSeconds, "s", kRef60sSeconds, true);
+    row("  the same, first run in the process", b.generate60sColdSeconds, "s", kRef60sSeconds,
+        true);
     row("  speaker side, whole clip, batched", b.speakerEncodeMs, "ms", 0, true);
     row("  predictor step, per window", b.stepMsPerWindow, "ms", 0, true);
     std::printf("  %-42s %9.2f %-6s  (%d spans, %.2f ms each; %d windows)\n",

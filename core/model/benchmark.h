@@ -17,7 +17,9 @@ struct ModelBenchmark {
     double vqEncode32Ms = 0, vqDecode32Ms = 0, predictorForwardMs = 0, fullStepMs = 0;
     // Editing and generation with the Generator.
     double resampleP50Ms = 0, resampleP95Ms = 0;  // one window, including re-decoding its motion
-    double generate60sSeconds = 0;                // speaker encoding + all windows + decoding
+    double generate60sSeconds = 0;  // speaker encoding + all windows + decoding, second run
+    // The first generation in the process: fresh memory is page-faulted in on first use.
+    double generate60sColdSeconds = 0;
     // Where the 60 s generation's time went (GeneratorProfile).
     double speakerEncodeMs = 0;  // the whole clip's speaker side, batched
     double stepMsPerWindow = 0;  // one predictor step

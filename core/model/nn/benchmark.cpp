@@ -95,11 +95,18 @@ ModelBenchmark runModelBenchmark(const ModelConfig& config, int threads, bool qu
             model = trained;
             r.generationModel = trained->id();
         }
-        const double start = nowMs();
-        auto g = Generator::create(model, mel, &speaker, 1);
-        (void)g->generate();
-        (void)g->motion();
-        r.generate60sSeconds = (nowMs() - start) / 1000.0;
+        // Twice: the first run in the process also pays for faulting in its working memory
+        // (reported as the cold figure); the second is what a session's regenerations cost.
+        auto timedRun = [&](double& seconds) {
+            const double start = nowMs();
+            auto generator = Generator::create(model, mel, &speaker, 1);
+            (void)generator->generate();
+            (void)generator->motion();
+            seconds = (nowMs() - start) / 1000.0;
+            return generator;
+        };
+        (void)timedRun(r.generate60sColdSeconds);
+        auto g = timedRun(r.generate60sSeconds);
         const GeneratorProfile& prof = g->profile();
         r.windows = g->windowCount();
         r.spans = int(prof.spansDecoded);

@@ -48,7 +48,8 @@ torch::Tensor SpeakerEncoderImpl::forward(const torch::Tensor& audio, const torc
     if (audio.defined())  // [B, 4F, 128] -> [B, F, 128]: max over the 4 mel frames of each motion
                           // frame
         pooledAudio = F::max_pool1d(audio.transpose(1, 2), F::MaxPool1dFuncOptions(kAudioPerFrame))
-                          .transpose(1, 2);
+                          .transpose(1, 2)
+                          .contiguous();
     torch::Tensor x;
     switch (m_config.speakerInput) {
         case SpeakerInput::Concat:
@@ -75,7 +76,7 @@ torch::Tensor SpeakerEncoderImpl::forward(const torch::Tensor& audio, const torc
     x = x.transpose(1, 2);  // [B, H, F]
     for (const auto& block : *m_compressor)
         x = block->as<ConvBlock>()->forward(x);
-    return m_out(x.transpose(1, 2));  // [B, F/8, Df]
+    return m_out(x.transpose(1, 2).contiguous());  // [B, F/8, Df] (contiguous: see MotionEncoder)
 }
 
 PredictorImpl::PredictorImpl(const PredictorConfig& c, int64_t codebookSize) : m_config(c) {
@@ -210,9 +211,8 @@ torch::Tensor PredictorStepper::layer(const Layer& l, const torch::Tensor& x, to
     const torch::Tensor qh = q.reshape({tq, h, dh}).transpose(0, 1);  // [H, Tq, Dh]
     const torch::Tensor kh = k.reshape({t, h, dh}).transpose(0, 1);   // [H, T, Dh]
     const torch::Tensor vh = v.reshape({t, h, dh}).transpose(0, 1);
-    const torch::Tensor scores =
-        torch::matmul(qh, kh.transpose(1, 2)) / std::sqrt(double(dh));  // [H, Tq, T]
-    const torch::Tensor attended = torch::matmul(torch::softmax(scores, -1), vh);
+    const torch::Tensor scores = batchedMatmul(qh, kh, true) / std::sqrt(double(dh));  // [H, Tq, T]
+    const torch::Tensor attended = batchedMatmul(torch::softmax(scores, -1), vh, false);
     const torch::Tensor a =
         at::linear(attended.transpose(0, 1).reshape({tq, d}), l.outWeight, l.outBias);
     const torch::Tensor y = (lastOnly ? x.narrow(0, t - 1, 1) : x) + a;

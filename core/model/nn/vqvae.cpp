@@ -30,7 +30,9 @@ torch::Tensor MotionEncoderImpl::forward(const torch::Tensor& motion) {
     x = m_down(x);                                              // [B, H, T/2]
     x = F::max_pool1d(m_conv1(x), F::MaxPool1dFuncOptions(2));  // [B, H, T/4]
     x = F::max_pool1d(m_conv2(x), F::MaxPool1dFuncOptions(2));  // [B, H, T/8]
-    x = m_in(x.transpose(1, 2));                                // [B, N, H]
+    // Contiguous first: libtorch 1.13's matmul runs a linear on a transposed view that needs a
+    // gradient as a batched product against the expanded weight (slow forward and backward).
+    x = m_in(x.transpose(1, 2).contiguous());  // [B, N, H]
     x = m_transformer(x + m_position.slice(0, 0, x.size(1)));
     return m_out ? m_out(x) : x;  // [B, N, codeDim]
 }
@@ -59,7 +61,7 @@ torch::Tensor MotionDecoderImpl::forward(const torch::Tensor& codes) {
         F::leaky_relu(m_up(x), F::LeakyReLUFuncOptions().negative_slope(0.2)));  // [B, H, 2N]
     x = repeatTwice(m_conv1(x));                                                 // [B, H, 4N]
     x = repeatTwice(m_conv2(x));                                                 // [B, H, 8N]
-    x = m_in(x.transpose(1, 2));                                                 // [B, 8N, H]
+    x = m_in(x.transpose(1, 2).contiguous());  // [B, 8N, H] (contiguous: see the encoder)
     const int64_t frames = x.size(1);
     // Spans longer than the trained length reuse the position table cyclically.
     torch::Tensor position = m_position;
