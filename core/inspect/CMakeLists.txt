@@ -3,5 +3,5 @@
 # images through a callback; PNGs are written with core/render's writePng.
 ls_add_core_library(inspect
   SOURCES codesummary.cpp codeusage.cpp codemap.cpp speakercontext.cpp clipdistribution.cpp
-          plotcanvas.cpp inspectreport.cpp
+          plotcanvas.cpp inspectreport.cpp vqroundtrip.cpp
   PUBLIC_LIBS ls_model ls_face ls_render ls_motion ls_base Eigen3::Eigen)

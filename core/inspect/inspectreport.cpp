@@ -27,6 +27,47 @@ std::string fixed(double v, int digits = 3) {
     return buf;
 }
 
+// The report's "VQ round trip" section: rotation, jaw and the most varied expression channels.
+std::string roundTripSection(const VqRoundTrip& r) {
+    constexpr int kExpressionRows = 8;
+    std::vector<int> rows;
+    std::vector<int> expression;
+    for (int c = 0; c < kRotationOffset; ++c)
+        expression.push_back(c);
+    std::sort(expression.begin(), expression.end(), [&](int a, int b) {
+        return r.channels[size_t(a)].inputStd > r.channels[size_t(b)].inputStd;
+    });
+    for (int c = kRotationOffset; c < kMotionDims; ++c)
+        rows.push_back(c);
+    rows.insert(rows.end(), expression.begin(),
+                expression.begin() + std::min<size_t>(kExpressionRows, expression.size()));
+    double restIn = 0, restOut = 0;
+    for (size_t i = kExpressionRows; i < expression.size(); ++i) {
+        restIn += std::pow(r.channels[size_t(expression[i])].inputStd, 2);
+        restOut += std::pow(r.channels[size_t(expression[i])].decodedStd, 2);
+    }
+    std::ostringstream md;
+    md << "## VQ round trip\n\nThe split's " << r.sequences << " listener sequences encoded to "
+       << "their tokens and decoded again (" << r.framesPerSequence
+       << " frames each): the best any predictor over this codebook can do. Raw FLAME units; a "
+          "decoded std well below the input's means the codebook flattens that channel.\n\n"
+          "| channel | input std | decoded std | ratio | correlation | mean abs error |\n"
+          "| --- | ---: | ---: | ---: | ---: | ---: |\n";
+    for (int c : rows) {
+        const ChannelRoundTrip& ch = r.channels[size_t(c)];
+        md << "| " << motionChannelName(c) << " | " << fixed(ch.inputStd, 4) << " | "
+           << fixed(ch.decodedStd, 4) << " | "
+           << (ch.inputStd > 0 ? fixed(ch.decodedStd / ch.inputStd, 2) : std::string("-")) << " | "
+           << fixed(ch.correlation, 2) << " | " << fixed(ch.meanAbsError, 4) << " |\n";
+    }
+    if (expression.size() > size_t(kExpressionRows))
+        md << "\nThe other " << expression.size() - kExpressionRows
+           << " expression channels together: input std " << fixed(std::sqrt(restIn), 4)
+           << ", decoded " << fixed(std::sqrt(restOut), 4) << " (root of summed variances).\n";
+    md << "\n";
+    return md.str();
+}
+
 }  // namespace
 
 Result<CodebookAtlas> buildAtlas(const ModelBundle& bundle, const FaceModel& face,
@@ -52,6 +93,8 @@ Result<CodebookAtlas> buildAtlas(const ModelBundle& bundle, const FaceModel& fac
     progress.update(3, 4, "usage and contexts");
     atlas.usage = computeUsage(atlas.codes, tokens, d, bundle.config().sampling.topP, options.seed);
     atlas.hasUsage = true;
+    LS_ASSIGN_OR_RETURN(atlas.roundTrip, vqRoundTrip(bundle, *split, tokens));
+    atlas.hasRoundTrip = true;
     const EnergyTable energies = computeEnergies(*split, d);
     atlas.contexts.resize(size_t(atlas.codes));
     for (int c = 0; c < atlas.codes; ++c)
@@ -237,6 +280,8 @@ Result<ReportFiles> writeInspectReport(const CodebookAtlas& atlas,
         };
         md << "Dead: " << list(u.dead) << ".\n\nRare: " << list(u.rare) << ".\n\n";
     }
+    if (atlas.hasRoundTrip)
+        md << roundTripSection(atlas.roundTrip);
     md << "## Map\n\nPCA of the code vectors (PC1 " << fixed(100 * atlas.map.explained[0], 1)
        << "%, PC2 " << fixed(100 * atlas.map.explained[1], 1)
        << "% of the variance); dot area follows usage, red = dead.\n\n![map](map.png)\n\n";
@@ -340,6 +385,19 @@ Result<ReportFiles> writeInspectReport(const CodebookAtlas& atlas,
                       {"predictedPerplexity", u.predictedPerplexity},
                       {"dead", u.dead},
                       {"rare", u.rare}};
+    if (atlas.hasRoundTrip) {
+        Json channels = Json::array();
+        for (const ChannelRoundTrip& c : atlas.roundTrip.channels)
+            channels.push_back({{"channel", c.channel},
+                                {"name", motionChannelName(c.channel)},
+                                {"inputStd", c.inputStd},
+                                {"decodedStd", c.decodedStd},
+                                {"correlation", c.correlation},
+                                {"meanAbsError", c.meanAbsError}});
+        j["vqRoundTrip"] = {{"sequences", atlas.roundTrip.sequences},
+                            {"framesPerSequence", atlas.roundTrip.framesPerSequence},
+                            {"channels", channels}};
+    }
     LS_TRY(writeJsonFile(path("atlas.json"), j));
     files.written.push_back(path("atlas.json"));
     return files;

@@ -13,6 +13,7 @@
 #include "core/inspect/codesummary.h"
 #include "core/inspect/codeusage.h"
 #include "core/inspect/speakercontext.h"
+#include "core/inspect/vqroundtrip.h"
 #include "core/model/modelbundle.h"
 #include "core/motion/l2ldataset.h"
 
@@ -30,6 +31,8 @@ struct CodebookAtlas {
     CodeUsage usage;
     std::string dataSplit;                              // e.g. "<folder>/test"
     std::vector<std::vector<SpeakerContext>> contexts;  // K rows of top contexts (with data)
+    bool hasRoundTrip = false;                          // with data
+    VqRoundTrip roundTrip;
 };
 
 struct AtlasOptions {

@@ -1,5 +1,7 @@
 #include "core/model/modelconfig.h"
 
+#include <cmath>
+
 #include <filesystem>
 
 namespace ls {
@@ -96,6 +98,7 @@ ModelConfig ModelConfig::studio() {
     c.vq.codeDim = 64;
     c.vq.restartEvery = 50;
     c.vq.rawScaleLoss = true;
+    c.vq.l2Weight = 1.0;  // keeps smiles, blinks and brow raises (docs/model.md)
     c.predictor.speakerHidden = 128;
     c.predictor.speakerLayers = 2;
     c.predictor.speakerHeads = 4;
@@ -150,7 +153,8 @@ Json ModelConfig::toJson() const {
           {"span_frames", vq.spanFrames},
           {"commitment", vq.commitment},
           {"restart_every", vq.restartEvery},
-          {"raw_scale_loss", vq.rawScaleLoss}}},
+          {"raw_scale_loss", vq.rawScaleLoss},
+          {"l2_weight", vq.l2Weight}}},
         {"predictor",
          {{"speaker_input", speakerInputName(predictor.speakerInput)},
           {"no_vq", predictor.noVq},
@@ -212,6 +216,7 @@ Result<ModelConfig> ModelConfig::fromJson(const Json& json, const std::string& w
     c.vq.commitment = v["commitment"];
     c.vq.restartEvery = v["restart_every"];
     c.vq.rawScaleLoss = v["raw_scale_loss"];
+    c.vq.l2Weight = v["l2_weight"];
     const Json& p = merged["predictor"];
     LS_ASSIGN_OR_RETURN(c.predictor.speakerInput,
                         parseSpeakerInput(p["speaker_input"].get<std::string>(),
@@ -274,6 +279,8 @@ Status ModelConfig::validate(const std::string& where) const {
                          where + ".predictor.dropout: expected a value in [0, 1)");
     if (vq.restartEvery < 0)
         return makeError(ErrorCode::Value, where + ".vq.restart_every: expected >= 0");
+    if (!(vq.l2Weight >= 0) || !std::isfinite(vq.l2Weight))
+        return makeError(ErrorCode::Value, where + ".vq.l2_weight: expected a finite value >= 0");
     LS_TRY(positive(train.batchSize, where + ".train.batch_size"));
     LS_TRY(positive(train.validateEvery, where + ".train.validate_every"));
     LS_TRY(positive(train.checkpointEvery, where + ".train.checkpoint_every"));

@@ -37,6 +37,10 @@ struct VqVaeConfig {
     // which weighs every normalised column alike). With it, near-constant columns that
     // normalisation blows up to unit variance no longer dominate what the codes spend capacity on.
     bool rawScaleLoss = false;
+    // Weight of a squared-error term added to the L1 reconstruction loss (0: L1 only, as the
+    // reference). L1's optimum is the median, which for sparse events (a smile, a blink: zero
+    // most of the time) is "no event"; the squared error's is the mean, which keeps them.
+    double l2Weight = 0.0;
 
     int tokensPerSpan() const;
 };

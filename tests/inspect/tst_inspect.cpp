@@ -15,6 +15,7 @@
 #include "core/inspect/inspectreport.h"
 #include "core/inspect/plotcanvas.h"
 #include "core/inspect/speakercontext.h"
+#include "core/inspect/vqroundtrip.h"
 #include "core/model/codebook.h"
 #include "core/model/generator.h"
 #include "core/model/modelbundle.h"
@@ -313,8 +314,9 @@ TEST(Inspect, ReportIsWrittenWithAllItsParts) {
     std::stringstream md;
     md << in.rdbuf();
     for (const char* part :
-         {"# Codebook report", "## Usage", "![usage](usage.png)", "## Map", "![map](map.png)",
-          "## Contact sheet", "## Codes", "| 31 |", "## Speaker contexts", "perplexity"})
+         {"# Codebook report", "## Usage", "![usage](usage.png)", "## VQ round trip", "| rot x |",
+          "## Map", "![map](map.png)", "## Contact sheet", "## Codes", "| 31 |",
+          "## Speaker contexts", "perplexity"})
         EXPECT_NE(md.str().find(part), std::string::npos) << part;
     // Without data: still a report, saying so.
     auto bare = buildAtlas(*t.bundle, face, nullptr);
@@ -327,6 +329,49 @@ TEST(Inspect, ReportIsWrittenWithAllItsParts) {
     auto bad = writeInspectReport(*bare, {}, "/proc/nope/inspect");
     ASSERT_FALSE(bad.ok());
     EXPECT_NE(bad.error().message.find("/proc/nope"), std::string::npos);
+}
+
+// The VQ round trip against statistics computed here from the split and the decoded tokens.
+TEST(Inspect, VqRoundTripComparesEveryChannel) {
+    const Tiny& t = tiny();
+    auto tokens = encodeListenerSplit(*t.bundle, t.split);
+    ASSERT_TRUE(tokens.ok());
+    auto r = vqRoundTrip(*t.bundle, t.split, *tokens);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_EQ(r->sequences, 16);
+    EXPECT_EQ(r->framesPerSequence, int((*tokens)[0].size()) * 8);
+    ASSERT_EQ(r->channels.size(), size_t(kMotionDims));
+    auto decoded = decodeTokenBatch(*t.bundle, *tokens);
+    ASSERT_TRUE(decoded.ok());
+    for (const int c : {0, 17, 50, 55}) {
+        double sumIn = 0, sumIn2 = 0, sumOut = 0, sumOut2 = 0, sumInOut = 0, absErr = 0;
+        const double n = 16.0 * r->framesPerSequence;
+        for (int i = 0; i < 16; ++i)
+            for (int f = 0; f < r->framesPerSequence; ++f) {
+                const double a = t.split.listener[(size_t(i) * 64 + size_t(f)) * 56 + size_t(c)];
+                const double b = (*decoded)[size_t(i)].data()(f, c);
+                sumIn += a, sumIn2 += a * a, sumOut += b, sumOut2 += b * b, sumInOut += a * b;
+                absErr += std::abs(a - b);
+            }
+        const double varIn = sumIn2 / n - std::pow(sumIn / n, 2);
+        const double varOut = sumOut2 / n - std::pow(sumOut / n, 2);
+        const double cov = sumInOut / n - sumIn / n * sumOut / n;
+        const ChannelRoundTrip& ch = r->channels[size_t(c)];
+        EXPECT_EQ(ch.channel, c);
+        EXPECT_NEAR(ch.inputStd, std::sqrt(varIn), 1e-6);
+        EXPECT_NEAR(ch.decodedStd, std::sqrt(std::max(0.0, varOut)), 1e-5);
+        EXPECT_NEAR(ch.correlation, cov / std::sqrt(varIn * varOut), 1e-4);
+        EXPECT_NEAR(ch.meanAbsError, absErr / n, 1e-6);
+    }
+    EXPECT_EQ(motionChannelName(1), "exp 1");
+    EXPECT_EQ(motionChannelName(50), "rot x");
+    EXPECT_EQ(motionChannelName(55), "jaw z");
+    // Tokens of another split are refused, naming the mismatch.
+    std::vector<std::vector<int>> fewer(tokens->begin(), tokens->begin() + 3);
+    auto bad = vqRoundTrip(*t.bundle, t.split, fewer);
+    ASSERT_FALSE(bad.ok());
+    EXPECT_EQ(bad.error().code, ErrorCode::InvalidArgument);
+    EXPECT_NE(bad.error().message.find("3 token rows"), std::string::npos);
 }
 
 TEST(Inspect, CanvasDrawsText) {

@@ -45,6 +45,14 @@ TEST(ModelConfig, JsonRoundTripAndErrors) {
     auto heads = ModelConfig::fromJson(Json{{"vq", {{"heads", 3}}}}, "h.json");
     ASSERT_FALSE(heads.ok());
     EXPECT_NE(heads.error().message.find("divisible"), std::string::npos);
+    auto l2 = ModelConfig::fromJson(Json{{"vq", {{"l2_weight", 0.5}}}}, "l2.json");
+    ASSERT_TRUE(l2.ok());
+    EXPECT_EQ(l2->vq.l2Weight, 0.5);
+    EXPECT_EQ(ModelConfig::studio().vq.l2Weight, 1.0);
+    EXPECT_EQ(ModelConfig::reference().vq.l2Weight, 0.0);  // the reference's L1 only
+    auto negative = ModelConfig::fromJson(Json{{"vq", {{"l2_weight", -1.0}}}}, "n.json");
+    ASSERT_FALSE(negative.ok());
+    EXPECT_NE(negative.error().message.find("n.json.vq.l2_weight"), std::string::npos);
     EXPECT_FALSE(ModelConfig::load("no-such-config.json").ok());
 }
 

@@ -429,8 +429,11 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
                 optimizer, noamRate(config.train.vqPeakLr, config.train.vqWarmupSteps, step + 1));
             const torch::Tensor x = gatherCrops(data.listener, seq, start, span);
             const nn::VqOutput out = state.vq(x);
-            const torch::Tensor loss =
+            torch::Tensor loss =
                 nn::motionL1Loss(out.reconstruction, x, lossWeights) + out.quantLoss;
+            if (config.vq.l2Weight > 0)
+                loss = loss +
+                       config.vq.l2Weight * nn::motionL2Loss(out.reconstruction, x, lossWeights);
             nn::clearGradients(optimizer);
             loss.backward();
             optimizer.step();

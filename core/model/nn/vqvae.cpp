@@ -141,6 +141,16 @@ torch::Tensor motionL1Loss(const torch::Tensor& prediction, const torch::Tensor&
            diff.slice(2, 53, 56).mean();
 }
 
+torch::Tensor motionL2Loss(const torch::Tensor& prediction, const torch::Tensor& target,
+                           const torch::Tensor& weights) {
+    torch::Tensor diff = prediction - target;
+    if (weights.defined())
+        diff = diff * weights;
+    diff = diff.pow(2);
+    return diff.slice(2, 0, 50).mean() + diff.slice(2, 50, 53).mean() +
+           diff.slice(2, 53, 56).mean();
+}
+
 torch::Tensor rawScaleWeights(const Eigen::VectorXf& std) {
     torch::Tensor w = torch::ones({kMotionChannels});
     const int groups[][2] = {{0, 50}, {50, 53}, {53, 56}};

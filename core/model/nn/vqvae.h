@@ -96,6 +96,10 @@ torch::Tensor motionL1Loss(const torch::Tensor& prediction, const torch::Tensor&
 
 // Column weights that make a normalised-space error count as in raw units, rescaled so that each
 // group (expression, rotation, jaw) averages 1: w_d = std_d / mean(std over d's group).
+// The same groups with the squared error (weights scale the error before squaring).
+torch::Tensor motionL2Loss(const torch::Tensor& prediction, const torch::Tensor& target,
+                           const torch::Tensor& weights = {});
+
 torch::Tensor rawScaleWeights(const Eigen::VectorXf& std);
 
 }  // namespace ls::nn
