@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "core/model/generator.h"
@@ -80,19 +81,36 @@ TEST(Generator, DeterministicForTheSameInputsAndSeeds) {
 TEST(Generator, ResampleMatchesAFullRederivationAndKeepsPins) {
     const Clip c = clip(400, 2);
     Generator g = make(c, 3);
+    // Broad sampling: on this made-up clip the trained model is confident enough that its
+    // nucleus at top-p 0.9 holds a single code in most windows, and those never resample.
+    const SamplingParams broad{1.5, 1.0};
+    g.setSampling(0, g.windowCount(), broad);
     const std::vector<int> before = codes(g);
     g.setPinned(20, true);
+    // The window before the pin whose distribution is flattest: a trained model's nucleus can
+    // hold a single code for some windows, and resampling those never changes them.
+    int k = 5;
+    float flattest = 2.0f;
+    for (int w = 5; w < 18; ++w) {
+        const std::vector<float> p = g.distribution(w);
+        const float top = *std::max_element(p.begin(), p.end());
+        if (top < flattest) {
+            flattest = top;
+            k = w;
+        }
+    }
     std::vector<int> changed;
-    int k = 10;
-    for (int attempt = 0; attempt < 20 && changed.empty(); ++attempt)
+    for (int attempt = 0; attempt < 50 && changed.empty(); ++attempt)
         changed = g.resample(k);
-    ASSERT_FALSE(changed.empty()) << "resampling never changed window 10";
+    ASSERT_FALSE(changed.empty()) << "resampling never changed window " << k << " (top p "
+                                  << flattest << ")";
     EXPECT_EQ(g.tokens()[20].code, before[20]) << "a pinned window changed";
     for (int w = 0; w < k; ++w)
         EXPECT_EQ(g.tokens()[size_t(w)].code, before[size_t(w)]) << "window " << w;
     // Early stopping must give exactly what re-deriving everything from the same seeds gives.
     auto fresh = Generator::create(testModel(), c.mel, &c.speaker, 3);
     ASSERT_TRUE(fresh.ok());
+    fresh->setSampling(0, fresh->windowCount(), broad);
     for (int w = 0; w < g.windowCount(); ++w) {
         TokenEntry e = g.tokens()[size_t(w)];
         e.code = -1;
