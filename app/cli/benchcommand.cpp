@@ -82,6 +82,8 @@ void addBenchCommand(CLI::App& app, int& exitCode) {
         "--cpu-time", o->cpuTime,
         "Time with process CPU time, not the wall clock (a busy machine; use --threads 1)");
     cmd->callback([o, &exitCode]() {
+        std::printf("malloc: %s (core/base/memorytuning.h)\n",
+                    tuneAllocator() ? "keeps freed memory for reuse" : "glibc defaults");
         for (const std::string& name : o->configs) {
             auto config = ModelConfig::load(name);
             if (!config.ok()) {
@@ -103,8 +105,6 @@ void addBenchCommand(CLI::App& app, int& exitCode) {
             }
             if (o->cpuTime)
                 std::printf("\n(timings are process CPU time)\n");
-            std::printf("\nmalloc: %s (core/base/memorytuning.h)\n",
-                        tuneAllocator() ? "keeps freed memory for reuse" : "glibc defaults");
             print(runModelBenchmark(*config, o->threads, o->quick, trained, o->cpuTime), true);
         }
     });

@@ -4,4 +4,4 @@
 ls_add_core_library(inspect
   SOURCES codesummary.cpp codeusage.cpp codemap.cpp speakercontext.cpp clipdistribution.cpp
           plotcanvas.cpp inspectreport.cpp vqroundtrip.cpp
-  PUBLIC_LIBS ls_model ls_face ls_render ls_motion ls_base Eigen3::Eigen)
+  PUBLIC_LIBS ls_model ls_face ls_render ls_metrics ls_motion ls_base Eigen3::Eigen)

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/metrics/synchrony.h"
 #include "core/model/codebook.h"
 #include "core/model/modelconfig.h"
 #include "core/motion/motionsequence.h"
@@ -39,36 +40,33 @@ Result<VqRoundTrip> vqRoundTrip(const ModelBundle& bundle, const L2LSplit& split
     r.sequences = split.count;
     r.framesPerSequence = frames;
     r.channels.resize(kMotionDims);
+    const size_t n = size_t(split.count) * size_t(frames);
+    auto stddev = [n](const std::vector<double>& x) {
+        double mean = 0, var = 0;
+        for (double v : x)
+            mean += v;
+        mean /= double(n);
+        for (double v : x)
+            var += (v - mean) * (v - mean);
+        return std::sqrt(var / double(n));
+    };
+    std::vector<double> input(n), output(n);
     for (int c = 0; c < kMotionDims; ++c) {
-        // Two passes in double: means, then moments.
-        double sumIn = 0, sumOut = 0;
-        const double n = double(split.count) * frames;
-        auto input = [&](int i, int t) {
-            return double(split.listener[(size_t(i) * split.frames + t) * kMotionDims + c]);
-        };
+        double absErr = 0;
         for (int i = 0; i < split.count; ++i) {
             for (int t = 0; t < frames; ++t) {
-                sumIn += input(i, t);
-                sumOut += decoded[size_t(i)].data()(t, c);
-            }
-        }
-        const double meanIn = sumIn / n, meanOut = sumOut / n;
-        double varIn = 0, varOut = 0, cov = 0, absErr = 0;
-        for (int i = 0; i < split.count; ++i) {
-            for (int t = 0; t < frames; ++t) {
-                const double a = input(i, t), b = decoded[size_t(i)].data()(t, c);
-                varIn += (a - meanIn) * (a - meanIn);
-                varOut += (b - meanOut) * (b - meanOut);
-                cov += (a - meanIn) * (b - meanOut);
-                absErr += std::abs(a - b);
+                const size_t at = size_t(i) * size_t(frames) + size_t(t);
+                input[at] = split.listener[(size_t(i) * split.frames + t) * kMotionDims + c];
+                output[at] = decoded[size_t(i)].data()(t, c);
+                absErr += std::abs(input[at] - output[at]);
             }
         }
         ChannelRoundTrip& ch = r.channels[size_t(c)];
         ch.channel = c;
-        ch.inputStd = std::sqrt(varIn / n);
-        ch.decodedStd = std::sqrt(varOut / n);
-        ch.correlation = varIn > 0 && varOut > 0 ? cov / std::sqrt(varIn * varOut) : 0.0;
-        ch.meanAbsError = absErr / n;
+        ch.inputStd = stddev(input);
+        ch.decodedStd = stddev(output);
+        ch.correlation = pearson(input, output);
+        ch.meanAbsError = absErr / double(n);
     }
     return r;
 }

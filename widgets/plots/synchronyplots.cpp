@@ -180,10 +180,7 @@ SynchronyPlots::TimePlot SynchronyPlots::makePlot(const QString& title, const QS
 
     plot.playhead = new QWidget(plot.view->viewport());
     plot.playhead->setAttribute(Qt::WA_TransparentForMouseEvents);
-    plot.playhead->setAutoFillBackground(true);
-    QPalette overlay = plot.playhead->palette();
-    overlay.setColor(QPalette::Window, palette().color(QPalette::Highlight));
-    plot.playhead->setPalette(overlay);
+    plot.playhead->setAutoFillBackground(true);  // in the accent colour: applyPalette
     plot.playhead->hide();
     plot.view->viewport()->installEventFilter(this);
     QChart* chart = plot.chart;

@@ -155,11 +155,13 @@ ModelBenchmark runModelBenchmark(const ModelConfig& config, int threads, bool qu
         // As the trainer does it (nn/trainer.cpp).
         nn::FusedAdamW vqOpt(s.vq->parameters(), torch::optim::AdamWOptions(1e-4));
         const torch::Tensor x = torch::randn({batch, config.vq.spanFrames, 56});
+        const torch::Tensor lossWeights =
+            config.vq.rawScaleLoss ? nn::rawScaleWeights(s.listenerStats.std) : torch::Tensor();
         std::vector<double> forward, backward, update;
         const double vqMs = medianMs(steps, [&] {
             const double t0 = nowMs();
             const nn::VqOutput out = s.vq(x);
-            const torch::Tensor loss = nn::motionL1Loss(out.reconstruction, x) + out.quantLoss;
+            const torch::Tensor loss = nn::vqTrainingLoss(config.vq, out, x, lossWeights);
             const double t1 = nowMs();
             nn::clearGradients(vqOpt);
             loss.backward();

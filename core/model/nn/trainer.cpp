@@ -429,11 +429,7 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
                 optimizer, noamRate(config.train.vqPeakLr, config.train.vqWarmupSteps, step + 1));
             const torch::Tensor x = gatherCrops(data.listener, seq, start, span);
             const nn::VqOutput out = state.vq(x);
-            torch::Tensor loss =
-                nn::motionL1Loss(out.reconstruction, x, lossWeights) + out.quantLoss;
-            if (config.vq.l2Weight > 0)
-                loss = loss +
-                       config.vq.l2Weight * nn::motionL2Loss(out.reconstruction, x, lossWeights);
+            const torch::Tensor loss = nn::vqTrainingLoss(config.vq, out, x, lossWeights);
             nn::clearGradients(optimizer);
             loss.backward();
             optimizer.step();

@@ -132,13 +132,20 @@ torch::Tensor VqVaeImpl::decodeIndices(const torch::Tensor& indices) {
     return m_decoder(m_quantizer->lookup(indices));
 }
 
+namespace {
+// The sum of the expression, rotation and jaw groups' means of a [B, T, 56] error.
+torch::Tensor groupMeans(const torch::Tensor& error) {
+    return error.slice(2, 0, 50).mean() + error.slice(2, 50, 53).mean() +
+           error.slice(2, 53, 56).mean();
+}
+}  // namespace
+
 torch::Tensor motionL1Loss(const torch::Tensor& prediction, const torch::Tensor& target,
                            const torch::Tensor& weights) {
     torch::Tensor diff = (prediction - target).abs();
     if (weights.defined())
         diff = diff * weights;
-    return diff.slice(2, 0, 50).mean() + diff.slice(2, 50, 53).mean() +
-           diff.slice(2, 53, 56).mean();
+    return groupMeans(diff);
 }
 
 torch::Tensor motionL2Loss(const torch::Tensor& prediction, const torch::Tensor& target,
@@ -146,9 +153,15 @@ torch::Tensor motionL2Loss(const torch::Tensor& prediction, const torch::Tensor&
     torch::Tensor diff = prediction - target;
     if (weights.defined())
         diff = diff * weights;
-    diff = diff.pow(2);
-    return diff.slice(2, 0, 50).mean() + diff.slice(2, 50, 53).mean() +
-           diff.slice(2, 53, 56).mean();
+    return groupMeans(diff.pow(2));
+}
+
+torch::Tensor vqTrainingLoss(const VqVaeConfig& config, const VqOutput& out,
+                             const torch::Tensor& target, const torch::Tensor& weights) {
+    torch::Tensor loss = motionL1Loss(out.reconstruction, target, weights) + out.quantLoss;
+    if (config.l2Weight > 0)
+        loss = loss + config.l2Weight * motionL2Loss(out.reconstruction, target, weights);
+    return loss;
 }
 
 torch::Tensor rawScaleWeights(const Eigen::VectorXf& std) {

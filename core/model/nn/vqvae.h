@@ -94,12 +94,17 @@ TORCH_MODULE(VqVae);
 torch::Tensor motionL1Loss(const torch::Tensor& prediction, const torch::Tensor& target,
                            const torch::Tensor& weights = {});
 
-// Column weights that make a normalised-space error count as in raw units, rescaled so that each
-// group (expression, rotation, jaw) averages 1: w_d = std_d / mean(std over d's group).
 // The same groups with the squared error (weights scale the error before squaring).
 torch::Tensor motionL2Loss(const torch::Tensor& prediction, const torch::Tensor& target,
                            const torch::Tensor& weights = {});
 
+// Stage 1's training loss for `config`: the L1 above, plus l2Weight x the squared error when
+// set, plus the quantiser's loss; `weights` as for motionL1Loss (rawScaleWeights or none).
+torch::Tensor vqTrainingLoss(const VqVaeConfig& config, const VqOutput& out,
+                             const torch::Tensor& target, const torch::Tensor& weights);
+
+// Column weights that make a normalised-space error count as in raw units, rescaled so that each
+// group (expression, rotation, jaw) averages 1: w_d = std_d / mean(std over d's group).
 torch::Tensor rawScaleWeights(const Eigen::VectorXf& std);
 
 }  // namespace ls::nn
