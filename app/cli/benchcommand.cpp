@@ -51,7 +51,8 @@ void print(const ModelBenchmark& b, bool reference) {
                 b.vqTrainForwardMs, b.vqTrainBackwardMs, b.vqTrainOptimizerMs);
     row("predictor training, batch 32", b.predictorTrainSequencesPerSecond, "seq/s",
         kRefPredictorTrain, false);
-    row("float32 matrix product, 2048^3", b.gemmGflops, "GFLOP/s", 0, false);
+    row("float32 matrix product, 2048^3 (libtorch)", b.gemmGflops, "GFLOP/s", 0, false);
+    row("  the same, the model's (oneDNN)", b.denseGflops, "GFLOP/s", 0, false);
     row("peak RSS so far", b.peakRssMiB, "MiB", 0, true);
 }
 

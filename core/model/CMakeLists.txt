@@ -1,12 +1,17 @@
 find_package(Torch REQUIRED)
-# CBLAS (Debian's libblas3 interface, OpenBLAS behind it) for nn::batchedMatmul.
-find_package(BLAS REQUIRED)
+# oneDNN (libdnnl-dev; libtorch's own CPU backend library) for the model's matrix products
+# (nn::sgemm: nn::dense, nn::batchedMatmul, attention and the predictor step).
+find_path(DNNL_INCLUDE_DIR oneapi/dnnl/dnnl.h REQUIRED)
+find_library(DNNL_LIBRARY dnnl REQUIRED)
+# OpenMP, libtorch's thread pool: at::parallel_for in our own code is parallel only when it is
+# compiled with OpenMP (ATen/ParallelOpenMP.h); without it, it runs the whole range inline.
+find_package(OpenMP REQUIRED)
 # Public headers (core/model/*.h) are torch-free; torch lives in core/model/nn/ and is linked
 # PRIVATE so that nothing above this layer compiles against it.
 ls_add_core_library(model
   SOURCES modelconfig.cpp nn/layers.cpp nn/vqvae.cpp nn/predictor.cpp nn/modelbundle.cpp nn/trainer.cpp nn/adamw.cpp nn/generator.cpp nn/benchmark.cpp nn/codebook.cpp
   PUBLIC_LIBS ls_motion ls_audio
-  PRIVATE_LIBS torch ${BLAS_LIBRARIES})
+  PRIVATE_LIBS torch ${DNNL_LIBRARY} OpenMP::OpenMP_CXX)
 
 # The commit a model is trained from goes into its provenance; refreshed on every build.
 add_custom_target(ls_git_commit
@@ -14,6 +19,8 @@ add_custom_target(ls_git_commit
           -P ${PROJECT_SOURCE_DIR}/cmake/GitCommit.cmake
   BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/lsgitcommit.h)
 add_dependencies(ls_model ls_git_commit)
-target_include_directories(ls_model PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-# The fused optimiser loop vectorises only without errno-setting sqrt.
-set_source_files_properties(nn/adamw.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
+target_include_directories(ls_model PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated ${DNNL_INCLUDE_DIR})
+# The fused optimiser loop vectorises only without errno-setting sqrt; compiled without OpenMP
+# it runs 3x faster (12 vs 25-44 ms per reference VQ-VAE step, serial or parallel: the loop is
+# memory-bound, and GCC's OpenMP outlining costs it its vectorisation).
+set_source_files_properties(nn/adamw.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-openmp")

@@ -35,7 +35,8 @@ struct ModelBenchmark {
     // Training throughput at batch 32.
     double vqTrainSequencesPerSecond = 0, predictorTrainSequencesPerSecond = 0;
     double vqTrainForwardMs = 0, vqTrainBackwardMs = 0, vqTrainOptimizerMs = 0;  // one VQ step
-    double gemmGflops = 0;  // a large float32 matrix product on this machine, for scale
+    double gemmGflops = 0;   // a large float32 matrix product (libtorch, OpenBLAS), for scale
+    double denseGflops = 0;  // the same through the model's nn::dense (oneDNN)
     double peakRssMiB = 0;
     std::string
         generationModel;  // the bundle id used for generation/resample ("untrained" if none)

@@ -224,5 +224,8 @@ TEST(Generator, HandEditsMatchAFullRederivation) {
             fresh->restoreWindow(w, g.tokens()[size_t(w)]);
         ASSERT_TRUE(fresh->generate().ok());
         EXPECT_EQ(codes(*fresh), codes(g)) << "edit at window " << k;
+        // Bit-identical motion: an edit re-decodes its spans' blocks alone, the fresh generator
+        // decodes every block at once, in parallel.
+        EXPECT_TRUE(fresh->motion().data() == g.motion().data()) << "edit at window " << k;
     }
 }

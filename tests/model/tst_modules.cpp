@@ -82,9 +82,12 @@ TEST(Modules, PredictorShapesForEveryVariant) {
 }
 
 TEST(Modules, PredictorStepperMatchesTheModule) {
-    for (int layers : {1, 3}) {
-        ModelConfig c = ModelConfig::studio();
-        c.predictor.fusionLayers = layers;
+    // The studio configuration with one and three layers, and the reference one (5 layers,
+    // 10 heads, FFN narrower than the width).
+    for (int layers : {1, 3, 0}) {
+        ModelConfig c = layers > 0 ? ModelConfig::studio() : ModelConfig::reference();
+        if (layers > 0)
+            c.predictor.fusionLayers = layers;
         nn::Predictor predictor(c.predictor, c.vq.codebookSize);
         predictor->eval();
         torch::NoGradGuard noGrad;
@@ -150,4 +153,88 @@ TEST(Modules, BatchedMatmulMatchesTorchMatmulAndItsGradients) {
     const torch::Tensor ad = torch::randn({2, 3, 4}, torch::kDouble),
                         bd = torch::randn({2, 4, 5}, torch::kDouble);
     EXPECT_TRUE(torch::equal(ls::nn::batchedMatmul(ad, bd, false), torch::matmul(ad, bd)));
+}
+
+TEST(Modules, DenseMatchesTorchLinearAndItsGradients) {
+    torch::manual_seed(4);
+    // Shapes: a row, a batch of sequences, a non-contiguous input, no bias.
+    struct Case {
+        std::vector<int64_t> x;
+        int64_t out;
+        bool bias, transposed;
+    };
+    for (const Case& c : std::vector<Case>{{{1, 7}, 5, true, false},
+                                           {{3, 40, 56}, 400, true, false},
+                                           {{2, 33, 9}, 17, true, true},
+                                           {{64, 256}, 200, false, false}}) {
+        std::vector<int64_t> shape = c.x;
+        if (c.transposed)
+            std::swap(shape[shape.size() - 2], shape[shape.size() - 1]);
+        torch::Tensor x0 = torch::randn(shape);
+        if (c.transposed)
+            x0 = x0.transpose(-2, -1);
+        x0.requires_grad_(true);
+        const int64_t in = c.x.back();
+        const torch::Tensor w0 = torch::randn({c.out, in}).requires_grad_(true);
+        const torch::Tensor b0 =
+            c.bias ? torch::randn({c.out}).requires_grad_(true) : torch::Tensor();
+        const torch::Tensor x1 = x0.detach().clone().requires_grad_(true);
+        const torch::Tensor w1 = w0.detach().clone().requires_grad_(true);
+        const torch::Tensor b1 =
+            c.bias ? b0.detach().clone().requires_grad_(true) : torch::Tensor();
+        const torch::Tensor out = ls::nn::dense(x0, w0, b0);
+        const torch::Tensor expected = torch::nn::functional::linear(x1, w1, b1);
+        ASSERT_EQ(out.sizes(), expected.sizes());
+        EXPECT_TRUE(torch::allclose(out, expected, 1e-4, 1e-4));
+        const torch::Tensor g = torch::randn_like(expected);
+        (out * g).sum().backward();
+        (expected * g).sum().backward();
+        EXPECT_TRUE(torch::allclose(x0.grad(), x1.grad(), 1e-4, 1e-4));
+        EXPECT_TRUE(torch::allclose(w0.grad(), w1.grad(), 1e-4, 1e-4));
+        if (c.bias) {
+            EXPECT_TRUE(torch::allclose(b0.grad(), b1.grad(), 1e-4, 1e-4));
+        }
+    }
+    // Without gradients (inference) the same values; float64 takes libtorch's linear.
+    {
+        c10::InferenceMode inference;
+        const torch::Tensor x = torch::randn({5, 8}), w = torch::randn({3, 8}),
+                            b = torch::randn({3});
+        EXPECT_TRUE(torch::allclose(ls::nn::dense(x, w, b), torch::nn::functional::linear(x, w, b),
+                                    1e-5, 1e-5));
+        // One row, twice: the result never aliases (and so never changes) the bias.
+        const torch::Tensor row = torch::randn({1, 8}), bias = b.clone();
+        ls::nn::dense(row, w, b);
+        EXPECT_TRUE(torch::equal(b, bias));
+        EXPECT_TRUE(torch::allclose(ls::nn::dense(row, w, b),
+                                    torch::nn::functional::linear(row, w, b), 1e-5, 1e-5));
+    }
+    const torch::Tensor xd = torch::randn({2, 4}, torch::kDouble),
+                        wd = torch::randn({3, 4}, torch::kDouble);
+    EXPECT_TRUE(torch::equal(ls::nn::dense(xd, wd), torch::nn::functional::linear(xd, wd)));
+    // An empty batch gives an empty result.
+    EXPECT_EQ(ls::nn::dense(torch::randn({0, 8}), torch::randn({3, 8})).sizes(),
+              (std::vector<int64_t>{0, 3}));
+}
+
+TEST(Modules, AttentionWithoutGradientsMatchesTheAutogradPath) {
+    torch::manual_seed(5);
+    ls::nn::Attention attention(40, 4);
+    const torch::Tensor query = torch::randn({3, 7, 40}), context = torch::randn({3, 9, 40});
+    torch::Tensor mask = torch::zeros({3, 9}, torch::kBool);
+    mask[1][0] = true;
+    mask[2][8] = true;
+    for (const bool masked : {false, true}) {
+        const torch::Tensor keyMask = masked ? mask : torch::Tensor();
+        const torch::Tensor withGradients =
+            attention(query, context, keyMask);  // weights need grads
+        ASSERT_TRUE(withGradients.requires_grad());
+        torch::Tensor inPlace;
+        {
+            c10::InferenceMode inference;
+            inPlace = attention(query, context, keyMask);
+        }
+        ASSERT_EQ(inPlace.sizes(), withGradients.sizes());
+        EXPECT_TRUE(torch::allclose(inPlace, withGradients.detach(), 1e-5, 1e-5));
+    }
 }

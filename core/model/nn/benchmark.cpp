@@ -202,8 +202,12 @@ ModelBenchmark runModelBenchmark(const ModelConfig& config, int threads, bool qu
     {
         // What this machine's matrix products reach (2048^3 float32, the thread count above).
         const torch::Tensor a = torch::randn({2048, 2048}), b = torch::randn({2048, 2048});
+        const double flop = 2.0 * 2048.0 * 2048.0 * 2048.0;
         const double ms = medianMs(quick ? 1 : 5, [&] { (void)torch::mm(a, b); });
-        r.gemmGflops = 2.0 * 2048.0 * 2048.0 * 2048.0 / (ms * 1e6);
+        r.gemmGflops = flop / (ms * 1e6);
+        // The model's own products (nn::dense, nn::sgemm through oneDNN).
+        const double denseMs = medianMs(quick ? 1 : 5, [&] { (void)nn::dense(a, b); });
+        r.denseGflops = flop / (denseMs * 1e6);
     }
     r.peakRssMiB = peakRssMiB();
     return r;

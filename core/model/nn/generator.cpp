@@ -1,5 +1,7 @@
 #include "core/model/generator.h"
 
+#include <ATen/Parallel.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -10,7 +12,7 @@
 namespace ls {
 
 namespace {
-constexpr size_t kDecodeBlock = 8;      // spans per decoder batch (see decodeDirtySpans)
+constexpr size_t kDecodeBlock = 4;     // spans per decoder batch (see decodeDirtySpans)
 constexpr int64_t kEncodeChunk = 128;  // windows per batched speaker-encoder call
 constexpr uint64_t kResampleSalt = 0x7f4a7c159e3779b9ull;
 constexpr int kMaxStepPast = 64;  // past windows the stepper's index buffer holds
@@ -195,7 +197,10 @@ struct Generator::Impl {
     // Spans are decoded in fixed blocks of kDecodeBlock consecutive spans: a dirty span decodes
     // its whole block. A span's batch is then always the same, so its bits never depend on
     // which other spans an edit happened to touch (batched GEMMs round differently by batch
-    // size), and undo, redo and reopened projects give bit-identical motion.
+    // size), and undo, redo and reopened projects give bit-identical motion. The block size
+    // trades an edit's latency (one block, on one thread) against the whole clip's decoding
+    // (larger batches use the cores better): 4 spans (reference config, 60 s clip: edits
+    // ~17 ms, whole clip ~150 ms; 8 spans: ~28 ms and ~130 ms; docs/model.md).
     void decodeDirtySpans() {
         const size_t count = spanStarts.size();
         std::vector<size_t> dirty;
@@ -210,23 +215,37 @@ struct Generator::Impl {
         }
         if (dirty.empty())
             return;
-        c10::InferenceMode inference;
         const auto start = Clock::now();
-        for (size_t first = 0; first < dirty.size(); first += kDecodeBlock) {
-            const size_t n = std::min(dirty.size() - first, kDecodeBlock);
-            torch::Tensor idx = torch::zeros({int64_t(n), span}, torch::kLong);
-            for (size_t i = 0; i < n; ++i)
-                for (int j = 0; j < span; ++j) {
-                    // Short clips repeat the last window.
-                    const int w = std::min(spanStarts[dirty[first + i]] + j, windows - 1);
-                    idx[int64_t(i)][j] = std::max(entries[size_t(w)].code, 0);
-                }
-            const torch::Tensor out = vq->decodeIndices(idx);  // [n, span*8, 56]
-            for (size_t i = 0; i < n; ++i) {
-                spanMotion[dirty[first + i]] = out[int64_t(i)];
-                spanDirty[dirty[first + i]] = 0;
+        // Blocks decode in parallel, each on one thread (inside the parallel region, oneDNN and
+        // libtorch run single-threaded): blocks are small batches, which two threads split
+        // poorly, and a block's bits stay the same however many blocks an edit dirties. One
+        // block still goes through the region (the range is padded to two), so it too is
+        // decoded single-threaded, with the same bits.
+        const size_t blocks = (dirty.size() + kDecodeBlock - 1) / kDecodeBlock;
+        std::vector<torch::Tensor> decoded(blocks);
+        at::parallel_for(0, int64_t(std::max<size_t>(blocks, 2)), 1, [&](int64_t b0, int64_t b1) {
+            c10::InferenceMode inference;  // thread-local: set on each worker
+            for (int64_t b = b0; b < std::min(b1, int64_t(blocks)); ++b) {
+                const size_t first = size_t(b) * kDecodeBlock;
+                const size_t n = std::min(dirty.size() - first, kDecodeBlock);
+                torch::Tensor idx = torch::zeros({int64_t(n), span}, torch::kLong);
+                int64_t* id = idx.data_ptr<int64_t>();
+                for (size_t i = 0; i < n; ++i)
+                    for (int j = 0; j < span; ++j) {
+                        // Short clips repeat the last window.
+                        const int w = std::min(spanStarts[dirty[first + i]] + j, windows - 1);
+                        id[i * size_t(span) + size_t(j)] = std::max(entries[size_t(w)].code, 0);
+                    }
+                decoded[size_t(b)] = vq->decodeIndices(idx);  // [n, span*8, 56]
             }
-        }
+        });
+        for (size_t b = 0; b < blocks; ++b)
+            for (size_t i = 0;
+                 b * kDecodeBlock + i < std::min(dirty.size(), (b + 1) * kDecodeBlock); ++i) {
+                const size_t s = dirty[b * kDecodeBlock + i];
+                spanMotion[s] = decoded[b][int64_t(i)];
+                spanDirty[s] = 0;
+            }
         profile.decodeMs += msSince(start);
         profile.spansDecoded += int64_t(dirty.size());
     }

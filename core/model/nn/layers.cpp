@@ -1,7 +1,8 @@
 #include "core/model/nn/layers.h"
 
 #include <ATen/Parallel.h>
-#include <cblas.h>
+#include <omp.h>
+#include <oneapi/dnnl/dnnl.h>
 
 #include <cmath>
 
@@ -16,16 +17,15 @@ namespace {
 void gemmBatch(bool transA, bool transB, int64_t count, int64_t rows, int64_t cols, int64_t depth,
                const float* a, const float* b, float* c) {
     const int64_t aSize = rows * depth, bSize = depth * cols, cSize = rows * cols;
-    const int lda = int(transA ? rows : depth), ldb = int(transB ? depth : cols);
-    // Enough work per chunk that splitting it between threads pays (inside, OpenBLAS sees the
-    // parallel region and runs single-threaded).
+    const int64_t lda = transA ? rows : depth, ldb = transB ? depth : cols;
+    // Enough work per chunk that splitting it between threads pays (inside the parallel region,
+    // oneDNN runs single-threaded).
     const int64_t grain =
         std::max<int64_t>(1, (int64_t(1) << 16) / std::max<int64_t>(1, cSize * depth));
     at::parallel_for(0, count, grain, [&](int64_t begin, int64_t end) {
         for (int64_t n = begin; n < end; ++n)
-            cblas_sgemm(CblasRowMajor, transA ? CblasTrans : CblasNoTrans,
-                        transB ? CblasTrans : CblasNoTrans, int(rows), int(cols), int(depth), 1.0f,
-                        a + n * aSize, lda, b + n * bSize, ldb, 0.0f, c + n * cSize, int(cols));
+            sgemm(transA, transB, rows, cols, depth, a + n * aSize, lda, b + n * bSize, ldb, 0.0f,
+                  c + n * cSize, cols);
     });
 }
 
@@ -64,7 +64,135 @@ public:
     }
 };
 
+bool isDenseFloat(const torch::Tensor& t) {
+    return t.defined() && t.scalar_type() == torch::kFloat && t.device().is_cpu() &&
+           t.layout() == torch::kStrided;
+}
+
+// out [rows, out] = x [rows, in] W^T + bias; x, weight contiguous.
+torch::Tensor denseForward(const torch::Tensor& x, const torch::Tensor& weight,
+                           const torch::Tensor& bias) {
+    const int64_t rows = x.size(0), in = x.size(1), out = weight.size(0);
+    // A fresh result (with one row, expand().contiguous() would alias the bias itself).
+    torch::Tensor y = torch::empty({rows, out}, x.options());
+    if (bias.defined())
+        y.copy_(bias.expand({rows, out}));
+    if (rows > 0)
+        sgemm(false, true, rows, out, in, x.data_ptr<float>(), in, weight.data_ptr<float>(), in,
+              bias.defined() ? 1.0f : 0.0f, y.data_ptr<float>(), out);
+    return y;
+}
+
+class Dense : public torch::autograd::Function<Dense> {
+public:
+    static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x,
+                                 const torch::Tensor& weight, const torch::Tensor& bias) {
+        ctx->save_for_backward({x, weight});
+        ctx->saved_data["bias"] = bias.defined();
+        return denseForward(x, weight, bias);
+    }
+
+    static torch::autograd::tensor_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::tensor_list grads) {
+        const auto saved = ctx->get_saved_variables();
+        const torch::Tensor &x = saved[0], &weight = saved[1];
+        const torch::Tensor g = grads[0].contiguous();  // [rows, out]
+        const int64_t rows = x.size(0), in = x.size(1), out = weight.size(0);
+        torch::Tensor gradX, gradWeight, gradBias;
+        if (ctx->needs_input_grad(0)) {  // g W
+            gradX = torch::empty({rows, in}, g.options());
+            if (rows > 0)
+                sgemm(false, false, rows, in, out, g.data_ptr<float>(), out,
+                      weight.data_ptr<float>(), in, 0.0f, gradX.data_ptr<float>(), in);
+        }
+        if (ctx->needs_input_grad(1)) {  // g^T x
+            gradWeight = torch::zeros({out, in}, g.options());
+            if (rows > 0)
+                sgemm(true, false, out, in, rows, g.data_ptr<float>(), out, x.data_ptr<float>(), in,
+                      0.0f, gradWeight.data_ptr<float>(), in);
+        }
+        if (ctx->saved_data["bias"].toBool() && ctx->needs_input_grad(2))
+            gradBias = g.sum(0);
+        return {gradX, gradWeight, gradBias};
+    }
+};
+
+// softmax(q k^T / sqrt(Dh)) v per head without gradients, reading the heads of q [B, Tq, D]
+// and k, v [B, Tk, D] (contiguous) in place and writing them in place into [B, Tq, D]: the
+// head split and merge of the autograd path are four copies per call, which in inference cost
+// more than the products themselves.
+torch::Tensor attendInPlace(const torch::Tensor& q, const torch::Tensor& k, const torch::Tensor& v,
+                            int64_t heads, const torch::Tensor& keyMask) {
+    const int64_t b = q.size(0), tq = q.size(1), tk = k.size(1), d = q.size(2), dh = d / heads;
+    const float scale = float(1.0 / std::sqrt(double(dh)));
+    torch::Tensor scores = torch::empty({b, heads, tq, tk}, q.options());
+    const float *qp = q.data_ptr<float>(), *kp = k.data_ptr<float>(), *vp = v.data_ptr<float>();
+    float* sp = scores.data_ptr<float>();
+    const int64_t grain =
+        std::max<int64_t>(1, (int64_t(1) << 16) / std::max<int64_t>(1, tq * tk * dh));
+    at::parallel_for(0, b * heads, grain, [&](int64_t begin, int64_t end) {
+        for (int64_t i = begin; i < end; ++i) {
+            const int64_t n = i / heads, h = i % heads;
+            sgemm(false, true, tq, tk, dh, qp + n * tq * d + h * dh, d, kp + n * tk * d + h * dh, d,
+                  0.0f, sp + i * tq * tk, tk);
+        }
+    });
+    scores.mul_(scale);
+    if (keyMask.defined())
+        scores.masked_fill_(keyMask.view({b, 1, 1, tk}), -1e9);
+    const torch::Tensor weights = torch::softmax(scores, -1);
+    const float* wp = weights.data_ptr<float>();
+    torch::Tensor out = torch::empty({b, tq, d}, q.options());
+    float* op = out.data_ptr<float>();
+    at::parallel_for(0, b * heads, grain, [&](int64_t begin, int64_t end) {
+        for (int64_t i = begin; i < end; ++i) {
+            const int64_t n = i / heads, h = i % heads;
+            sgemm(false, false, tq, dh, tk, wp + i * tq * tk, tk, vp + n * tk * d + h * dh, d, 0.0f,
+                  op + n * tq * d + h * dh, d);
+        }
+    });
+    return out;
+}
+
 }  // namespace
+
+void sgemm(bool transA, bool transB, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda,
+           const float* b, int64_t ldb, float beta, float* c, int64_t ldc) {
+    const dnnl_status_t status = dnnl_sgemm(transA ? 'T' : 'N', transB ? 'T' : 'N', m, n, k, 1.0f,
+                                            a, lda, b, ldb, beta, c, ldc);
+    TORCH_CHECK(status == dnnl_success, "oneDNN sgemm failed (status ", int(status), ") for ", m,
+                " x ", k, " x ", n);
+}
+
+SingleThreaded::SingleThreaded() : m_threads(omp_get_max_threads()) {
+    omp_set_num_threads(1);
+}
+
+SingleThreaded::~SingleThreaded() {
+    omp_set_num_threads(m_threads);
+}
+
+torch::Tensor dense(const torch::Tensor& x, const torch::Tensor& weight,
+                    const torch::Tensor& bias) {
+    const bool direct = isDenseFloat(x) && isDenseFloat(weight) && weight.dim() == 2 &&
+                        x.dim() >= 1 && x.size(-1) == weight.size(1) &&
+                        (!bias.defined() ||
+                         (isDenseFloat(bias) && bias.dim() == 1 && bias.size(0) == weight.size(0)));
+    if (!direct)
+        return F::linear(x, weight, bias);
+    std::vector<int64_t> shape = x.sizes().vec();
+    shape.back() = weight.size(0);
+    const torch::Tensor x2 = x.reshape({-1, x.size(-1)}).contiguous();
+    const torch::Tensor w = weight.contiguous();
+    const bool grad =
+        torch::GradMode::is_enabled() &&
+        (x.requires_grad() || weight.requires_grad() || (bias.defined() && bias.requires_grad()));
+    // (autograd functions take no undefined inputs: a bias-free layer with gradients gets zeros)
+    const torch::Tensor y =
+        grad ? Dense::apply(x2, w, bias.defined() ? bias : torch::zeros({w.size(0)}, w.options()))
+             : denseForward(x2, w, bias);
+    return y.view(shape);
+}
 
 torch::Tensor batchedMatmul(const torch::Tensor& a, const torch::Tensor& b, bool transposeB) {
     const bool direct = a.dim() == 3 && b.dim() == 3 && a.scalar_type() == torch::kFloat &&
@@ -91,21 +219,29 @@ torch::Tensor AttentionImpl::forward(const torch::Tensor& query, const torch::Te
     auto split = [&](const torch::Tensor& x, int64_t t) {
         return x.view({b, t, m_heads, dh}).transpose(1, 2);  // [B, H, T, Dh]
     };
+    const bool grad = torch::GradMode::is_enabled() &&
+                      (query.requires_grad() || context.requires_grad() ||
+                       m_q->weight.requires_grad() || m_out->weight.requires_grad());
+    if (!grad && query.scalar_type() == torch::kFloat && query.device().is_cpu() &&
+        dh * m_heads == d)
+        return dense(m_out,
+                     attendInPlace(dense(m_q, query).contiguous(), dense(m_k, context).contiguous(),
+                                   dense(m_v, context).contiguous(), m_heads, keyMask));
     torch::Tensor q, k, v;
     if (is_training() && query.is_same(context)) {
         // Self-attention in training: one product with the three weights stacked (fewer, larger
         // matrix products forward and backward; the same values).
         const std::vector<torch::Tensor> qkv =
-            F::linear(query, torch::cat({m_q->weight, m_k->weight, m_v->weight}, 0),
-                      torch::cat({m_q->bias, m_k->bias, m_v->bias}, 0))
+            dense(query, torch::cat({m_q->weight, m_k->weight, m_v->weight}, 0),
+                  torch::cat({m_q->bias, m_k->bias, m_v->bias}, 0))
                 .chunk(3, -1);
         q = split(qkv[0], tq);
         k = split(qkv[1], tk);
         v = split(qkv[2], tk);
     } else {
-        q = split(m_q(query), tq);
-        k = split(m_k(context), tk);
-        v = split(m_v(context), tk);
+        q = split(dense(m_q, query), tq);
+        k = split(dense(m_k, context), tk);
+        v = split(dense(m_v, context), tk);
     }
     // Batched over (B, H): [BH, Tq, Dh] x [BH, Tk, Dh]^T.
     torch::Tensor scores =
@@ -117,7 +253,7 @@ torch::Tensor AttentionImpl::forward(const torch::Tensor& query, const torch::Te
     const torch::Tensor weights = torch::softmax(scores, -1).view({b * m_heads, tq, tk});
     const torch::Tensor attended =
         batchedMatmul(weights, v.reshape({b * m_heads, tk, dh}), false).view({b, m_heads, tq, dh});
-    return m_out(attended.transpose(1, 2).reshape({b, tq, d}));
+    return dense(m_out, attended.transpose(1, 2).reshape({b, tq, d}));
 }
 
 TransformerLayerImpl::TransformerLayerImpl(int64_t dim, int64_t heads, int64_t ffn, double dropout)
@@ -136,7 +272,7 @@ torch::Tensor TransformerLayerImpl::forward(const torch::Tensor& x, const torch:
     if (drop)
         a = torch::dropout(a, m_dropout, true);
     torch::Tensor y = x + a;
-    torch::Tensor f = m_ff2(F::gelu(m_ff1(m_norm2(y))));
+    torch::Tensor f = dense(m_ff2, F::gelu(dense(m_ff1, m_norm2(y))));
     if (drop)
         f = torch::dropout(f, m_dropout, true);
     return y + f;
@@ -155,7 +291,7 @@ CrossModalLayerImpl::CrossModalLayerImpl(int64_t dim, int64_t heads, int64_t ffn
 
 torch::Tensor CrossModalLayerImpl::forward(const torch::Tensor& query, const torch::Tensor& x) {
     torch::Tensor y = x + m_attention(m_normQuery(query), m_normContext(x));
-    return y + m_ff2(F::gelu(m_ff1(m_normFf(y))));
+    return y + dense(m_ff2, F::gelu(dense(m_ff1, m_normFf(y))));
 }
 
 TransformerImpl::TransformerImpl(int64_t layers, int64_t dim, int64_t heads, int64_t ffn,

@@ -17,6 +17,38 @@ class PredictorStepper;
 // and devices fall back to torch::matmul.
 torch::Tensor batchedMatmul(const torch::Tensor& a, const torch::Tensor& b, bool transposeB);
 
+// A linear layer: y = x W^T + b over x's last dimension, with its gradient: x [..., in], weight
+// [out, in], bias [out] (or undefined). The same values as torch::nn::functional::linear (up to
+// float rounding), with the products done by oneDNN's sgemm (see sgemm below). Other dtypes and
+// devices fall back to libtorch's linear.
+torch::Tensor dense(const torch::Tensor& x, const torch::Tensor& weight,
+                    const torch::Tensor& bias = {});
+inline torch::Tensor dense(const torch::nn::Linear& layer, const torch::Tensor& x) {
+    return dense(x, layer->weight, layer->bias);
+}
+
+// Row-major single-precision C = op(A) op(B) + beta C, op(A) m x k, op(B) k x n, through
+// oneDNN (the library libtorch's convolutions use). libtorch 1.13 sends its own products to
+// OpenBLAS, which this machine's environment pins to its AVX2 (Haswell) kernels; oneDNN picks
+// its AVX-512 kernels at run time and runs the model's products about twice as fast
+// (docs/model.md). Threads: OpenMP's, as libtorch's (single-threaded inside a parallel region).
+void sgemm(bool transA, bool transB, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda,
+           const float* b, int64_t ldb, float beta, float* c, int64_t ldc);
+
+// For its scope, oneDNN's products and libtorch's operations on the calling thread run on that
+// thread alone (its OpenMP thread count set to 1, restored on exit): for a chain of tiny
+// products, where waking a second thread for each costs more than it saves.
+class SingleThreaded {
+public:
+    SingleThreaded();
+    ~SingleThreaded();
+    SingleThreaded(const SingleThreaded&) = delete;
+    SingleThreaded& operator=(const SingleThreaded&) = delete;
+
+private:
+    int m_threads;
+};
+
 // Multi-head attention with separate query / key / value projections.
 class AttentionImpl : public torch::nn::Module {
 public:

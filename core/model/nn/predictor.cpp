@@ -2,6 +2,10 @@
 
 #include "core/model/nn/vqvae.h"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 namespace ls::nn {
 
 namespace F = torch::nn::functional;
@@ -53,18 +57,18 @@ torch::Tensor SpeakerEncoderImpl::forward(const torch::Tensor& audio, const torc
     torch::Tensor x;
     switch (m_config.speakerInput) {
         case SpeakerInput::Concat:
-            x = m_audioIn(torch::cat({pooledAudio, motion}, 2)) + m_audioPosition;
+            x = dense(m_audioIn, torch::cat({pooledAudio, motion}, 2)) + m_audioPosition;
             break;
         case SpeakerInput::Audio:
-            x = m_audioIn(pooledAudio) + m_audioPosition;
+            x = dense(m_audioIn, pooledAudio) + m_audioPosition;
             break;
         case SpeakerInput::Motion:
-            x = m_motionIn(motion) + m_motionPosition;
+            x = dense(m_motionIn, motion) + m_motionPosition;
             break;
         case SpeakerInput::CrossAttention: {
             const torch::Tensor query =
-                m_audioIn(pooledAudio) + m_audioPosition;  // raw audio queries
-            x = m_motionIn(motion) + m_motionPosition;
+                dense(m_audioIn, pooledAudio) + m_audioPosition;  // raw audio queries
+            x = dense(m_motionIn, motion) + m_motionPosition;
             for (const auto& layer : *m_layers)
                 x = layer->as<CrossModalLayer>()->forward(query, x);
             break;
@@ -76,7 +80,8 @@ torch::Tensor SpeakerEncoderImpl::forward(const torch::Tensor& audio, const torc
     x = x.transpose(1, 2);  // [B, H, F]
     for (const auto& block : *m_compressor)
         x = block->as<ConvBlock>()->forward(x);
-    return m_out(x.transpose(1, 2).contiguous());  // [B, F/8, Df] (contiguous: see MotionEncoder)
+    return dense(m_out,
+                 x.transpose(1, 2).contiguous());  // [B, F/8, Df] (contiguous: see MotionEncoder)
 }
 
 PredictorImpl::PredictorImpl(const PredictorConfig& c, int64_t codebookSize) : m_config(c) {
@@ -97,7 +102,8 @@ PredictorImpl::PredictorImpl(const PredictorConfig& c, int64_t codebookSize) : m
 
 torch::Tensor PredictorImpl::forward(const torch::Tensor& speaker, const torch::Tensor& past,
                                      const torch::Tensor& visible) {
-    torch::Tensor listener = m_config.noVq ? m_pastMotion(past) : m_tokens(past);  // [B, P, Df]
+    torch::Tensor listener =
+        m_config.noVq ? dense(m_pastMotion, past) : m_tokens(past);  // [B, P, Df]
     listener =
         listener * visible.unsqueeze(-1).to(listener.dtype());  // masked windows: zero features
     if (m_config.dropout > 0 && is_training())
@@ -105,7 +111,7 @@ torch::Tensor PredictorImpl::forward(const torch::Tensor& speaker, const torch::
     torch::Tensor x = torch::cat({listener, speaker}, 1) + m_position;  // [B, 2P+1, Df]
     x = m_norm(m_fusion(x));
     // The last speaker token covers the window being predicted; its output carries the logits.
-    return m_head(x.select(1, x.size(1) - 1));
+    return dense(m_head, x.select(1, x.size(1) - 1));
 }
 
 }  // namespace ls::nn
@@ -148,6 +154,8 @@ PredictorStepper::PredictorStepper(PredictorImpl& p) {
         l.ff1Bias = t->m_ff1->bias.detach();
         l.ff2Weight = t->m_ff2->weight.detach();
         l.ff2Bias = t->m_ff2->bias.detach();
+        l.ffn = l.ff1Weight.size(0);
+        m_ffn = std::max(m_ffn, l.ffn);
         m_layers.push_back(std::move(l));
     }
     m_position = p.m_position.detach();
@@ -164,12 +172,19 @@ PredictorStepper::PredictorStepper(PredictorImpl& p) {
                          .reshape({m_past * (m_codes + 1), m_dim});
     if (!m_layers.empty()) {
         const Layer& l0 = m_layers.front();
-        m_listenerQkv = at::linear(layerNorm(m_listenerRows, l0.norm1Weight, l0.norm1Bias, l0.eps1),
-                                   l0.qkvWeight, l0.qkvBias);
+        m_listenerQkv = dense(layerNorm(m_listenerRows, l0.norm1Weight, l0.norm1Bias, l0.eps1),
+                              l0.qkvWeight, l0.qkvBias);
     }
     m_rows = m_listenerRows;
     m_rowQkv = m_listenerQkv;
-    m_index = torch::zeros({2 * m_past + 1}, torch::kLong);
+    const size_t t = size_t(2 * m_past + 1), d = size_t(m_dim);
+    m_index.assign(t, 0);
+    m_x.assign(t * d, 0.0f);
+    m_n.assign(t * d, 0.0f);
+    m_y.assign(t * d, 0.0f);
+    m_qkv.assign(t * 3 * d, 0.0f);
+    m_ff.assign(t * size_t(m_ffn), 0.0f);
+    m_probs.assign(t, 0.0f);
 }
 
 void PredictorStepper::setSpeaker(const torch::Tensor& speaker) {
@@ -180,67 +195,145 @@ void PredictorStepper::setSpeaker(const torch::Tensor& speaker) {
     m_rows = torch::cat({m_listenerRows, rows}, 0);
     if (!m_layers.empty()) {
         const Layer& l0 = m_layers.front();
-        m_rowQkv = torch::cat(
-            {m_listenerQkv, at::linear(layerNorm(rows, l0.norm1Weight, l0.norm1Bias, l0.eps1),
-                                       l0.qkvWeight, l0.qkvBias)},
-            0);
+        m_rowQkv =
+            torch::cat({m_listenerQkv, dense(layerNorm(rows, l0.norm1Weight, l0.norm1Bias, l0.eps1),
+                                             l0.qkvWeight, l0.qkvBias)},
+                       0);
     }
 }
 
-torch::Tensor PredictorStepper::layer(const Layer& l, const torch::Tensor& x, torch::Tensor qkv,
-                                      bool lastOnly) const {
-    const int64_t t = x.size(0), d = m_dim, h = m_heads, dh = d / h;
-    torch::Tensor q, k, v;
-    if (qkv.defined()) {
-        q = lastOnly ? qkv.narrow(0, t - 1, 1).narrow(1, 0, d) : qkv.narrow(1, 0, d);
-        k = qkv.narrow(1, d, d);
-        v = qkv.narrow(1, 2 * d, d);
-    } else if (!lastOnly) {
-        qkv = at::linear(layerNorm(x, l.norm1Weight, l.norm1Bias, l.eps1), l.qkvWeight, l.qkvBias);
-        q = qkv.narrow(1, 0, d);
-        k = qkv.narrow(1, d, d);
-        v = qkv.narrow(1, 2 * d, d);
-    } else {
-        const torch::Tensor n = layerNorm(x, l.norm1Weight, l.norm1Bias, l.eps1);
-        const torch::Tensor kv = at::linear(n, l.kvWeight, l.kvBias);
-        q = at::linear(n.narrow(0, t - 1, 1), l.qWeight, l.qBias);
-        k = kv.narrow(1, 0, d);
-        v = kv.narrow(1, d, d);
+namespace {
+
+// Row-wise LayerNorm (biased variance, as torch's): y[r] = (x[r] - mean) / sqrt(var + eps) w + b.
+void layerNormRows(const float* x, int64_t rows, int64_t d, const float* w, const float* b,
+                   double eps, float* y) {
+    for (int64_t r = 0; r < rows; ++r) {
+        const float* xr = x + r * d;
+        double mean = 0;
+        for (int64_t i = 0; i < d; ++i)
+            mean += xr[i];
+        mean /= double(d);
+        double var = 0;
+        for (int64_t i = 0; i < d; ++i)
+            var += (xr[i] - mean) * (xr[i] - mean);
+        const double rstd = 1.0 / std::sqrt(var / double(d) + eps);
+        float* yr = y + r * d;
+        for (int64_t i = 0; i < d; ++i)
+            yr[i] = float((xr[i] - mean) * rstd) * w[i] + b[i];
     }
-    const int64_t tq = q.size(0);
-    const torch::Tensor qh = q.reshape({tq, h, dh}).transpose(0, 1);  // [H, Tq, Dh]
-    const torch::Tensor kh = k.reshape({t, h, dh}).transpose(0, 1);   // [H, T, Dh]
-    const torch::Tensor vh = v.reshape({t, h, dh}).transpose(0, 1);
-    const torch::Tensor scores = batchedMatmul(qh, kh, true) / std::sqrt(double(dh));  // [H, Tq, T]
-    const torch::Tensor attended = batchedMatmul(torch::softmax(scores, -1), vh, false);
-    const torch::Tensor a =
-        at::linear(attended.transpose(0, 1).reshape({tq, d}), l.outWeight, l.outBias);
-    const torch::Tensor y = (lastOnly ? x.narrow(0, t - 1, 1) : x) + a;
-    return y + at::linear(at::gelu(at::linear(layerNorm(y, l.norm2Weight, l.norm2Bias, l.eps2),
-                                              l.ff1Weight, l.ff1Bias)),
-                          l.ff2Weight, l.ff2Bias);
+}
+
+// rows copies of the bias, the starting value of a product accumulated with beta = 1.
+void fillRows(float* y, int64_t rows, int64_t n, int64_t ld, const float* bias) {
+    for (int64_t r = 0; r < rows; ++r)
+        std::copy(bias, bias + n, y + r * ld);
+}
+
+const float* ptr(const torch::Tensor& t) {
+    return t.data_ptr<float>();
+}
+
+}  // namespace
+
+void PredictorStepper::layer(const Layer& l, bool qkvReady, bool lastOnly) {
+    const int64_t t = 2 * m_past + 1, d = m_dim, h = m_heads, dh = d / h, f = l.ffn;
+    float *x = m_x.data(), *n = m_n.data(), *qkv = m_qkv.data(), *y = m_y.data();
+    if (!qkvReady) {
+        layerNormRows(x, t, d, ptr(l.norm1Weight), ptr(l.norm1Bias), l.eps1, n);
+        if (lastOnly) {  // keys and values of every row, the query of the last only
+            fillRows(qkv + d, t, 2 * d, 3 * d, ptr(l.kvBias));
+            sgemm(false, true, t, 2 * d, d, n, d, ptr(l.kvWeight), d, 1.0f, qkv + d, 3 * d);
+            fillRows(qkv + (t - 1) * 3 * d, 1, d, 3 * d, ptr(l.qBias));
+            sgemm(false, true, 1, d, d, n + (t - 1) * d, d, ptr(l.qWeight), d, 1.0f,
+                  qkv + (t - 1) * 3 * d, 3 * d);
+        } else {
+            fillRows(qkv, t, 3 * d, 3 * d, ptr(l.qkvBias));
+            sgemm(false, true, t, 3 * d, d, n, d, ptr(l.qkvWeight), d, 1.0f, qkv, 3 * d);
+        }
+    }
+    // Attention of the query rows [first, t) over all t rows, per head: a handful of rows, so
+    // plain loops (a product call would cost more than its arithmetic).
+    const int64_t first = lastOnly ? t - 1 : 0, tq = t - first;
+    const float scale = float(1.0 / std::sqrt(double(dh)));
+    float* attended = n;  // the normalised rows are consumed: reuse their buffer
+    float* p = m_probs.data();
+    for (int64_t i = 0; i < tq; ++i) {
+        const float* q = qkv + (first + i) * 3 * d;
+        for (int64_t hh = 0; hh < h; ++hh) {
+            const int64_t o = hh * dh;
+            float top = -std::numeric_limits<float>::infinity();
+            for (int64_t j = 0; j < t; ++j) {
+                const float* k = qkv + j * 3 * d + d;
+                float s = 0;
+                for (int64_t e = 0; e < dh; ++e)
+                    s += q[o + e] * k[o + e];
+                p[j] = s * scale;
+                top = std::max(top, p[j]);
+            }
+            float sum = 0;
+            for (int64_t j = 0; j < t; ++j)
+                sum += (p[j] = std::exp(p[j] - top));
+            float* a = attended + i * d + o;
+            std::fill(a, a + dh, 0.0f);
+            for (int64_t j = 0; j < t; ++j) {
+                const float* v = qkv + j * 3 * d + 2 * d;
+                const float w = p[j] / sum;
+                for (int64_t e = 0; e < dh; ++e)
+                    a[e] += w * v[o + e];
+            }
+        }
+    }
+    // y = x + attended W_out^T + b_out (the query rows), then x = y + FFN(LN(y)).
+    for (int64_t i = 0; i < tq; ++i) {
+        const float *xr = x + (first + i) * d, *b = ptr(l.outBias);
+        for (int64_t e = 0; e < d; ++e)
+            y[i * d + e] = xr[e] + b[e];
+    }
+    sgemm(false, true, tq, d, d, attended, d, ptr(l.outWeight), d, 1.0f, y, d);
+    layerNormRows(y, tq, d, ptr(l.norm2Weight), ptr(l.norm2Bias), l.eps2, n);
+    float* hidden = m_ff.data();
+    fillRows(hidden, tq, f, f, ptr(l.ff1Bias));
+    sgemm(false, true, tq, f, d, n, d, ptr(l.ff1Weight), d, 1.0f, hidden, f);
+    for (int64_t i = 0; i < tq * f; ++i)  // exact (erf) GELU, as F::gelu
+        hidden[i] = 0.5f * hidden[i] * (1.0f + std::erf(hidden[i] * float(M_SQRT1_2)));
+    for (int64_t i = 0; i < tq; ++i) {
+        const float* b = ptr(l.ff2Bias);
+        for (int64_t e = 0; e < d; ++e)
+            x[i * d + e] = y[i * d + e] + b[e];
+    }
+    sgemm(false, true, tq, d, f, hidden, f, ptr(l.ff2Weight), f, 1.0f, x, d);
 }
 
 torch::Tensor PredictorStepper::logits(int64_t window, const int64_t* pastCodes) {
-    c10::InferenceMode inference;
     TORCH_CHECK(window >= 0 && window < m_windows, "PredictorStepper: window out of range");
-    int64_t* index = m_index.data_ptr<int64_t>();
+    SingleThreaded oneThread;  // products of 9 rows: a second thread costs more than it saves
+    const int64_t t = 2 * m_past + 1, d = m_dim;
+    std::vector<int64_t>& index = m_index;
     for (int64_t j = 0; j < m_past; ++j) {
         const int64_t c = pastCodes[j];
-        index[j] = j * (m_codes + 1) + (c >= 0 && c < m_codes ? c : m_codes);
+        index[size_t(j)] = j * (m_codes + 1) + (c >= 0 && c < m_codes ? c : m_codes);
     }
     const int64_t speakerBase = m_past * (m_codes + 1) + window * (m_past + 1);
     for (int64_t i = 0; i <= m_past; ++i)
-        index[m_past + i] = speakerBase + i;
-    torch::Tensor x = m_rows.index_select(0, m_index);  // [2P+1, D]
-    torch::Tensor qkv = m_rowQkv.defined() ? m_rowQkv.index_select(0, m_index) : torch::Tensor();
+        index[size_t(m_past + i)] = speakerBase + i;
+    const float *rows = ptr(m_rows), *rowQkv = m_rowQkv.defined() ? ptr(m_rowQkv) : nullptr;
+    for (int64_t r = 0; r < t; ++r) {
+        std::copy_n(rows + index[size_t(r)] * d, d, m_x.data() + r * d);
+        if (rowQkv)
+            std::copy_n(rowQkv + index[size_t(r)] * 3 * d, 3 * d, m_qkv.data() + r * 3 * d);
+    }
     const size_t n = m_layers.size();
-    if (n == 0)
-        x = x.narrow(0, x.size(0) - 1, 1);
     for (size_t i = 0; i < n; ++i)
-        x = layer(m_layers[i], x, i == 0 ? qkv : torch::Tensor(), i + 1 == n);
-    return at::linear(layerNorm(x, m_normWeight, m_normBias, m_normEps), m_headWeight, m_headBias)
-        .view({-1});  // [K]
+        layer(m_layers[i], i == 0, i + 1 == n);
+    // The predicted token's row: row 0 after the last layer (which computes that row only), the
+    // last input row without layers.
+    const float* last = n == 0 ? m_x.data() + (t - 1) * d : m_x.data();
+    layerNormRows(last, 1, d, ptr(m_normWeight), ptr(m_normBias), m_normEps, m_n.data());
+    torch::Tensor out = torch::empty({m_codes}, torch::kFloat);
+    fillRows(out.data_ptr<float>(), 1, m_codes, m_codes, ptr(m_headBias));
+    sgemm(false, true, 1, m_codes, d, m_n.data(), d, ptr(m_headWeight), d, 1.0f,
+          out.data_ptr<float>(), m_codes);
+    return out;  // [K]
 }
 
 }  // namespace ls::nn

@@ -57,8 +57,11 @@ TORCH_MODULE(Predictor);
 // - layer 0's input rows and their fused Q/K/V projections are precomputed for every
 //   (past position, code) pair, for masked positions, and for every window's speaker tokens;
 // - Q/K/V of each later layer are one fused matrix product;
-// - the last layer computes attention, FFN and the head for the predicted token only.
-// It keeps the predictor's weights (fused ones copied): rebuild it if they change.
+// - the last layer computes attention, FFN and the head for the predicted token only;
+// - a step is a few small products (oneDNN) and plain loops over preallocated buffers, with no
+//   tensor operations: at 2P+1 = 9 rows, per-operation dispatch cost more than the arithmetic.
+// It keeps the predictor's weights (fused ones copied): rebuild it if they change. A step runs
+// on the stepper's own buffers: one stepper serves one thread at a time.
 class PredictorStepper {
 public:
     explicit PredictorStepper(PredictorImpl& predictor);
@@ -78,13 +81,13 @@ private:
         torch::Tensor kvWeight, kvBias;    // [2D, D], [2D] (copies)
         torch::Tensor outWeight, outBias, ff1Weight, ff1Bias, ff2Weight, ff2Bias;
         double eps1 = 1e-5, eps2 = 1e-5;
+        int64_t ffn = 0;
     };
-    // One pre-LN layer over rows x [T, D]; `qkv` [T, 3D] when precomputed (layer 0). With
-    // `lastOnly`, returns the last row only [1, D].
-    torch::Tensor layer(const Layer& l, const torch::Tensor& x, torch::Tensor qkv,
-                        bool lastOnly) const;
+    // One pre-LN layer over the 2P+1 rows in m_x, in place; layer 0's Q/K/V rows are already in
+    // m_qkv (`qkvReady`). With `lastOnly`, computes the last row only, into m_x's row 0.
+    void layer(const Layer& l, bool qkvReady, bool lastOnly);
 
-    int64_t m_past = 4, m_codes = 0, m_dim = 0, m_heads = 1, m_windows = 0;
+    int64_t m_past = 4, m_codes = 0, m_dim = 0, m_heads = 1, m_windows = 0, m_ffn = 0;
     double m_normEps = 1e-5;
     std::vector<Layer> m_layers;
     torch::Tensor m_position;                // [2P+1, D]
@@ -93,7 +96,10 @@ private:
     // Layer-0 rows: P * (K + 1) listener rows (position j, code c; c = K: masked), then
     // windows() * (P + 1) speaker rows. m_rows [N, D] inputs, m_rowQkv [N, 3D] their projections.
     torch::Tensor m_listenerRows, m_listenerQkv, m_rows, m_rowQkv;
-    torch::Tensor m_index;  // [2P+1] int64, reused
+    // Per-step work buffers (a step is a few small products: no tensors, no allocations).
+    std::vector<int64_t> m_index;                   // [2P+1] rows of m_rows
+    std::vector<float> m_x, m_n, m_y, m_qkv, m_ff;  // [2P+1, D|D|D|3D|FFN]
+    std::vector<float> m_probs;                     // [2P+1] one head's attention weights
 };
 
 }  // namespace ls::nn

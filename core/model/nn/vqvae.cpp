@@ -32,9 +32,9 @@ torch::Tensor MotionEncoderImpl::forward(const torch::Tensor& motion) {
     x = F::max_pool1d(m_conv2(x), F::MaxPool1dFuncOptions(2));  // [B, H, T/8]
     // Contiguous first: libtorch 1.13's matmul runs a linear on a transposed view that needs a
     // gradient as a batched product against the expanded weight (slow forward and backward).
-    x = m_in(x.transpose(1, 2).contiguous());  // [B, N, H]
+    x = dense(m_in, x.transpose(1, 2).contiguous());  // [B, N, H]
     x = m_transformer(x + m_position.slice(0, 0, x.size(1)));
-    return m_out ? m_out(x) : x;  // [B, N, codeDim]
+    return m_out ? dense(m_out, x) : x;  // [B, N, codeDim]
 }
 
 MotionDecoderImpl::MotionDecoderImpl(const VqVaeConfig& c) {
@@ -61,7 +61,7 @@ torch::Tensor MotionDecoderImpl::forward(const torch::Tensor& codes) {
         F::leaky_relu(m_up(x), F::LeakyReLUFuncOptions().negative_slope(0.2)));  // [B, H, 2N]
     x = repeatTwice(m_conv1(x));                                                 // [B, H, 4N]
     x = repeatTwice(m_conv2(x));                                                 // [B, H, 8N]
-    x = m_in(x.transpose(1, 2).contiguous());  // [B, 8N, H] (contiguous: see the encoder)
+    x = dense(m_in, x.transpose(1, 2).contiguous());  // [B, 8N, H] (contiguous: see the encoder)
     const int64_t frames = x.size(1);
     // Spans longer than the trained length reuse the position table cyclically.
     torch::Tensor position = m_position;
@@ -78,9 +78,9 @@ QuantizerImpl::QuantizerImpl(int64_t codes, int64_t dim, double commitment)
 }
 
 torch::Tensor QuantizerImpl::nearest(const torch::Tensor& z) {
+    torch::NoGradGuard noGrad;  // an argmin: no gradient flows through it
     const torch::Tensor flat = z.reshape({-1, z.size(-1)});  // [BN, d]
-    const torch::Tensor distances = flat.pow(2).sum(1, true) -
-                                    2 * torch::matmul(flat, m_codebook.t()) +
+    const torch::Tensor distances = flat.pow(2).sum(1, true) - 2 * dense(flat, m_codebook) +
                                     m_codebook.pow(2).sum(1).unsqueeze(0);  // [BN, K]
     return distances.argmin(1).view({z.size(0), z.size(1)});
 }
