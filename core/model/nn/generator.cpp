@@ -239,13 +239,10 @@ struct Generator::Impl {
                 decoded[size_t(b)] = vq->decodeIndices(idx);  // [n, span*8, 56]
             }
         });
-        for (size_t b = 0; b < blocks; ++b)
-            for (size_t i = 0;
-                 b * kDecodeBlock + i < std::min(dirty.size(), (b + 1) * kDecodeBlock); ++i) {
-                const size_t s = dirty[b * kDecodeBlock + i];
-                spanMotion[s] = decoded[b][int64_t(i)];
-                spanDirty[s] = 0;
-            }
+        for (size_t i = 0; i < dirty.size(); ++i) {
+            spanMotion[dirty[i]] = decoded[i / kDecodeBlock][int64_t(i % kDecodeBlock)];
+            spanDirty[dirty[i]] = 0;
+        }
         profile.decodeMs += msSince(start);
         profile.spansDecoded += int64_t(dirty.size());
     }

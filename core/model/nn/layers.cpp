@@ -106,7 +106,9 @@ public:
                       weight.data_ptr<float>(), in, 0.0f, gradX.data_ptr<float>(), in);
         }
         if (ctx->needs_input_grad(1)) {  // g^T x
-            gradWeight = torch::zeros({out, in}, g.options());
+            // (an empty batch contributes nothing: zeros; otherwise the product overwrites it)
+            gradWeight = rows > 0 ? torch::empty({out, in}, g.options())
+                                  : torch::zeros({out, in}, g.options());
             if (rows > 0)
                 sgemm(true, false, out, in, rows, g.data_ptr<float>(), out, x.data_ptr<float>(), in,
                       0.0f, gradWeight.data_ptr<float>(), in);
