@@ -29,6 +29,7 @@ void print(const ModelBenchmark& b, bool reference) {
     };
     row("VQ encode, 32 frames, batch 1", b.vqEncode32Ms, "ms", kRefVqEncodeMs, true);
     row("VQ decode, 32 frames, batch 1", b.vqDecode32Ms, "ms", kRefVqDecodeMs, true);
+    row("  the same as generation runs it, 1 thread", b.vqDecodeSpanMs, "ms", kRefVqDecodeMs, true);
     row("predictor forward, batch 1", b.predictorForwardMs, "ms", kRefPredictorMs, true);
     row("decode + re-encode + predict step", b.fullStepMs, "ms", kRefStepMs, true);
     std::printf("  generation and resampling with model: %s\n", b.generationModel.c_str());

@@ -15,6 +15,8 @@ struct ModelBenchmark {
     double vqParamsMillions = 0, predictorParamsMillions = 0;
     // Batch-1 anchors, as measured for the reference PyTorch code.
     double vqEncode32Ms = 0, vqDecode32Ms = 0, predictorForwardMs = 0, fullStepMs = 0;
+    // One span decoded as the Generator decodes it: through the decoder runner, on one thread.
+    double vqDecodeSpanMs = 0;
     // Editing and generation with the Generator.
     double resampleP50Ms = 0, resampleP95Ms = 0;  // one window, including re-decoding its motion
     double generate60sSeconds = 0;  // speaker encoding + all windows + decoding, second run

@@ -238,3 +238,44 @@ TEST(Modules, AttentionWithoutGradientsMatchesTheAutogradPath) {
         EXPECT_TRUE(torch::allclose(inPlace, withGradients.detach(), 1e-5, 1e-5));
     }
 }
+
+// The inference runner of a transformer stack against the module, for the studio and reference
+// decoder shapes (and an FFN wider than the width); each sequence of a batch gives the same bits
+// as run alone; the VQ decoder through it matches the decoder's own forward.
+TEST(Modules, TransformerRunnerMatchesTheModule) {
+    torch::manual_seed(11);
+    struct Shape {
+        int64_t layers, dim, heads, ffn, frames;
+    };
+    for (const Shape& s :
+         {Shape{2, 128, 4, 256, 32}, Shape{12, 256, 8, 384, 32}, Shape{1, 40, 5, 120, 7}}) {
+        ls::nn::Transformer transformer(s.layers, s.dim, s.heads, s.ffn);
+        transformer->eval();
+        const ls::nn::TransformerRunner runner(*transformer);
+        const torch::Tensor x = torch::randn({3, s.frames, s.dim}), before = x.clone();
+        torch::Tensor expected, got, alone;
+        {
+            c10::InferenceMode inference;
+            expected = transformer(x);
+            got = runner.forward(x);
+            alone = runner.forward(x.narrow(0, 1, 1));
+        }
+        ASSERT_EQ(got.sizes(), expected.sizes());
+        EXPECT_LT((got - expected).abs().max().item<double>(), 1e-4) << s.layers << " layers";
+        EXPECT_TRUE(torch::equal(alone[0], got[1])) << s.layers << " layers";
+        EXPECT_TRUE(torch::equal(x, before)) << "the input is left alone";
+    }
+    for (const ModelConfig& c : {ModelConfig::studio(), ModelConfig::reference()}) {
+        ls::nn::VqVae vq(c.vq);
+        vq->eval();
+        const ls::nn::TransformerRunner runner(vq->decoder()->transformer());
+        const torch::Tensor idx = torch::randint(c.vq.codebookSize, {2, 4}, torch::kLong);
+        c10::InferenceMode inference;
+        const torch::Tensor expected = vq->decodeIndices(idx),
+                            got = vq->decodeIndices(idx, &runner);
+        ASSERT_EQ(got.sizes(), expected.sizes());
+        EXPECT_LT((got - expected).abs().max().item<double>(), 1e-4) << c.name;
+        EXPECT_TRUE(torch::equal(vq->decodeIndices(idx.narrow(0, 1, 1), &runner)[0], got[1]))
+            << c.name << ": a span decodes to the same bits alone and in a batch";
+    }
+}

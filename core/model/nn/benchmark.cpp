@@ -72,6 +72,11 @@ ModelBenchmark runModelBenchmark(const ModelConfig& config, int threads, bool qu
         const torch::Tensor visible = torch::ones({1, p}, torch::kBool);
         r.vqEncode32Ms = medianMs(repeats, [&] { s.vq->encodeIndices(x); });
         r.vqDecode32Ms = medianMs(repeats, [&] { s.vq->decodeIndices(idx); });
+        {
+            const nn::TransformerRunner runner(s.vq->decoder()->transformer());
+            nn::SingleThreaded oneThread;
+            r.vqDecodeSpanMs = medianMs(repeats, [&] { s.vq->decodeIndices(idx, &runner); });
+        }
         r.predictorForwardMs = medianMs(repeats, [&] {
             s.predictor(s.predictor->speakerEncoder()(audio, motion), past, visible);
         });

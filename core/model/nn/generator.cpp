@@ -12,7 +12,6 @@
 namespace ls {
 
 namespace {
-constexpr size_t kDecodeBlock = 4;     // spans per decoder batch (see decodeDirtySpans)
 constexpr int64_t kEncodeChunk = 128;  // windows per batched speaker-encoder call
 constexpr uint64_t kResampleSalt = 0x7f4a7c159e3779b9ull;
 constexpr int kMaxStepPast = 64;  // past windows the stepper's index buffer holds
@@ -35,6 +34,8 @@ struct Generator::Impl {
     torch::Tensor speakerTokens;  // [K, P+1, Df]
     // The per-window step of token predictors (NoVQ models run the module itself).
     mutable std::unique_ptr<nn::PredictorStepper> stepper;
+    // The VQ decoder's transformer stack for inference (token models).
+    std::unique_ptr<nn::TransformerRunner> decoderRunner;
     mutable GeneratorProfile profile;
     std::vector<TokenEntry> entries;
     std::vector<SamplingParams> params;
@@ -194,57 +195,46 @@ struct Generator::Impl {
         return changed;
     }
 
-    // Spans are decoded in fixed blocks of kDecodeBlock consecutive spans: a dirty span decodes
-    // its whole block. A span's batch is then always the same, so its bits never depend on
-    // which other spans an edit happened to touch (batched GEMMs round differently by batch
-    // size), and undo, redo and reopened projects give bit-identical motion. The block size
-    // trades an edit's latency (one block, on one thread) against the whole clip's decoding
-    // (larger batches use the cores better): 4 spans (reference config, 60 s clip: edits
-    // ~17 ms, whole clip ~150 ms; 8 spans: ~28 ms and ~130 ms; docs/model.md).
+    // Spans are decoded through the decoder runner, whose result for a span is the same bit
+    // for bit whatever else is in its batch (each product and kernel call runs per span; see
+    // TransformerRunner): a span's motion depends on its tokens alone, never on which other spans
+    // an edit touched, so undo, redo and reopened projects give bit-identical motion, and an
+    // edit decodes only the one or two spans that cover its window. The dirty spans are split
+    // between the threads, each decoding its share as one batch on one thread (oneDNN's own
+    // split over threads is not part of that guarantee).
     void decodeDirtySpans() {
-        const size_t count = spanStarts.size();
         std::vector<size_t> dirty;
-        for (size_t b = 0; b < count; b += kDecodeBlock) {
-            const size_t end = std::min(count, b + kDecodeBlock);
-            bool any = false;
-            for (size_t s = b; s < end; ++s)
-                any = any || spanDirty[s];
-            if (any)
-                for (size_t s = b; s < end; ++s)
-                    dirty.push_back(s);
-        }
+        for (size_t s = 0; s < spanStarts.size(); ++s)
+            if (spanDirty[s])
+                dirty.push_back(s);
         if (dirty.empty())
             return;
         const auto start = Clock::now();
-        // Blocks decode in parallel, each on one thread (inside the parallel region, oneDNN and
-        // libtorch run single-threaded): blocks are small batches, which two threads split
-        // poorly, and a block's bits stay the same however many blocks an edit dirties. One
-        // block still goes through the region (the range is padded to two), so it too is
-        // decoded single-threaded, with the same bits.
-        const size_t blocks = (dirty.size() + kDecodeBlock - 1) / kDecodeBlock;
-        std::vector<torch::Tensor> decoded(blocks);
-        at::parallel_for(0, int64_t(std::max<size_t>(blocks, 2)), 1, [&](int64_t b0, int64_t b1) {
+        // Inside the parallel region oneDNN and libtorch run single-threaded. A lone span goes
+        // through it too (the range is padded to two), so it is decoded on one thread as well.
+        const int64_t count = int64_t(dirty.size());
+        at::parallel_for(0, std::max<int64_t>(count, 2), 1, [&](int64_t b0, int64_t b1) {
             c10::InferenceMode inference;  // thread-local: set on each worker
-            for (int64_t b = b0; b < std::min(b1, int64_t(blocks)); ++b) {
-                const size_t first = size_t(b) * kDecodeBlock;
-                const size_t n = std::min(dirty.size() - first, kDecodeBlock);
-                torch::Tensor idx = torch::zeros({int64_t(n), span}, torch::kLong);
-                int64_t* id = idx.data_ptr<int64_t>();
-                for (size_t i = 0; i < n; ++i)
-                    for (int j = 0; j < span; ++j) {
-                        // Short clips repeat the last window.
-                        const int w = std::min(spanStarts[dirty[first + i]] + j, windows - 1);
-                        id[i * size_t(span) + size_t(j)] = std::max(entries[size_t(w)].code, 0);
-                    }
-                decoded[size_t(b)] = vq->decodeIndices(idx);  // [n, span*8, 56]
-            }
+            b1 = std::min(b1, count);
+            if (b0 >= b1)
+                return;
+            torch::Tensor idx = torch::empty({b1 - b0, span}, torch::kLong);
+            int64_t* id = idx.data_ptr<int64_t>();
+            for (int64_t i = b0; i < b1; ++i)
+                for (int j = 0; j < span; ++j) {
+                    // Short clips repeat the last window.
+                    const int w = std::min(spanStarts[dirty[size_t(i)]] + j, windows - 1);
+                    *id++ = std::max(entries[size_t(w)].code, 0);
+                }
+            const torch::Tensor decoded =
+                vq->decodeIndices(idx, decoderRunner.get());  // [n, span*8, 56]
+            for (int64_t i = b0; i < b1; ++i)
+                spanMotion[dirty[size_t(i)]] = decoded[i - b0];
         });
-        for (size_t i = 0; i < dirty.size(); ++i) {
-            spanMotion[dirty[i]] = decoded[i / kDecodeBlock][int64_t(i % kDecodeBlock)];
-            spanDirty[dirty[i]] = 0;
-        }
+        for (size_t s : dirty)
+            spanDirty[s] = 0;
         profile.decodeMs += msSince(start);
-        profile.spansDecoded += int64_t(dirty.size());
+        profile.spansDecoded += count;
     }
 
     void rebuildMotion() {
@@ -386,6 +376,9 @@ Result<Generator> Generator::create(std::shared_ptr<const ModelBundle> bundle,
                 return makeError(ErrorCode::Cancelled, "speaker encoding cancelled");
         }
         impl->speakerTokens = torch::cat(chunks, 0);  // [K, P+1, Df]
+        if (!config.predictor.noVq)
+            impl->decoderRunner =
+                std::make_unique<nn::TransformerRunner>(impl->vq->decoder()->transformer());
         if (!config.predictor.noVq && impl->past <= kMaxStepPast) {
             impl->stepper = std::make_unique<nn::PredictorStepper>(*impl->predictor);
             impl->stepper->setSpeaker(impl->speakerTokens);

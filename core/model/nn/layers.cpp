@@ -159,11 +159,16 @@ torch::Tensor attendInPlace(const torch::Tensor& q, const torch::Tensor& k, cons
 }  // namespace
 
 void sgemm(bool transA, bool transB, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda,
-           const float* b, int64_t ldb, float beta, float* c, int64_t ldc) {
-    const dnnl_status_t status = dnnl_sgemm(transA ? 'T' : 'N', transB ? 'T' : 'N', m, n, k, 1.0f,
+           const float* b, int64_t ldb, float beta, float* c, int64_t ldc, float alpha) {
+    const dnnl_status_t status = dnnl_sgemm(transA ? 'T' : 'N', transB ? 'T' : 'N', m, n, k, alpha,
                                             a, lda, b, ldb, beta, c, ldc);
     TORCH_CHECK(status == dnnl_success, "oneDNN sgemm failed (status ", int(status), ") for ", m,
                 " x ", k, " x ", n);
+}
+
+void fillRows(float* y, int64_t rows, int64_t n, int64_t ld, const float* bias) {
+    for (int64_t r = 0; r < rows; ++r)
+        std::copy(bias, bias + n, y + r * ld);
 }
 
 SingleThreaded::SingleThreaded() : m_threads(omp_get_max_threads()) {
@@ -319,6 +324,116 @@ ConvBlockImpl::ConvBlockImpl(int64_t in, int64_t out, int64_t stride, bool repli
 
 torch::Tensor ConvBlockImpl::forward(const torch::Tensor& x) {
     return m_norm(F::leaky_relu(m_conv(x), F::LeakyReLUFuncOptions().negative_slope(0.2)));
+}
+
+TransformerRunner::TransformerRunner(TransformerImpl& transformer) {
+    c10::InferenceMode inference;
+    for (const auto& module : *transformer.m_layers) {
+        auto* t = module->as<TransformerLayerImpl>();
+        const AttentionImpl& a = *t->m_attention;
+        Layer l;
+        l.norm1Weight = t->m_norm1->weight.detach();
+        l.norm1Bias = t->m_norm1->bias.detach();
+        l.eps1 = t->m_norm1->options.eps();
+        l.norm2Weight = t->m_norm2->weight.detach();
+        l.norm2Bias = t->m_norm2->bias.detach();
+        l.eps2 = t->m_norm2->options.eps();
+        l.qkvWeight = torch::cat({a.m_q->weight, a.m_k->weight, a.m_v->weight}, 0).contiguous();
+        l.qkvBias = torch::cat({a.m_q->bias, a.m_k->bias, a.m_v->bias}, 0).contiguous();
+        l.outWeight = a.m_out->weight.detach().contiguous();
+        l.outBias = a.m_out->bias.detach();
+        l.ff1Weight = t->m_ff1->weight.detach().contiguous();
+        l.ff1Bias = t->m_ff1->bias.detach();
+        l.ff2Weight = t->m_ff2->weight.detach().contiguous();
+        l.ff2Bias = t->m_ff2->bias.detach();
+        l.ffn = l.ff1Weight.size(0);
+        m_dim = l.outWeight.size(0);
+        m_heads = a.m_heads;
+        m_ffn = std::max(m_ffn, l.ffn);
+        m_layers.push_back(std::move(l));
+    }
+}
+
+torch::Tensor TransformerRunner::forward(const torch::Tensor& x) const {
+    c10::InferenceMode inference;
+    TORCH_CHECK(x.dim() == 3 && x.size(2) == m_dim && x.scalar_type() == torch::kFloat &&
+                    x.device().is_cpu(),
+                "TransformerRunner: expected float [B, T, ", m_dim, "] on the CPU, got ",
+                x.sizes());
+    torch::Tensor out = x.clone(at::MemoryFormat::Contiguous);
+    const int64_t batch = x.size(0), t = x.size(1);
+    // Groups of sequences whose work buffers stay in cache (each product still runs per
+    // sequence, on the weights the group shares).
+    constexpr int64_t kGroup = 8;
+    float* p = out.data_ptr<float>();
+    for (int64_t b = 0; b < batch; b += kGroup)
+        run(p + b * t * m_dim, std::min(kGroup, batch - b), t);
+    return out;
+}
+
+void TransformerRunner::run(float* xp, int64_t count, int64_t t) const {
+    const int64_t d = m_dim, h = m_heads, dh = d / h, rows = count * t;
+    const float scale = float(1.0 / std::sqrt(double(dh)));
+    const auto options = torch::TensorOptions().dtype(torch::kFloat);
+    torch::Tensor y = torch::empty({rows, d}, options), qkv = torch::empty({rows, 3 * d}, options);
+    torch::Tensor scores = torch::empty({h * t, t}, options), probs = torch::empty_like(scores);
+    torch::Tensor attended = torch::empty({rows, d}, options);
+    torch::Tensor hidden = torch::empty({rows * m_ffn}, options);
+    float *yp = y.data_ptr<float>(), *qp = qkv.data_ptr<float>(), *sp = scores.data_ptr<float>();
+    float *pp = probs.data_ptr<float>(), *ap = attended.data_ptr<float>();
+    float* hp = hidden.data_ptr<float>();
+    // Every operation below runs per sequence, on exactly the shapes a sequence run alone has:
+    // the sequences of a group share the weights in cache, never a product or a kernel call.
+    auto rowsOf = [&](float* base, int64_t b, int64_t width) {
+        return torch::from_blob(base + b * t * width, {t, width}, options);
+    };
+    for (const Layer& l : m_layers) {
+        const int64_t f = l.ffn;
+        const float *qkvWeight = l.qkvWeight.data_ptr<float>(),
+                    *qkvBias = l.qkvBias.data_ptr<float>();
+        for (int64_t b = 0; b < count; ++b) {  // Q, K, V of every row: one product
+            const torch::Tensor n =
+                at::layer_norm(rowsOf(xp, b, d), {d}, l.norm1Weight, l.norm1Bias, l.eps1);
+            float* q = qp + b * t * 3 * d;
+            fillRows(q, t, 3 * d, 3 * d, qkvBias);
+            sgemm(false, true, t, 3 * d, d, n.data_ptr<float>(), d, qkvWeight, d, 1.0f, q, 3 * d);
+        }
+        for (int64_t b = 0; b < count; ++b) {
+            // Per head: scaled scores, softmax, weighted values, read and written in place.
+            const float* q = qp + b * t * 3 * d;
+            for (int64_t i = 0; i < h; ++i)
+                sgemm(false, true, t, t, dh, q + i * dh, 3 * d, q + d + i * dh, 3 * d, 0.0f,
+                      sp + i * t * t, t, scale);
+            at::_softmax_out(probs, scores, 1, false);
+            for (int64_t i = 0; i < h; ++i)
+                sgemm(false, false, t, dh, t, pp + i * t * t, t, q + 2 * d + i * dh, 3 * d, 0.0f,
+                      ap + b * t * d + i * dh, d);
+        }
+        const float* outBias = l.outBias.data_ptr<float>();
+        for (int64_t r = 0; r < rows; ++r)  // y = x + attended W_out^T + b_out
+            for (int64_t e = 0; e < d; ++e)
+                yp[r * d + e] = xp[r * d + e] + outBias[e];
+        for (int64_t b = 0; b < count; ++b)
+            sgemm(false, true, t, d, d, ap + b * t * d, d, l.outWeight.data_ptr<float>(), d, 1.0f,
+                  yp + b * t * d, d);
+        for (int64_t b = 0; b < count; ++b) {  // FFN(LN(y)), first layer and GELU
+            const torch::Tensor n =
+                at::layer_norm(rowsOf(yp, b, d), {d}, l.norm2Weight, l.norm2Bias, l.eps2);
+            float* hb = hp + b * t * f;
+            fillRows(hb, t, f, f, l.ff1Bias.data_ptr<float>());
+            sgemm(false, true, t, f, d, n.data_ptr<float>(), d, l.ff1Weight.data_ptr<float>(), d,
+                  1.0f, hb, f);
+            torch::Tensor ff = torch::from_blob(hb, {t * f}, options);
+            at::gelu_(ff);  // exact (erf), as F::gelu
+        }
+        const float* ff2Bias = l.ff2Bias.data_ptr<float>();
+        for (int64_t r = 0; r < rows; ++r)  // x = y + FFN(LN(y))
+            for (int64_t e = 0; e < d; ++e)
+                xp[r * d + e] = yp[r * d + e] + ff2Bias[e];
+        for (int64_t b = 0; b < count; ++b)
+            sgemm(false, true, t, d, f, hp + b * t * f, f, l.ff2Weight.data_ptr<float>(), f, 1.0f,
+                  xp + b * t * d, d);
+    }
 }
 
 int64_t parameterCount(const torch::nn::Module& module) {

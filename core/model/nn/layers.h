@@ -7,6 +7,7 @@
 namespace ls::nn {
 
 class PredictorStepper;
+class TransformerRunner;
 
 // Batched matrix product for float32 CPU tensors, with its gradient: a [N, M, K] times b
 // [N, K, P] (or, with transposeB, b [N, P, K], multiplied as its transpose), giving [N, M, P].
@@ -33,7 +34,11 @@ inline torch::Tensor dense(const torch::nn::Linear& layer, const torch::Tensor& 
 // its AVX-512 kernels at run time and runs the model's products about twice as fast
 // (docs/model.md). Threads: OpenMP's, as libtorch's (single-threaded inside a parallel region).
 void sgemm(bool transA, bool transB, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda,
-           const float* b, int64_t ldb, float beta, float* c, int64_t ldc);
+           const float* b, int64_t ldb, float beta, float* c, int64_t ldc, float alpha = 1.0f);
+
+// `rows` copies of bias[0, n) into y (row stride ld): the starting value of a product
+// accumulated with beta = 1.
+void fillRows(float* y, int64_t rows, int64_t n, int64_t ld, const float* bias);
 
 // For its scope, oneDNN's products and libtorch's operations on the calling thread run on that
 // thread alone (its OpenMP thread count set to 1, restored on exit): for a chain of tiny
@@ -60,6 +65,7 @@ public:
 
 private:
     friend class PredictorStepper;
+    friend class TransformerRunner;
     int64_t m_heads;
     torch::nn::Linear m_q{nullptr}, m_k{nullptr}, m_v{nullptr}, m_out{nullptr};
 };
@@ -75,6 +81,7 @@ public:
 
 private:
     friend class PredictorStepper;
+    friend class TransformerRunner;
     double m_dropout;
     torch::nn::LayerNorm m_norm1{nullptr}, m_norm2{nullptr};
     Attention m_attention{nullptr};
@@ -105,9 +112,39 @@ public:
 
 private:
     friend class PredictorStepper;
+    friend class TransformerRunner;
     torch::nn::ModuleList m_layers;
 };
 TORCH_MODULE(Transformer);
+
+// Inference of a Transformer stack (no gradients, no key mask, float32 on the CPU) with few
+// operations: per layer, five oneDNN products on the module's weights (Q, K and V stacked once,
+// at construction) plus two per head, the residuals as plain loops, and LayerNorm, softmax and
+// GELU as libtorch's vectorised kernels on the work buffers: 4 dispatched operations per layer
+// instead of ~40, which for one 32-frame span cost more than its arithmetic. The same
+// mathematics as the module (equal up to float rounding). Each sequence of a batch runs by
+// itself, so its result never depends on the others (batched products round differently by
+// batch size). It keeps the module's weights (the stacked ones copied): rebuild it if they
+// change. forward may run on several threads at once (its buffers are per call).
+class TransformerRunner {
+public:
+    explicit TransformerRunner(TransformerImpl& transformer);
+    torch::Tensor forward(const torch::Tensor& x) const;  // [B, T, D] -> [B, T, D]
+
+private:
+    struct Layer {
+        torch::Tensor norm1Weight, norm1Bias, norm2Weight, norm2Bias;
+        torch::Tensor qkvWeight, qkvBias;  // [3D, D], [3D] (copies)
+        torch::Tensor outWeight, outBias, ff1Weight, ff1Bias, ff2Weight, ff2Bias;
+        double eps1 = 1e-5, eps2 = 1e-5;
+        int64_t ffn = 0;
+    };
+    // `count` sequences x [count, T, D], in place.
+    void run(float* x, int64_t count, int64_t t) const;
+
+    std::vector<Layer> m_layers;
+    int64_t m_dim = 0, m_heads = 1, m_ffn = 0;
+};
 
 // Conv1d -> LeakyReLU(0.2) -> BatchNorm over [B, C, T].
 class ConvBlockImpl : public torch::nn::Module {

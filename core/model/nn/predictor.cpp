@@ -223,12 +223,6 @@ void layerNormRows(const float* x, int64_t rows, int64_t d, const float* w, cons
     }
 }
 
-// rows copies of the bias, the starting value of a product accumulated with beta = 1.
-void fillRows(float* y, int64_t rows, int64_t n, int64_t ld, const float* bias) {
-    for (int64_t r = 0; r < rows; ++r)
-        std::copy(bias, bias + n, y + r * ld);
-}
-
 const float* ptr(const torch::Tensor& t) {
     return t.data_ptr<float>();
 }

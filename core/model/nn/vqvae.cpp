@@ -55,7 +55,7 @@ MotionDecoderImpl::MotionDecoderImpl(const VqVaeConfig& c) {
                                                   .padding_mode(torch::kReplicate)));
 }
 
-torch::Tensor MotionDecoderImpl::forward(const torch::Tensor& codes) {
+torch::Tensor MotionDecoderImpl::upsample(const torch::Tensor& codes) {
     torch::Tensor x = codes.transpose(1, 2);  // [B, d, N]
     x = m_upNorm(
         F::leaky_relu(m_up(x), F::LeakyReLUFuncOptions().negative_slope(0.2)));  // [B, H, 2N]
@@ -67,8 +67,27 @@ torch::Tensor MotionDecoderImpl::forward(const torch::Tensor& codes) {
     torch::Tensor position = m_position;
     if (frames > position.size(0))
         position = position.repeat({(frames + position.size(0) - 1) / position.size(0), 1});
-    x = m_transformer(x + position.slice(0, 0, frames));
-    return m_out(x.transpose(1, 2)).transpose(1, 2);  // [B, 8N, 56]
+    return x + position.slice(0, 0, frames);
+}
+
+torch::Tensor MotionDecoderImpl::toMotion(const torch::Tensor& x) {
+    return m_out(x.transpose(1, 2)).transpose(1, 2);  // [B, 8N, H] -> [B, 8N, 56]
+}
+
+torch::Tensor MotionDecoderImpl::forward(const torch::Tensor& codes,
+                                         const TransformerRunner* runner) {
+    if (!runner)
+        return toMotion(m_transformer(upsample(codes)));
+    // One span at a time around the runner too: libtorch's convolutions round a sample
+    // differently by batch size.
+    const int64_t batch = codes.size(0);
+    std::vector<torch::Tensor> parts;
+    for (int64_t b = 0; b < batch; ++b)
+        parts.push_back(upsample(codes.narrow(0, b, 1)));
+    const torch::Tensor x = runner->forward(torch::cat(parts, 0));
+    for (int64_t b = 0; b < batch; ++b)
+        parts[size_t(b)] = toMotion(x.narrow(0, b, 1));
+    return torch::cat(parts, 0);
 }
 
 QuantizerImpl::QuantizerImpl(int64_t codes, int64_t dim, double commitment)
@@ -128,8 +147,9 @@ torch::Tensor VqVaeImpl::encodeIndices(const torch::Tensor& motion) {
     return m_quantizer->nearest(m_encoder(motion));
 }
 
-torch::Tensor VqVaeImpl::decodeIndices(const torch::Tensor& indices) {
-    return m_decoder(m_quantizer->lookup(indices));
+torch::Tensor VqVaeImpl::decodeIndices(const torch::Tensor& indices,
+                                       const TransformerRunner* decoderRunner) {
+    return m_decoder(m_quantizer->lookup(indices), decoderRunner);
 }
 
 namespace {

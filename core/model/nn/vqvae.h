@@ -27,9 +27,16 @@ TORCH_MODULE(MotionEncoder);
 class MotionDecoderImpl : public torch::nn::Module {
 public:
     explicit MotionDecoderImpl(const VqVaeConfig& config);
-    torch::Tensor forward(const torch::Tensor& codes);  // [B, N, codeDim] -> [B, 8N, 56]
+    // [B, N, codeDim] -> [B, 8N, 56]. With `runner` (inference only: a TransformerRunner of
+    // transformer()), the transformer stack runs through it, and each sample's result is the
+    // same, bit for bit, whatever else is in its batch.
+    torch::Tensor forward(const torch::Tensor& codes, const TransformerRunner* runner = nullptr);
+    TransformerImpl& transformer() { return *m_transformer; }
 
 private:
+    torch::Tensor upsample(const torch::Tensor& codes);  // -> [B, 8N, H], positions added
+    torch::Tensor toMotion(const torch::Tensor& x);      // [B, 8N, H] -> [B, 8N, 56]
+
     torch::nn::ConvTranspose1d m_up{nullptr};
     torch::nn::BatchNorm1d m_upNorm{nullptr};
     ConvBlock m_conv1{nullptr}, m_conv2{nullptr};
@@ -75,10 +82,13 @@ struct VqOutput {
 class VqVaeImpl : public torch::nn::Module {
 public:
     explicit VqVaeImpl(const VqVaeConfig& config);
-    VqOutput forward(const torch::Tensor& motion);              // [B, T, 56], T = spanFrames
-    torch::Tensor encodeIndices(const torch::Tensor& motion);   // [B, T, 56] -> [B, T/8]
-    torch::Tensor decodeIndices(const torch::Tensor& indices);  // [B, N] -> [B, 8N, 56]
+    VqOutput forward(const torch::Tensor& motion);             // [B, T, 56], T = spanFrames
+    torch::Tensor encodeIndices(const torch::Tensor& motion);  // [B, T, 56] -> [B, T/8]
+    // [B, N] -> [B, 8N, 56]; `decoderRunner` as for MotionDecoderImpl::forward.
+    torch::Tensor decodeIndices(const torch::Tensor& indices,
+                                const TransformerRunner* decoderRunner = nullptr);
     Quantizer quantizer() const { return m_quantizer; }
+    MotionDecoder decoder() const { return m_decoder; }
     const VqVaeConfig& config() const { return m_config; }
 
 private:
