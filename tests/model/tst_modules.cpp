@@ -252,17 +252,23 @@ TEST(Modules, TransformerRunnerMatchesTheModule) {
         ls::nn::Transformer transformer(s.layers, s.dim, s.heads, s.ffn);
         transformer->eval();
         const ls::nn::TransformerRunner runner(*transformer);
-        const torch::Tensor x = torch::randn({3, s.frames, s.dim}), before = x.clone();
-        torch::Tensor expected, got, alone;
+        // More sequences than the runner's group of 8, so the second group is covered too.
+        const torch::Tensor x = torch::randn({10, s.frames, s.dim}), before = x.clone();
+        torch::Tensor expected, got, alone1, alone9, oneThread9;
         {
             c10::InferenceMode inference;
             expected = transformer(x);
             got = runner.forward(x);
-            alone = runner.forward(x.narrow(0, 1, 1));
+            alone1 = runner.forward(x.narrow(0, 1, 1));
+            alone9 = runner.forward(x.narrow(0, 9, 1));
+            ls::nn::SingleThreaded single;  // as generation runs it
+            oneThread9 = runner.forward(x.narrow(0, 8, 2))[1];
         }
         ASSERT_EQ(got.sizes(), expected.sizes());
         EXPECT_LT((got - expected).abs().max().item<double>(), 1e-4) << s.layers << " layers";
-        EXPECT_TRUE(torch::equal(alone[0], got[1])) << s.layers << " layers";
+        EXPECT_TRUE(torch::equal(alone1[0], got[1])) << s.layers << " layers";
+        EXPECT_TRUE(torch::equal(alone9[0], got[9])) << s.layers << " layers";
+        EXPECT_LT((oneThread9 - got[9]).abs().max().item<double>(), 1e-5) << s.layers << " layers";
         EXPECT_TRUE(torch::equal(x, before)) << "the input is left alone";
     }
     for (const ModelConfig& c : {ModelConfig::studio(), ModelConfig::reference()}) {
@@ -277,5 +283,9 @@ TEST(Modules, TransformerRunnerMatchesTheModule) {
         EXPECT_LT((got - expected).abs().max().item<double>(), 1e-4) << c.name;
         EXPECT_TRUE(torch::equal(vq->decodeIndices(idx.narrow(0, 1, 1), &runner)[0], got[1]))
             << c.name << ": a span decodes to the same bits alone and in a batch";
+        ls::nn::SingleThreaded single;  // as generation decodes
+        const torch::Tensor pair = vq->decodeIndices(idx, &runner);
+        EXPECT_TRUE(torch::equal(vq->decodeIndices(idx.narrow(0, 1, 1), &runner)[0], pair[1]))
+            << c.name << ": the same on one thread";
     }
 }

@@ -199,7 +199,8 @@ struct Generator::Impl {
     // for bit whatever else is in its batch (each product and kernel call runs per span; see
     // TransformerRunner): a span's motion depends on its tokens alone, never on which other spans
     // an edit touched, so undo, redo and reopened projects give bit-identical motion, and an
-    // edit decodes only the one or two spans that cover its window. The dirty spans are split
+    // edit decodes only the spans covering the windows it changed (one or two per window). The
+    // dirty spans are split
     // between the threads, each decoding its share as one batch on one thread (oneDNN's own
     // split over threads is not part of that guarantee).
     void decodeDirtySpans() {

@@ -118,14 +118,17 @@ private:
 TORCH_MODULE(Transformer);
 
 // Inference of a Transformer stack (no gradients, no key mask, float32 on the CPU) with few
-// operations: per layer, five oneDNN products on the module's weights (Q, K and V stacked once,
-// at construction) plus two per head, the residuals as plain loops, and LayerNorm, softmax and
-// GELU as libtorch's vectorised kernels on the work buffers: 4 dispatched operations per layer
-// instead of ~40, which for one 32-frame span cost more than its arithmetic. The same
-// mathematics as the module (equal up to float rounding). Each sequence of a batch runs by
-// itself, so its result never depends on the others (batched products round differently by
-// batch size). It keeps the module's weights (the stacked ones copied): rebuild it if they
-// change. forward may run on several threads at once (its buffers are per call).
+// operations: per layer and sequence, four oneDNN products on the module's weights (Q, K and V
+// stacked once, at construction; output; the two FFN layers) plus two per head, the residuals as
+// plain loops, and LayerNorm, softmax and GELU as libtorch's vectorised kernels on the work
+// buffers: 4 dispatched operations per layer and sequence instead of ~40, which for one 32-frame
+// span cost more than its arithmetic. The same mathematics as the module (equal up to float
+// rounding). Each sequence of a batch runs by itself, on the shapes it has alone, so its result
+// never depends on the others (batched products round differently by batch size; this also
+// assumes the kernels' results do not depend on where in memory a sequence sits, which the tests
+// check, with sequences at unaligned offsets too). It keeps the module's weights (the stacked
+// ones copied): rebuild it if they change. forward may run on several threads at once (its
+// buffers are per call).
 class TransformerRunner {
 public:
     explicit TransformerRunner(TransformerImpl& transformer);
