@@ -6,6 +6,7 @@
 #include "core/model/generator.h"
 #include "core/model/modelbundle.h"
 #include "core/model/nn/modelstate.h"
+#include "tests/testutil.h"
 
 using namespace ls;
 
@@ -224,8 +225,28 @@ TEST(Generator, HandEditsMatchAFullRederivation) {
             fresh->restoreWindow(w, g.tokens()[size_t(w)]);
         ASSERT_TRUE(fresh->generate().ok());
         EXPECT_EQ(codes(*fresh), codes(g)) << "edit at window " << k;
-        // Bit-identical motion: an edit re-decodes its spans' blocks alone, the fresh generator
-        // decodes every block at once, in parallel.
+        // Bit-identical motion: an edit re-decodes its own spans afterwards, the fresh generator
+        // decodes every span while it steps.
         EXPECT_TRUE(fresh->motion().data() == g.motion().data()) << "edit at window " << k;
+    }
+}
+
+// generate() decodes spans while it steps: a generation cancelled part-way leaves the rest of the
+// clip to be decoded on demand, and generating again gives the same tokens and motion, bit for
+// bit, as one uninterrupted run.
+TEST(Generator, CancelledGenerationResumesToTheSameMotion) {
+    const Clip c = clip(600, 3);
+    Generator whole = make(c, 21);
+    for (int64_t at : {0, 8, 40}) {
+        auto g = Generator::create(testModel(), c.mel, &c.speaker, 21);
+        ASSERT_TRUE(g.ok());
+        test::CancelAfter cancel(at);
+        const Status s = g->generate(cancel);
+        ASSERT_FALSE(s.ok());
+        EXPECT_EQ(s.error().code, ErrorCode::Cancelled);
+        EXPECT_EQ(g->motion().frames(), 600) << "motion of a partial generation, cancelled at " << at;
+        ASSERT_TRUE(g->generate().ok());
+        EXPECT_EQ(codes(*g), codes(whole)) << "cancelled at " << at;
+        EXPECT_TRUE(g->motion().data() == whole.motion().data()) << "cancelled at " << at;
     }
 }

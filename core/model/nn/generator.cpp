@@ -3,8 +3,11 @@
 #include <ATen/Parallel.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
+#include <thread>
 
 #include "core/base/rng.h"
 #include "core/model/nn/modelstate.h"
@@ -14,7 +17,8 @@ namespace ls {
 namespace {
 constexpr int64_t kEncodeChunk = 128;  // windows per batched speaker-encoder call
 constexpr uint64_t kResampleSalt = 0x7f4a7c159e3779b9ull;
-constexpr int kMaxStepPast = 64;  // past windows the stepper's index buffer holds
+constexpr int kMaxStepPast = 64;      // past windows the stepper's index buffer holds
+constexpr int64_t kOverlapChunk = 4;  // spans per decoder call while generate() is stepping
 
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point start) {
@@ -138,7 +142,10 @@ struct Generator::Impl {
 
     // Re-derives windows from `from`; stops once `past` consecutive windows past `until` kept
     // their token. Returns the windows whose token changed.
-    std::vector<int> derive(int from, int until, bool stopEarly, Progress* progress = nullptr) {
+    // `ready` (optional) is advanced past each window as it becomes final (generate's decoding
+    // thread waits on it).
+    std::vector<int> derive(int from, int until, bool stopEarly, Progress* progress = nullptr,
+                            std::atomic<int>* ready = nullptr) {
         std::vector<int> changed;
         int unchangedRun = 0;
         for (int k = std::max(from, 0); k < windows; ++k) {
@@ -171,6 +178,8 @@ struct Generator::Impl {
             } else {
                 ++unchangedRun;
             }
+            if (ready)
+                ready->store(k + 1, std::memory_order_release);
             // The predictor sees only `past` earlier tokens: once that many in a row are as before,
             // every later window has exactly its old context.
             if (stopEarly && k >= until && unchangedRun >= past)
@@ -195,14 +204,30 @@ struct Generator::Impl {
         return changed;
     }
 
-    // Spans are decoded through the decoder runner, whose result for a span is the same bit
-    // for bit whatever else is in its batch (each product and kernel call runs per span; see
+    // Decodes spans[0, n) as one batch on the calling thread's threads and stores their motion.
+    void decodeSpans(const size_t* spans, int64_t n) {
+        c10::InferenceMode inference;  // thread-local: set on each worker
+        torch::Tensor idx = torch::empty({n, span}, torch::kLong);
+        int64_t* id = idx.data_ptr<int64_t>();
+        for (int64_t i = 0; i < n; ++i)
+            for (int j = 0; j < span; ++j) {
+                // Short clips repeat the last window.
+                const int w = std::min(spanStarts[spans[i]] + j, windows - 1);
+                *id++ = std::max(entries[size_t(w)].code, 0);
+            }
+        const torch::Tensor decoded =
+            vq->decodeIndices(idx, decoderRunner.get());  // [n, span*8, 56]
+        for (int64_t i = 0; i < n; ++i)
+            spanMotion[spans[i]] = decoded[i];
+    }
+
+    // Spans are decoded through the decoder runner, whose result for a span is the same bit for
+    // bit whatever else is in its batch (each product and kernel call runs per span; see
     // TransformerRunner): a span's motion depends on its tokens alone, never on which other spans
     // an edit touched, so undo, redo and reopened projects give bit-identical motion, and an
     // edit decodes only the spans covering the windows it changed (one or two per window). The
-    // dirty spans are split
-    // between the threads, each decoding its share as one batch on one thread (oneDNN's own
-    // split over threads is not part of that guarantee).
+    // dirty spans are split between the threads, each decoding its share as one batch on one
+    // thread (oneDNN's own split over threads is not part of that guarantee).
     void decodeDirtySpans() {
         std::vector<size_t> dirty;
         for (size_t s = 0; s < spanStarts.size(); ++s)
@@ -215,27 +240,88 @@ struct Generator::Impl {
         // through it too (the range is padded to two), so it is decoded on one thread as well.
         const int64_t count = int64_t(dirty.size());
         at::parallel_for(0, std::max<int64_t>(count, 2), 1, [&](int64_t b0, int64_t b1) {
-            c10::InferenceMode inference;  // thread-local: set on each worker
             b1 = std::min(b1, count);
             if (b0 >= b1)
                 return;
-            torch::Tensor idx = torch::empty({b1 - b0, span}, torch::kLong);
-            int64_t* id = idx.data_ptr<int64_t>();
-            for (int64_t i = b0; i < b1; ++i)
-                for (int j = 0; j < span; ++j) {
-                    // Short clips repeat the last window.
-                    const int w = std::min(spanStarts[dirty[size_t(i)]] + j, windows - 1);
-                    *id++ = std::max(entries[size_t(w)].code, 0);
-                }
-            const torch::Tensor decoded =
-                vq->decodeIndices(idx, decoderRunner.get());  // [n, span*8, 56]
-            for (int64_t i = b0; i < b1; ++i)
-                spanMotion[dirty[size_t(i)]] = decoded[i - b0];
+            decodeSpans(dirty.data() + b0, b1 - b0);
         });
         for (size_t s : dirty)
             spanDirty[s] = 0;
         profile.decodeMs += msSince(start);
         profile.spansDecoded += count;
+    }
+
+    // The whole clip, token models: this thread steps every window while a second one decodes
+    // the spans whose windows are final (in chunks, in order), and once stepping ends both
+    // decode what is left. Each span is decoded on one thread through the runner, as
+    // decodeDirtySpans would: the same bits. With one thread (or inside a parallel region) the
+    // two tasks run one after the other.
+    void generateOverlapped(Progress& progress) {
+        std::atomic<int> ready{0};  // windows [0, ready) are final
+        std::atomic<bool> stepping{true};
+        std::atomic<int64_t> next{0};  // the next span to claim
+        const int64_t count = int64_t(spanStarts.size());
+        auto lastWindow = [&](int64_t s) {
+            return std::min(spanStarts[size_t(s)] + span, windows);
+        };
+        // Per task: decoding time, spans decoded, an exception to rethrow after the region.
+        double decodeMs[2] = {0, 0};
+        int64_t decoded[2] = {0, 0};
+        std::exception_ptr failure[2];
+        auto decodeShare = [&](int task) {
+            for (;;) {
+                const int64_t first = next.fetch_add(kOverlapChunk);
+                if (first >= count)
+                    return;
+                const int64_t end = std::min(count, first + kOverlapChunk);
+                // Wait until the chunk's windows are final; if stepping ended before (cancelled),
+                // leave the rest dirty: motion() decodes it on demand.
+                while (ready.load(std::memory_order_acquire) < lastWindow(end - 1)) {
+                    if (!stepping.load(std::memory_order_acquire) &&
+                        ready.load(std::memory_order_acquire) < lastWindow(end - 1))
+                        return;
+                    std::this_thread::yield();
+                }
+                std::vector<size_t> spans;
+                for (int64_t s = first; s < end; ++s)
+                    if (spanDirty[size_t(s)])
+                        spans.push_back(size_t(s));
+                if (spans.empty())
+                    continue;
+                const auto start = Clock::now();
+                decodeSpans(spans.data(), int64_t(spans.size()));
+                for (size_t s : spans)
+                    spanDirty[s] = 0;
+                decodeMs[task] += msSince(start);
+                decoded[task] += int64_t(spans.size());
+            }
+        };
+        // Task 0 steps (on the calling thread, which reports progress), then decodes; task 1
+        // decodes. Inside the region oneDNN and libtorch run single-threaded.
+        at::parallel_for(0, 2, 1, [&](int64_t b0, int64_t b1) {
+            for (int64_t task = b0; task < b1; ++task) {
+                try {
+                    if (task == 0) {
+                        struct EndStepping {
+                            std::atomic<bool>& flag;
+                            ~EndStepping() { flag.store(false, std::memory_order_release); }
+                        } endStepping{stepping};
+                        derive(0, windows, false, &progress, &ready);
+                    }
+                    decodeShare(int(task));
+                } catch (...) {
+                    failure[task] = std::current_exception();
+                }
+            }
+        });
+        for (const std::exception_ptr& e : failure)
+            if (e)
+                std::rethrow_exception(e);
+        // Thread time over the threads used: comparable with decodeDirtySpans' wall time (the
+        // part of it that overlapped the steps is hidden from the clip's total).
+        const int threads = at::in_parallel_region() ? 1 : std::min(2, at::get_num_threads());
+        profile.decodeMs += (decodeMs[0] + decodeMs[1]) / threads;
+        profile.spansDecoded += decoded[0] + decoded[1];
     }
 
     void rebuildMotion() {
@@ -421,7 +507,10 @@ const ModelBundle& Generator::bundle() const {
 }
 
 Status Generator::generate(Progress& progress) {
-    m_impl->derive(0, m_impl->windows, false, &progress);
+    if (m_impl->config.predictor.noVq)
+        m_impl->derive(0, m_impl->windows, false, &progress);
+    else
+        m_impl->generateOverlapped(progress);
     if (progress.isCancelled())
         return makeError(ErrorCode::Cancelled, "generation cancelled");
     progress.update(m_impl->windows, m_impl->windows, "generating");

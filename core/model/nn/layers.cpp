@@ -326,31 +326,34 @@ torch::Tensor ConvBlockImpl::forward(const torch::Tensor& x) {
     return m_norm(F::leaky_relu(m_conv(x), F::LeakyReLUFuncOptions().negative_slope(0.2)));
 }
 
-TransformerRunner::TransformerRunner(TransformerImpl& transformer) {
+LayerWeights::LayerWeights(TransformerLayerImpl& layer) {
     c10::InferenceMode inference;
+    const AttentionImpl& a = *layer.m_attention;
+    norm1Weight = layer.m_norm1->weight.detach();
+    norm1Bias = layer.m_norm1->bias.detach();
+    eps1 = layer.m_norm1->options.eps();
+    norm2Weight = layer.m_norm2->weight.detach();
+    norm2Bias = layer.m_norm2->bias.detach();
+    eps2 = layer.m_norm2->options.eps();
+    qkvWeight = torch::cat({a.m_q->weight, a.m_k->weight, a.m_v->weight}, 0).contiguous();
+    qkvBias = torch::cat({a.m_q->bias, a.m_k->bias, a.m_v->bias}, 0).contiguous();
+    outWeight = a.m_out->weight.detach().contiguous();
+    outBias = a.m_out->bias.detach();
+    ff1Weight = layer.m_ff1->weight.detach().contiguous();
+    ff1Bias = layer.m_ff1->bias.detach();
+    ff2Weight = layer.m_ff2->weight.detach().contiguous();
+    ff2Bias = layer.m_ff2->bias.detach();
+    dim = outWeight.size(0);
+    heads = a.m_heads;
+    ffn = ff1Weight.size(0);
+}
+
+TransformerRunner::TransformerRunner(TransformerImpl& transformer) {
     for (const auto& module : *transformer.m_layers) {
-        auto* t = module->as<TransformerLayerImpl>();
-        const AttentionImpl& a = *t->m_attention;
-        Layer l;
-        l.norm1Weight = t->m_norm1->weight.detach();
-        l.norm1Bias = t->m_norm1->bias.detach();
-        l.eps1 = t->m_norm1->options.eps();
-        l.norm2Weight = t->m_norm2->weight.detach();
-        l.norm2Bias = t->m_norm2->bias.detach();
-        l.eps2 = t->m_norm2->options.eps();
-        l.qkvWeight = torch::cat({a.m_q->weight, a.m_k->weight, a.m_v->weight}, 0).contiguous();
-        l.qkvBias = torch::cat({a.m_q->bias, a.m_k->bias, a.m_v->bias}, 0).contiguous();
-        l.outWeight = a.m_out->weight.detach().contiguous();
-        l.outBias = a.m_out->bias.detach();
-        l.ff1Weight = t->m_ff1->weight.detach().contiguous();
-        l.ff1Bias = t->m_ff1->bias.detach();
-        l.ff2Weight = t->m_ff2->weight.detach().contiguous();
-        l.ff2Bias = t->m_ff2->bias.detach();
-        l.ffn = l.ff1Weight.size(0);
-        m_dim = l.outWeight.size(0);
-        m_heads = a.m_heads;
-        m_ffn = std::max(m_ffn, l.ffn);
-        m_layers.push_back(std::move(l));
+        m_layers.emplace_back(*module->as<TransformerLayerImpl>());
+        m_dim = m_layers.back().dim;
+        m_heads = m_layers.back().heads;
+        m_ffn = std::max(m_ffn, m_layers.back().ffn);
     }
 }
 

@@ -8,6 +8,7 @@ namespace ls::nn {
 
 class PredictorStepper;
 class TransformerRunner;
+struct LayerWeights;
 
 // Batched matrix product for float32 CPU tensors, with its gradient: a [N, M, K] times b
 // [N, K, P] (or, with transposeB, b [N, P, K], multiplied as its transpose), giving [N, M, P].
@@ -64,8 +65,7 @@ public:
                           const torch::Tensor& keyMask = {});
 
 private:
-    friend class PredictorStepper;
-    friend class TransformerRunner;
+    friend struct LayerWeights;
     int64_t m_heads;
     torch::nn::Linear m_q{nullptr}, m_k{nullptr}, m_v{nullptr}, m_out{nullptr};
 };
@@ -80,8 +80,7 @@ public:
     torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& keyMask = {});  // [B,T,D]
 
 private:
-    friend class PredictorStepper;
-    friend class TransformerRunner;
+    friend struct LayerWeights;
     double m_dropout;
     torch::nn::LayerNorm m_norm1{nullptr}, m_norm2{nullptr};
     Attention m_attention{nullptr};
@@ -117,6 +116,17 @@ private:
 };
 TORCH_MODULE(Transformer);
 
+// One TransformerLayer's weights for the inference paths (TransformerRunner, PredictorStepper):
+// the module's parameters, detached (shared, not copied), with Q, K and V stacked (a copy).
+struct LayerWeights {
+    explicit LayerWeights(TransformerLayerImpl& layer);
+    torch::Tensor norm1Weight, norm1Bias, norm2Weight, norm2Bias;
+    torch::Tensor qkvWeight, qkvBias;  // [3D, D], [3D]: q, k and v stacked
+    torch::Tensor outWeight, outBias, ff1Weight, ff1Bias, ff2Weight, ff2Bias;
+    double eps1 = 1e-5, eps2 = 1e-5;
+    int64_t dim = 0, heads = 1, ffn = 0;
+};
+
 // Inference of a Transformer stack (no gradients, no key mask, float32 on the CPU) with few
 // operations: per layer and sequence, four oneDNN products on the module's weights (Q, K and V
 // stacked once, at construction; output; the two FFN layers) plus two per head, the residuals as
@@ -135,13 +145,7 @@ public:
     torch::Tensor forward(const torch::Tensor& x) const;  // [B, T, D] -> [B, T, D]
 
 private:
-    struct Layer {
-        torch::Tensor norm1Weight, norm1Bias, norm2Weight, norm2Bias;
-        torch::Tensor qkvWeight, qkvBias;  // [3D, D], [3D] (copies)
-        torch::Tensor outWeight, outBias, ff1Weight, ff1Bias, ff2Weight, ff2Bias;
-        double eps1 = 1e-5, eps2 = 1e-5;
-        int64_t ffn = 0;
-    };
+    using Layer = LayerWeights;
     // `count` sequences x [count, T, D], in place.
     void run(float* x, int64_t count, int64_t t) const;
 

@@ -125,6 +125,13 @@ torch::Tensor layerNorm(const torch::Tensor& x, const torch::Tensor& weight,
 }
 }  // namespace
 
+PredictorStepper::Layer::Layer(TransformerLayerImpl& layer) : LayerWeights(layer) {
+    qWeight = qkvWeight.narrow(0, 0, dim);
+    qBias = qkvBias.narrow(0, 0, dim);
+    kvWeight = qkvWeight.narrow(0, dim, 2 * dim);
+    kvBias = qkvBias.narrow(0, dim, 2 * dim);
+}
+
 PredictorStepper::PredictorStepper(PredictorImpl& p) {
     c10::InferenceMode inference;
     m_past = p.m_config.pastTokens;
@@ -133,30 +140,8 @@ PredictorStepper::PredictorStepper(PredictorImpl& p) {
     TORCH_CHECK(!p.m_config.noVq, "PredictorStepper: NoVQ predictors have no token step");
     m_codes = p.m_tokens->weight.size(0);
     for (const auto& module : *p.m_fusion->m_layers) {
-        auto* t = module->as<TransformerLayerImpl>();
-        AttentionImpl& a = *t->m_attention;
-        Layer l;
-        l.norm1Weight = t->m_norm1->weight.detach();
-        l.norm1Bias = t->m_norm1->bias.detach();
-        l.eps1 = t->m_norm1->options.eps();
-        l.norm2Weight = t->m_norm2->weight.detach();
-        l.norm2Bias = t->m_norm2->bias.detach();
-        l.eps2 = t->m_norm2->options.eps();
-        l.qkvWeight = torch::cat({a.m_q->weight, a.m_k->weight, a.m_v->weight}, 0).contiguous();
-        l.qkvBias = torch::cat({a.m_q->bias, a.m_k->bias, a.m_v->bias}, 0).contiguous();
-        l.qWeight = a.m_q->weight.detach();
-        l.qBias = a.m_q->bias.detach();
-        l.kvWeight = torch::cat({a.m_k->weight, a.m_v->weight}, 0).contiguous();
-        l.kvBias = torch::cat({a.m_k->bias, a.m_v->bias}, 0).contiguous();
-        l.outWeight = a.m_out->weight.detach();
-        l.outBias = a.m_out->bias.detach();
-        l.ff1Weight = t->m_ff1->weight.detach();
-        l.ff1Bias = t->m_ff1->bias.detach();
-        l.ff2Weight = t->m_ff2->weight.detach();
-        l.ff2Bias = t->m_ff2->bias.detach();
-        l.ffn = l.ff1Weight.size(0);
-        m_ffn = std::max(m_ffn, l.ffn);
-        m_layers.push_back(std::move(l));
+        m_layers.emplace_back(*module->as<TransformerLayerImpl>());
+        m_ffn = std::max(m_ffn, m_layers.back().ffn);
     }
     m_position = p.m_position.detach();
     m_normWeight = p.m_norm->weight.detach();

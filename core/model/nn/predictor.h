@@ -74,14 +74,12 @@ public:
     torch::Tensor logits(int64_t window, const int64_t* pastCodes);
 
 private:
-    struct Layer {
-        torch::Tensor norm1Weight, norm1Bias, norm2Weight, norm2Bias;
-        torch::Tensor qkvWeight, qkvBias;  // [3D, D], [3D]: q, k and v stacked (copies)
-        torch::Tensor qWeight, qBias;      // [D, D], [D] (last layer: the predicted token only)
-        torch::Tensor kvWeight, kvBias;    // [2D, D], [2D] (copies)
-        torch::Tensor outWeight, outBias, ff1Weight, ff1Bias, ff2Weight, ff2Bias;
-        double eps1 = 1e-5, eps2 = 1e-5;
-        int64_t ffn = 0;
+    struct Layer : LayerWeights {
+        explicit Layer(TransformerLayerImpl& layer);
+        // Rows of the stacked Q/K/V weights (views): q for the last layer's predicted token,
+        // k and v for every row.
+        torch::Tensor qWeight, qBias;    // [D, D], [D]
+        torch::Tensor kvWeight, kvBias;  // [2D, D], [2D]
     };
     // One pre-LN layer over the 2P+1 rows in m_x, in place; layer 0's Q/K/V rows are already in
     // m_qkv (`qkvReady`). With `lastOnly`, computes the last row only, into m_x's row 0.
