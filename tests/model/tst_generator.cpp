@@ -244,7 +244,11 @@ TEST(Generator, CancelledGenerationResumesToTheSameMotion) {
         const Status s = g->generate(cancel);
         ASSERT_FALSE(s.ok());
         EXPECT_EQ(s.error().code, ErrorCode::Cancelled);
-        EXPECT_EQ(g->motion().frames(), 600) << "motion of a partial generation, cancelled at " << at;
+        if (at >= 40) {  // the spans whose windows were final were decoded while stepping
+            EXPECT_GT(g->profile().spansDecoded, 0) << "cancelled at " << at;
+        }
+        EXPECT_EQ(g->motion().frames(), 600)
+            << "motion of a partial generation, cancelled at " << at;
         ASSERT_TRUE(g->generate().ok());
         EXPECT_EQ(codes(*g), codes(whole)) << "cancelled at " << at;
         EXPECT_TRUE(g->motion().data() == whole.motion().data()) << "cancelled at " << at;

@@ -276,11 +276,12 @@ struct Generator::Impl {
                 const int64_t end = std::min(count, first + kOverlapChunk);
                 // Wait until the chunk's windows are final; if stepping ended before (cancelled),
                 // leave the rest dirty: motion() decodes it on demand.
+                // A step takes ~0.1-0.4 ms: sleep briefly rather than spin a core.
                 while (ready.load(std::memory_order_acquire) < lastWindow(end - 1)) {
                     if (!stepping.load(std::memory_order_acquire) &&
                         ready.load(std::memory_order_acquire) < lastWindow(end - 1))
                         return;
-                    std::this_thread::yield();
+                    std::this_thread::sleep_for(std::chrono::microseconds(50));
                 }
                 std::vector<size_t> spans;
                 for (int64_t s = first; s < end; ++s)
@@ -507,7 +508,9 @@ const ModelBundle& Generator::bundle() const {
 }
 
 Status Generator::generate(Progress& progress) {
-    if (m_impl->config.predictor.noVq)
+    // The overlap relies on ATen's OpenMP backend running task 0 (the stepping, which never
+    // waits) on the calling thread, or both tasks in order on it.
+    if (m_impl->config.predictor.noVq || !AT_PARALLEL_OPENMP)
         m_impl->derive(0, m_impl->windows, false, &progress);
     else
         m_impl->generateOverlapped(progress);
