@@ -125,13 +125,6 @@ torch::Tensor layerNorm(const torch::Tensor& x, const torch::Tensor& weight,
 }
 }  // namespace
 
-PredictorStepper::Layer::Layer(TransformerLayerImpl& layer) : LayerWeights(layer) {
-    qWeight = qkvWeight.narrow(0, 0, dim);
-    qBias = qkvBias.narrow(0, 0, dim);
-    kvWeight = qkvWeight.narrow(0, dim, 2 * dim);
-    kvBias = qkvBias.narrow(0, dim, 2 * dim);
-}
-
 PredictorStepper::PredictorStepper(PredictorImpl& p) {
     c10::InferenceMode inference;
     m_past = p.m_config.pastTokens;
@@ -220,11 +213,13 @@ void PredictorStepper::layer(const Layer& l, bool qkvReady, bool lastOnly) {
     if (!qkvReady) {
         layerNormRows(x, t, d, ptr(l.norm1Weight), ptr(l.norm1Bias), l.eps1, n);
         if (lastOnly) {  // keys and values of every row, the query of the last only
-            fillRows(qkv + d, t, 2 * d, 3 * d, ptr(l.kvBias));
-            sgemm(false, true, t, 2 * d, d, n, d, ptr(l.kvWeight), d, 1.0f, qkv + d, 3 * d);
-            fillRows(qkv + (t - 1) * 3 * d, 1, d, 3 * d, ptr(l.qBias));
-            sgemm(false, true, 1, d, d, n + (t - 1) * d, d, ptr(l.qWeight), d, 1.0f,
-                  qkv + (t - 1) * 3 * d, 3 * d);
+            // (rows [0, D) of the stacked weights are Q's, [D, 3D) K's and V's)
+            const float *w = ptr(l.qkvWeight), *b = ptr(l.qkvBias);
+            fillRows(qkv + d, t, 2 * d, 3 * d, b + d);
+            sgemm(false, true, t, 2 * d, d, n, d, w + d * d, d, 1.0f, qkv + d, 3 * d);
+            fillRows(qkv + (t - 1) * 3 * d, 1, d, 3 * d, b);
+            sgemm(false, true, 1, d, d, n + (t - 1) * d, d, w, d, 1.0f, qkv + (t - 1) * 3 * d,
+                  3 * d);
         } else {
             fillRows(qkv, t, 3 * d, 3 * d, ptr(l.qkvBias));
             sgemm(false, true, t, 3 * d, d, n, d, ptr(l.qkvWeight), d, 1.0f, qkv, 3 * d);

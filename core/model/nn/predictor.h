@@ -74,13 +74,7 @@ public:
     torch::Tensor logits(int64_t window, const int64_t* pastCodes);
 
 private:
-    struct Layer : LayerWeights {
-        explicit Layer(TransformerLayerImpl& layer);
-        // Rows of the stacked Q/K/V weights (views): q for the last layer's predicted token,
-        // k and v for every row.
-        torch::Tensor qWeight, qBias;    // [D, D], [D]
-        torch::Tensor kvWeight, kvBias;  // [2D, D], [2D]
-    };
+    using Layer = LayerWeights;
     // One pre-LN layer over the 2P+1 rows in m_x, in place; layer 0's Q/K/V rows are already in
     // m_qkv (`qkvReady`). With `lastOnly`, computes the last row only, into m_x's row 0.
     void layer(const Layer& l, bool qkvReady, bool lastOnly);
