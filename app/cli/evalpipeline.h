@@ -20,6 +20,21 @@ struct EvalPipelineOptions {
     bool quiet = false;  // no tables on stdout
 };
 
+// What `listener-cli eval --conversations` adds: the event-locked (per cue) evaluation over
+// whole conversations (docs/evaluation.md, "Event-locked evaluation (per cue)"). The model,
+// samples, bootstrap, seed, baselines, report folder and quiet flag come from
+// EvalPipelineOptions (the model is optional there); `data` optionally names the L2L corpus
+// whose train split fits the baselines.
+struct CueEvalCliOptions {
+    std::vector<std::string> conversations;  // conversation folders or folders of conv_*
+    std::string trainConversations;          // for Random; "" = found beside the conversations
+    int randomMoments = 200;                 // per conversation and row
+    int windowFrames = 60;                   // response window (and random-moment separation)
+};
+
+// Runs the per-cue evaluation, prints its tables, writes cues.json / cues.md. Exit code 0 / 1.
+int runCueEval(const EvalPipelineOptions& options, const CueEvalCliOptions& cue);
+
 // Runs the evaluation and writes the report; prints a progress line on stderr and a run-time
 // summary. Returns the process exit code (0 ok, 1 failure). `seconds` receives the wall time.
 int runEvalPipeline(const EvalPipelineOptions& options, double* seconds = nullptr);

@@ -1,4 +1,5 @@
-// listener-cli eval (alias: evaluate): the paper's evaluation suite on an L2L split.
+// listener-cli eval (alias: evaluate): the paper's evaluation suite on an L2L split, or with
+// --conversations the event-locked (per cue) evaluation (cueevalcommand.cpp).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -193,18 +194,39 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
 
 void addEvaluateCommand(CLI::App& app, int& exitCode) {
     auto o = std::make_shared<EvalPipelineOptions>();
+    auto cue = std::make_shared<CueEvalCliOptions>();
     CLI::App* cmd = app.add_subcommand(
         "eval",
         "The paper's evaluation suite (docs/evaluation.md): Table 1 (baselines) and, with "
         "--ablations, Table 2, as Markdown, CSV and JSON with bootstrap 95% intervals and "
-        "significance flags, plus TLCC curves as PNG/SVG");
+        "significance flags, plus TLCC curves as PNG/SVG. With --conversations instead: the "
+        "event-locked evaluation per cue (cues.json, cues.md)");
     cmd->alias("evaluate");
-    cmd->add_option("-m,--model", o->model, "Model bundle (the 'Ours' row)")
-        ->required()
+    cmd->add_option("-m,--model", o->model,
+                    "Model bundle (the 'Ours' row); required for Table 1, optional with "
+                    "--conversations")
         ->check(CLI::ExistingFile);
-    cmd->add_option("-d,--data", o->data, "L2L channel folder (train/ and the test split)")
-        ->required()
+    cmd->add_option("-d,--data", o->data,
+                    "L2L channel folder (train/ and the test split); with --conversations: the "
+                    "corpus whose train split fits the baselines (default: found beside them)")
         ->check(CLI::ExistingDirectory);
+    cmd->add_option("--conversations", cue->conversations,
+                    "Per-cue evaluation: conversation folders (events.json + motion + audio) or "
+                    "folders of conv_* subfolders")
+        ->check(CLI::ExistingDirectory);
+    cmd->add_option("--train-conversations", cue->trainConversations,
+                    "Per-cue evaluation: folder of training conversations for the Random "
+                    "baseline (default: conversations/train beside --conversations)")
+        ->check(CLI::ExistingDirectory);
+    cmd->add_option("--random-moments", cue->randomMoments,
+                    "Per-cue evaluation: random moments per conversation and row")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 100000));
+    cmd->add_option("--window", cue->windowFrames,
+                    "Per-cue evaluation: response window in frames (also the random moments' "
+                    "distance from cues)")
+        ->capture_default_str()
+        ->check(CLI::Range(10, 600));
     cmd->add_option("--split", o->split, "Split to evaluate on")->capture_default_str();
     cmd->add_option("--baselines", o->baselines,
                     "all, none, or a comma-separated list of: nn_motion, nn_audio, random, "
@@ -223,7 +245,27 @@ void addEvaluateCommand(CLI::App& app, int& exitCode) {
         ->capture_default_str();
     cmd->add_option("-o,--out", o->out, "Report folder (created)")->required();
     cmd->add_flag("-q,--quiet", o->quiet, "Do not print the tables");
-    cmd->callback([o, &exitCode]() { exitCode = runEvalPipeline(*o); });
+    cmd->callback([o, cue, &exitCode]() {
+        if (!cue->conversations.empty()) {
+            if (!o->ablations.empty()) {
+                std::fprintf(stderr,
+                             "listener-cli eval: --ablations is for Table 2, not for "
+                             "--conversations\n");
+                exitCode = 2;
+                return;
+            }
+            exitCode = runCueEval(*o, *cue);
+            return;
+        }
+        if (o->model.empty() || o->data.empty()) {
+            std::fprintf(stderr,
+                         "listener-cli eval: --model and --data are required (or "
+                         "--conversations for the per-cue evaluation)\n");
+            exitCode = 2;
+            return;
+        }
+        exitCode = runEvalPipeline(*o);
+    });
 }
 
 }  // namespace ls::cli

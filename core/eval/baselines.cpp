@@ -7,6 +7,7 @@
 #include <map>
 
 #include "core/base/rng.h"
+#include "core/metrics/sequencemetrics.h"
 #include "core/model/generator.h"
 #include "core/motion/smoothing.h"
 
@@ -292,6 +293,26 @@ Result<std::unique_ptr<ListenerMethod>> makeBaseline(const std::string& name,
                                                   context.model->id() + " is a NoVQ ablation");
     return std::unique_ptr<ListenerMethod>(
         std::make_unique<RandomWalk>(context.model, context.seed));
+}
+
+Result<std::vector<double>> trainingSynchronyTlcc(
+    const L2LSplit& train,
+    const std::function<Result<std::vector<double>>(const MotionSequence&)>& signal, int maxLag,
+    Progress& progress) {
+    std::vector<std::vector<double>> lead, follow;
+    for (int i = 0; i < train.count; ++i) {
+        if (i % 32 == 0 && progress.isCancelled())
+            return makeError(ErrorCode::Cancelled, "evaluation cancelled");
+        auto spk = signal(train.speakerSequence(i));
+        auto lis = signal(train.listenerSequence(i));
+        if (!spk.ok() || !lis.ok())
+            return makeError((!spk.ok() ? spk : lis).error().code,
+                             "synchrony signal of training sequence " + std::to_string(i) + ": " +
+                                 (!spk.ok() ? spk : lis).error().message);
+        lead.push_back(std::move(*spk));
+        follow.push_back(std::move(*lis));
+    }
+    return pooledTlcc(lead, follow, maxLag);
 }
 
 }  // namespace ls

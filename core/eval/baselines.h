@@ -1,9 +1,11 @@
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "core/base/progress.h"
 #include "core/eval/listenermethod.h"
 #include "core/model/modelbundle.h"
 #include "core/motion/l2ldataset.h"
@@ -43,5 +45,14 @@ struct BaselineContext {
 // (no training audio for nn_audio, no VQ model for random_walk); Value for an empty training set.
 Result<std::unique_ptr<ListenerMethod>> makeBaseline(const std::string& name,
                                                      const BaselineContext& context);
+
+// The pooled speaker -> listener TLCC (lags 0..maxLag, sequencemetrics.h pooledTlcc) of
+// `signal` (the lip curvature) over the training sequences; max(0, peakLag) of it is the
+// Delayed Mirror delay. Errors name the training sequence whose signal failed; Cancelled when
+// `progress` asks.
+Result<std::vector<double>> trainingSynchronyTlcc(
+    const L2LSplit& train,
+    const std::function<Result<std::vector<double>>(const MotionSequence&)>& signal, int maxLag,
+    Progress& progress = nullProgress());
 
 }  // namespace ls

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "core/base/rng.h"
+#include "core/eval/baselines.h"
 #include "core/face/facemeasures.h"
 #include "core/face/proxyhead.h"
 #include "core/metrics/frechet.h"
@@ -408,20 +409,8 @@ Result<Evaluator> Evaluator::create(std::shared_ptr<const L2LSplit> train,
 
     // Training-set TLCC of the lip signal: the Delayed Mirror's delay.
     progress.update(kBlocks + 1, kBlocks + 2, "training-set TLCC");
-    std::vector<std::vector<double>> lead, follow;
-    for (int i = 0; i < train->count; ++i) {
-        if (i % 32 == 0 && progress.isCancelled())
-            return makeError(ErrorCode::Cancelled, "evaluation cancelled");
-        auto spk = impl->lip(train->speakerSequence(i));
-        auto lis = impl->lip(train->listenerSequence(i));
-        if (!spk.ok() || !lis.ok())
-            return makeError((!spk.ok() ? spk : lis).error().code,
-                             "synchrony signal of training sequence " + std::to_string(i) + ": " +
-                                 (!spk.ok() ? spk : lis).error().message);
-        lead.push_back(std::move(*spk));
-        follow.push_back(std::move(*lis));
-    }
-    impl->trainTlcc = pooledTlcc(lead, follow, impl->options.maxLag);
+    LS_ASSIGN_OR_RETURN(impl->trainTlcc,
+                        trainingSynchronyTlcc(*train, impl->lip, impl->options.maxLag, progress));
     impl->trainLag = std::max(0, peakLag(impl->trainTlcc));
     progress.update(kBlocks + 2, kBlocks + 2, "prepared");
     return Evaluator(std::move(impl));

@@ -1,0 +1,300 @@
+// listener-cli eval --conversations: the event-locked (per cue) evaluation over whole
+// conversations with planted event logs.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+
+#include "app/cli/cliprogress.h"
+#include "app/cli/commands.h"
+#include "app/cli/evalpipeline.h"
+#include "core/eval/baselines.h"
+#include "core/eval/cueconversation.h"
+#include "core/eval/cuemethods.h"
+#include "core/eval/cuereport.h"
+#include "core/face/facemeasures.h"
+#include "core/face/proxyhead.h"
+#include "core/media/audiodecoder.h"
+#include "core/metrics/synchrony.h"
+#include "core/model/modelbundle.h"
+
+namespace fs = std::filesystem;
+
+namespace ls::cli {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The planted mean response time of the synthetic listener (docs/synthetic.md), the Delayed
+// Mirror's delay when no training split is at hand to fit it.
+constexpr int kFallbackMirrorDelay = 17;
+
+int fail(const std::string& message) {
+    std::fprintf(stderr, "listener-cli eval: %s\n", message.c_str());
+    return 1;
+}
+
+std::vector<std::string> splitList(const std::string& s) {
+    std::vector<std::string> out;
+    std::stringstream ss(s);
+    std::string item;
+    while (std::getline(ss, item, ','))
+        if (!item.empty())
+            out.push_back(item);
+    return out;
+}
+
+bool isSplitName(const std::string& n) {
+    return n == "test" || n == "val" || n == "validation";
+}
+
+// <corpus>/conversations/<split>[/conv_NNN] -> <corpus>/conversations/train, if it exists.
+std::string trainConversationsBeside(const std::string& path) {
+    fs::path p = fs::path(path).lexically_normal();
+    if (p.filename().empty())
+        p = p.parent_path();
+    if (p.filename().string().rfind("conv_", 0) == 0)
+        p = p.parent_path();
+    if (!isSplitName(p.filename().string()))
+        return "";
+    std::error_code ec;
+    const fs::path train = p.parent_path() / "train";
+    return fs::is_directory(train, ec) ? train.string() : "";
+}
+
+// <corpus>/conversations/<split>[/conv_NNN] -> <corpus>, if it holds an L2L train split.
+std::string corpusBeside(const std::string& path) {
+    fs::path p = fs::path(path).lexically_normal();
+    if (p.filename().empty())
+        p = p.parent_path();
+    for (int up = 0; up < 3 && !p.empty(); ++up, p = p.parent_path())
+        if (p.filename() == "conversations") {
+            std::error_code ec;
+            const fs::path root = p.parent_path();
+            if (fs::is_regular_file(root / "train" / "p0_list_faces_clean_deca.npy", ec))
+                return root.string();
+            return "";
+        }
+    return "";
+}
+
+}  // namespace
+
+int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
+    const auto start = Clock::now();
+    CliProgress progress;
+    std::shared_ptr<ModelBundle> bundle;
+    if (!o.model.empty()) {
+        auto b = ModelBundle::load(o.model);
+        if (!b.ok())
+            return fail(b.error().message);
+        bundle = *b;
+    }
+
+    // Baselines asked for.
+    const std::vector<std::string> known = {"random",
+                                            "median",
+                                            "mirror",
+                                            "delayed_mirror",
+                                            "nn_motion",
+                                            "nn_audio",
+                                            "random_expression",
+                                            "random_walk"};
+    const bool all = o.baselines == "all";
+    std::vector<std::string> names;
+    if (all)
+        names = known;
+    else if (o.baselines != "none")
+        names = splitList(o.baselines);
+    for (const std::string& n : names)
+        if (std::find(known.begin(), known.end(), n) == known.end())
+            return fail("unknown baseline '" + n + "'; known: all, none or a list of " +
+                        "random, median, mirror, delayed_mirror, nn_motion, nn_audio, " +
+                        "random_expression, random_walk");
+    auto wants = [&](const std::string& n) {
+        return std::find(names.begin(), names.end(), n) != names.end();
+    };
+
+    // Conversations.
+    auto folders = findConversationFolders(cue.conversations);
+    if (!folders.ok())
+        return fail(folders.error().message);
+    const bool needAudio = bundle || wants("nn_audio") || wants("random_walk");
+    auto convs = std::make_shared<std::vector<CueConversation>>();
+    bool simulation = false;
+    for (size_t i = 0; i < folders->size(); ++i) {
+        const std::string& f = (*folders)[i];
+        progress.update(int64_t(i), int64_t(folders->size()), "reading conversations");
+        auto c = readCueConversation(f, false);
+        if (!c.ok())
+            return fail(c.error().message);
+        if (needAudio && c->speakerAudio.samples.empty()) {
+            if (c->audioPath.empty())
+                return fail(f + ": no speaker audio (speaker.wav or speaker.mp4) for the model");
+            auto audio = decodeAudio(c->audioPath, kModelSampleRate, progress);
+            if (!audio.ok())
+                return fail(audio.error().message);
+            c->speakerAudio = std::move(*audio);
+        }
+        simulation = simulation || c->simulation;
+        convs->push_back(std::move(*c));
+    }
+    std::vector<std::string> notes;
+
+    // Training data for the baselines: the L2L train split and the training conversations.
+    std::string corpus = o.data.empty() ? corpusBeside(cue.conversations.front()) : o.data;
+    std::shared_ptr<const L2LSplit> train;
+    const bool needTrainSplit = std::any_of(names.begin(), names.end(), [](const std::string& n) {
+        return n != "mirror" && n != "random";
+    });
+    if (!corpus.empty() && needTrainSplit) {
+        auto t = readL2LSplit(corpus, "train");
+        if (!t.ok())
+            return fail(t.error().message);
+        train = std::make_shared<const L2LSplit>(std::move(*t));
+    }
+    std::string trainConvFolder = cue.trainConversations.empty()
+                                      ? trainConversationsBeside(cue.conversations.front())
+                                      : cue.trainConversations;
+    auto pool = std::make_shared<std::vector<MotionSequence>>();
+    if (wants("random") && !trainConvFolder.empty()) {
+        auto tf = findConversationFolders({trainConvFolder});
+        if (!tf.ok())
+            return fail(tf.error().message);
+        for (const std::string& f : *tf) {
+            auto c = readCueConversation(f, false);
+            if (!c.ok())
+                return fail(c.error().message);
+            pool->push_back(std::move(c->listener));
+        }
+    }
+
+    std::fprintf(stderr,
+                 "per-cue evaluation of %s on %zu conversations; %d samples, %d bootstrap "
+                 "resamples\n",
+                 bundle ? bundle->id().c_str() : "(no model)", convs->size(), o.samples,
+                 o.bootstrap);
+
+    // Methods: the baselines, then the model.
+    CueMels mels;
+    if (needAudio) {
+        auto m = conversationMels(*convs, bundle ? bundle->config().audio : MelConfig{}, progress);
+        if (!m.ok())
+            return fail(m.error().message);
+        mels = *m;
+    }
+    BaselineContext ctx;
+    ctx.train = train;
+    ctx.seed = o.seed;
+    ctx.model = bundle;
+    ctx.delayFrames = kFallbackMirrorDelay;
+    std::string delaySource = "fallback: the planted mean lag of docs/synthetic.md";
+    if (train && wants("delayed_mirror")) {
+        auto head = std::make_shared<ProxyHead>();
+        auto curve = trainingSynchronyTlcc(
+            *train, [head](const MotionSequence& m) { return lipCurvatureSeries(*head, m); }, 60,
+            progress);
+        if (!curve.ok())
+            return fail(curve.error().message);
+        ctx.delayFrames = std::max(0, peakLag(*curve));
+        delaySource = "peak of the training split's lip-curvature TLCC (" + corpus + "/train)";
+    }
+    std::vector<CueMethod> methods;
+    std::vector<std::string> used;
+    for (const std::string& n : names) {
+        if (n == "random") {
+            methods.push_back(randomCueMethod(convs, pool, o.seed, o.samples));
+            used.push_back(n);
+            if (!pool->empty())
+                notes.push_back("Random: the listener of a random training conversation of " +
+                                trainConvFolder + " (cut or looped to length)");
+            else if (convs->size() > 1)
+                notes.push_back(
+                    "Random: the GT listener of another evaluated conversation (cut "
+                    "or looped to length)");
+            else
+                notes.push_back(
+                    "Random: the conversation's own GT listener, circularly shifted "
+                    "by a seeded 1/4 to 3/4 of its length");
+            continue;
+        }
+        const bool needsTrain = n != "mirror" && n != "delayed_mirror";
+        const bool needsModel = n == "random_walk";
+        if ((needsTrain && !train) || (needsModel && !bundle)) {
+            const std::string why =
+                needsModel && !bundle ? "needs --model" : "needs an L2L train split (--data)";
+            if (!all)
+                return fail("baseline " + n + " " + why);
+            notes.push_back(baselineLabel(n) + ": left out (" + why + ")");
+            continue;
+        }
+        auto m = baselineCueMethod(n, ctx, convs, mels, o.samples);
+        if (!m.ok())
+            return fail(m.error().message);
+        methods.push_back(std::move(*m));
+        used.push_back(n);
+        if (n == "nn_motion" || n == "nn_audio")
+            notes.push_back(baselineLabel(n) +
+                            ": the Table-1 baseline on 64-frame windows every "
+                            "32 frames, cross-faded");
+        if (n == "delayed_mirror")
+            notes.push_back("Delayed Mirror: delay " + std::to_string(ctx.delayFrames) +
+                            " frames (" + delaySource + ")");
+    }
+    if (bundle) {
+        methods.push_back(modelCueMethod(bundle, convs, mels, "Ours", o.seed, o.samples));
+        if (!bundle->config().predictor.noVq) {
+            methods.push_back(roundTripCueMethod(bundle, convs));
+            notes.push_back(
+                "VQ round trip: the GT listener through the model's codebook and "
+                "decoder (the ceiling of Ours)");
+        }
+    }
+
+    CueResponseOptions options;
+    options.windowFrames = cue.windowFrames;
+    options.separationFrames = cue.windowFrames;
+    options.randomMoments = cue.randomMoments;
+    options.bootstrap = o.bootstrap;
+    options.seed = o.seed;
+    auto report = evaluateCueResponses(*convs, methods, options, progress);
+    if (!report.ok())
+        return fail(report.error().message);
+
+    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    Json info = Json::object();
+    info["command"] = invocation();
+    info["model"] = bundle ? Json{{"path", o.model}, {"id", bundle->id()}} : Json();
+    info["conversation_folders"] = *folders;
+    info["samples"] = o.samples;
+    info["bootstrap"] = o.bootstrap;
+    info["seed"] = o.seed;
+    info["baselines"] = used;
+    info["delayed_mirror_frames"] = ctx.delayFrames;
+    info["train_split"] = train ? corpus + "/train" : "";
+    info["train_conversations"] = pool->empty() ? "" : trainConvFolder;
+    info["simulation"] = simulation;
+    info["notes"] = notes;
+    info["seconds"] = seconds;
+    std::string title = "Event-locked evaluation (per cue)";
+    if (bundle)
+        title += " of " + bundle->id();
+    std::string noteText;
+    if (simulation)
+        noteText +=
+            "A synthetic corpus: the event logs are planted by a simulation "
+            "(docs/synthetic.md), so these numbers describe the simulation.\n";
+    for (const std::string& n : notes)
+        noteText += "- " + n + "\n";
+    if (Status st = writeCueReport(*report, o.out, title, noteText, info); !st.ok())
+        return fail(st.error().message);
+    if (!o.quiet)
+        std::printf("%s\n", cueReportMarkdown(*report, title, noteText).c_str());
+    std::printf("run time: total %.1f s\nwrote %s/{cues.json,cues.md}\n", seconds, o.out.c_str());
+    return 0;
+}
+
+}  // namespace ls::cli

@@ -1,0 +1,34 @@
+#pragma once
+
+#include <string>
+
+#include "core/base/json.h"
+#include "core/base/result.h"
+#include "core/eval/cueresponse.h"
+
+namespace ls {
+
+// Reports of the event-locked evaluation (cueresponse.h).
+
+// Everything, machine-readable: {"format": "ls-cue-eval", "version": 1, "info": info,
+// "options", "conversations", "methods": [{"name", "samples"}], "thresholds": {response: x},
+// "rows": [{"cue", "response", "subset": "all" | "answered", "threshold",
+// "planted_lag_median", "skipped_cues", "methods": [{"method", "overall": figures,
+// "per_conversation": [figures + "conversation"]}]}]}; figures: "cues", "samples",
+// "random_moments", "hits", "auc" / "hit_rate" / "false_alarm_rate" / "latency_median" /
+// "size_relative_to_gt" as {"value", "low", "high"}, "latency_q1", "latency_q3", "mean_size",
+// "mean_random_size", "sample_auc". Undefined values are null.
+Json cueReportJson(const CueReport& report, const Json& info = Json::object());
+
+// Readable tables: per (cue, response, subset) one row per method with n cues, AUC [CI], hit
+// rate [CI], false-alarm rate [CI], median latency [IQR] and size relative to GT [CI], then the
+// per-conversation AUC / hit rate / n cues and, for methods with several samples, the
+// per-sample AUCs. `title` heads it; `notes` (Markdown) follow the title.
+std::string cueReportMarkdown(const CueReport& report, const std::string& title,
+                              const std::string& notes = "");
+
+// Writes cues.json and cues.md into `dir` (created). Io errors name the file.
+Status writeCueReport(const CueReport& report, const std::string& dir, const std::string& title,
+                      const std::string& notes = "", const Json& info = Json::object());
+
+}  // namespace ls

@@ -1,0 +1,366 @@
+// The event-locked (per cue) evaluation: measures on planted fixtures built in code, and a
+// conversation folder of a tiny synthetic corpus end to end.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "core/base/json.h"
+#include "core/base/rng.h"
+#include "core/eval/cueconversation.h"
+#include "core/eval/cuemethods.h"
+#include "core/eval/cuereport.h"
+#include "core/eval/cueresponse.h"
+#include "core/synth/corpus.h"
+#include "core/synth/synthconfig.h"
+#include "tests/testutil.h"
+
+namespace ls {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kLag = 17;
+constexpr int kFrames = 7200;
+
+// Per-frame head pitch and smile of a listener; everything else at rest.
+struct Signals {
+    std::vector<double> pitch, smile;
+};
+
+// Slow sway (periods 6 s and 2.7 s) plus a little noise; the smile rests at 0.05 with slow noise.
+Signals idleListener(uint64_t seed) {
+    Rng rng(seed);
+    Signals s;
+    double slow = 0;
+    for (int t = 0; t < kFrames; ++t) {
+        const double sec = t / 30.0;
+        s.pitch.push_back(0.03 * std::sin(2 * kPi * sec / 6.0) +
+                          0.01 * std::sin(2 * kPi * sec / 2.7 + 1.0) + 0.0005 * rng.normal());
+        slow = 0.95 * slow + 0.005 * rng.normal();
+        s.smile.push_back(0.05 + slow);
+    }
+    return s;
+}
+
+// A planted nod: `cycles` sin^2 cycles at 2.5 Hz of 0.08 rad from `start`.
+void addNod(Signals& s, int start, int cycles = 2) {
+    const double f = 2.5, amplitude = 0.08;
+    const int length = int(std::lround(cycles / f * 30.0));
+    for (int k = 0; k < length && start + k < kFrames; ++k) {
+        const double tau = k / 30.0;
+        const int cycle = int(tau * f);
+        const double v = std::sin(kPi * f * tau);
+        s.pitch[size_t(start + k)] += amplitude * (1.0 - 0.25 * cycle) * v * v;
+    }
+}
+
+double smoothstep(double x) {
+    x = std::clamp(x, 0.0, 1.0);
+    return x * x * (3 - 2 * x);
+}
+
+// A mirror smile: 0.3 s attack, 1 s hold, 0.8 s release, peak 1.2.
+void addSmile(Signals& s, int start) {
+    for (int k = 0; k < 90 && start + k < kFrames; ++k) {
+        const double w = k < 9    ? smoothstep(k / 9.0)
+                         : k < 39 ? 1.0
+                                  : 1.0 - smoothstep((k - 39) / 24.0);
+        s.smile[size_t(start + k)] += 1.2 * w;
+    }
+}
+
+MotionSequence toMotion(const Signals& s) {
+    MotionSequence m(kFrames);
+    m.data().setZero();
+    for (int t = 0; t < kFrames; ++t) {
+        EulerAngles e;
+        e.pitch = s.pitch[size_t(t)];
+        m.data().block<1, 3>(t, kRotationOffset) = eulerToAxisAngle(e).transpose();
+        m.data()(t, kSynthSmile) = float(s.smile[size_t(t)]);
+    }
+    return m;
+}
+
+// Cues about every 280 frames (jittered), each answered with `response` kLag frames later.
+std::vector<SynthEvent> plantedCues(const std::string& type, const std::string& response,
+                                    uint64_t seed) {
+    Rng rng(seed);
+    std::vector<SynthEvent> events;
+    for (int f = 100; f + 120 < kFrames; f += 280) {
+        SynthEvent e;
+        e.type = type;
+        e.frame = f + int(rng.uniformInt(0, 40));
+        e.endFrame = e.frame + 20;
+        e.response = response;
+        e.lagFrames = kLag;
+        e.responseFrame = e.frame + kLag;
+        e.responseEndFrame = e.responseFrame + (response == "nod" ? 24 : 90);
+        events.push_back(e);
+    }
+    return events;
+}
+
+CueConversation conversationOf(std::vector<SynthEvent> events, const Signals& listener) {
+    CueConversation c;
+    c.id = "fixture";
+    c.events = std::move(events);
+    c.listener = toMotion(listener);
+    return c;
+}
+
+CueResponseOptions quickOptions() {
+    CueResponseOptions o;
+    o.bootstrap = 50;
+    return o;
+}
+
+const CueFigures& figures(const CueReport& r, const std::string& cue, CueResponse response,
+                          const std::string& method, bool answered = false) {
+    const CueRow* row = findCueRow(r, cue, response, answered);
+    EXPECT_NE(row, nullptr) << cue << " x " << cueResponseName(response);
+    static const CueFigures none;
+    if (!row)
+        return none;
+    const CueFigures* f = findCueFigures(*row, method);
+    EXPECT_NE(f, nullptr) << method;
+    return f ? *f : none;
+}
+
+CueMethod fixedMethod(const std::string& name, std::vector<MotionSequence> perSample) {
+    CueMethod m;
+    m.name = name;
+    m.samples = int(perSample.size());
+    m.listener = [perSample](int, int s) -> Result<MotionSequence> { return perSample[size_t(s)]; };
+    return m;
+}
+
+TEST(CueResponse, MannWhitneyAucCountsTiesHalfAndWeightsAsMultiplicities) {
+    EXPECT_DOUBLE_EQ(mannWhitneyAuc({1, 2, 3}, {0}), 1.0);
+    EXPECT_DOUBLE_EQ(mannWhitneyAuc({0}, {1, 2}), 0.0);
+    EXPECT_DOUBLE_EQ(mannWhitneyAuc({1, 1}, {1}), 0.5);
+    EXPECT_DOUBLE_EQ(mannWhitneyAuc({1, 3}, {2}), 0.5);
+    EXPECT_TRUE(std::isnan(mannWhitneyAuc({}, {1})));
+    EXPECT_DOUBLE_EQ(mannWhitneyAuc({1, 3}, {1, 2}, {2, 0}, {1, 0}),
+                     mannWhitneyAuc({1, 3, 3}, {2}));
+    EXPECT_DOUBLE_EQ(weightedQuantile({1, 2, 3, 4}, {1, 1, 1, 1}, 0.5), 2.5);
+    EXPECT_DOUBLE_EQ(weightedQuantile({1, 2, 3, 4}, {1, 1, 1, 1}, 0.95), 3.85);  // numpy
+    EXPECT_DOUBLE_EQ(weightedQuantile({1, 5}, {2, 1}, 0.5), 1.0);                // {1, 1, 5}
+}
+
+TEST(CueResponse, HighPassRemovesSlowSwayButKeepsNods) {
+    Signals idle = idleListener(3);
+    CueResponseOptions o;
+    const ResponseSignals quiet = responseSignals(toMotion(idle), CueResponse::Nod, o);
+    addNod(idle, 1000);
+    const ResponseSignals nod = responseSignals(toMotion(idle), CueResponse::Nod, o);
+    EXPECT_LT(responseSize(quiet, CueResponse::Nod, 983, o), 0.01);
+    EXPECT_GT(responseSize(nod, CueResponse::Nod, 983, o), 0.06);
+    EXPECT_TRUE(std::isnan(responseSize(nod, CueResponse::Nod, kFrames - 10, o)));
+    EXPECT_EQ(centredMovingAverage({1, 2, 3, 4}, 3), (std::vector<double>{1.5, 2, 3, 3.5}));
+}
+
+TEST(CueResponse, RandomMomentsKeepAwayFromCuesAndPlantedResponses) {
+    const std::vector<SynthEvent> events = plantedCues("pause_onset", "nod", 1);
+    CueResponseOptions o;
+    const std::vector<int> m =
+        randomMoments(kFrames, events, "pause_onset", CueResponse::Nod, o, 9);
+    ASSERT_FALSE(m.empty());
+    EXPECT_LE(int(m.size()), o.randomMoments);
+    EXPECT_TRUE(std::is_sorted(m.begin(), m.end()));
+    for (int f : m) {
+        EXPECT_GE(f, o.baselineFrames);
+        EXPECT_LE(f + o.windowFrames, kFrames);
+        for (const SynthEvent& e : events) {
+            EXPECT_GE(std::abs(f - e.frame), o.separationFrames);
+            EXPECT_TRUE(f <= e.responseFrame - o.separationFrames ||
+                        f >= e.responseEndFrame + o.separationFrames);
+        }
+    }
+    EXPECT_EQ(m, randomMoments(kFrames, events, "pause_onset", CueResponse::Nod, o, 9));
+    EXPECT_NE(m, randomMoments(kFrames, events, "pause_onset", CueResponse::Nod, o, 10));
+    // Another response type ignores the planted nods; a short sequence has fewer moments.
+    EXPECT_EQ(randomMoments(kFrames, events, "laugh", CueResponse::BrowRaise, o, 9).size(), 200u);
+    EXPECT_EQ(randomMoments(100, {}, "laugh", CueResponse::Nod, o, 9).size(), 31u);
+}
+
+TEST(CueResponse, PlantedNodsAfterPauseOnsetsAreFoundWithTheirLag) {
+    const std::vector<SynthEvent> events = plantedCues("pause_onset", "nod", 2);
+    Signals gt = idleListener(5);
+    for (const SynthEvent& e : events)
+        addNod(gt, e.responseFrame, 1 + e.frame % 3);
+    const std::vector<CueConversation> convs = {conversationOf(events, gt)};
+
+    // Nods at random times (four draws), and a listener that never moves.
+    std::vector<MotionSequence> randomNods;
+    for (uint64_t s = 0; s < 4; ++s) {
+        Signals l = idleListener(100 + s);
+        Rng rng(200 + s);
+        for (size_t i = 0; i < events.size(); ++i)
+            addNod(l, int(rng.uniformInt(0, kFrames - 40)), 2);
+        randomNods.push_back(toMotion(l));
+    }
+    // A held pose (as the Median baseline): not zero, so rounding in the filters would show.
+    const MotionSequence still =
+        toMotion(Signals{std::vector<double>(kFrames, 0.1234), std::vector<double>(kFrames, 0.37)});
+    const std::vector<CueMethod> methods = {fixedMethod("RandomNods", randomNods),
+                                            fixedMethod("Still", {still})};
+    auto report = evaluateCueResponses(convs, methods, quickOptions());
+    ASSERT_TRUE(report.ok()) << report.error().message;
+
+    const CueFigures& g = figures(*report, "pause_onset", CueResponse::Nod, "GT");
+    EXPECT_EQ(g.cues, int(events.size()));
+    EXPECT_GT(g.randomMoments, 50);
+    EXPECT_GT(g.auc.value, 0.95);
+    EXPECT_LE(g.auc.low, g.auc.value);
+    EXPECT_GE(g.auc.high, g.auc.value);
+    EXPECT_GT(g.hitRate.value, 0.9);
+    EXPECT_LT(g.falseAlarmRate.value, 0.15);
+    EXPECT_NEAR(g.latencyMedian.value, kLag, 2.0);
+    EXPECT_NEAR(g.sizeRelativeToGt.value, 1.0, 1e-12);
+    const CueRow* row = findCueRow(*report, "pause_onset", CueResponse::Nod, false);
+    ASSERT_NE(row, nullptr);
+    EXPECT_DOUBLE_EQ(row->plantedLagMedian, kLag);
+    EXPECT_GT(row->threshold, 0.0);
+    ASSERT_NE(findCueRow(*report, "pause_onset", CueResponse::Nod, true), nullptr);
+    EXPECT_EQ(findCueRow(*report, "laugh", CueResponse::Nod, false), nullptr);  // no laughs
+
+    const CueFigures& r = figures(*report, "pause_onset", CueResponse::Nod, "RandomNods");
+    EXPECT_EQ(r.samples, 4);
+    EXPECT_EQ(r.sampleAuc.size(), 4u);
+    EXPECT_NEAR(r.auc.value, 0.5, 0.15);
+    EXPECT_LT(r.hitRate.value, 0.6);
+
+    const CueFigures& s = figures(*report, "pause_onset", CueResponse::Nod, "Still");
+    EXPECT_EQ(s.hitRate.value, 0.0);
+    EXPECT_EQ(s.falseAlarmRate.value, 0.0);
+    EXPECT_DOUBLE_EQ(s.auc.value, 0.5);
+    EXPECT_TRUE(std::isnan(s.latencyMedian.value));
+    EXPECT_NEAR(s.sizeRelativeToGt.value, 0.0, 1e-9);
+    EXPECT_DOUBLE_EQ(figures(*report, "pause_onset", CueResponse::MirrorSmile, "Still").auc.value,
+                     0.5);
+
+    // The per-conversation figures of a single conversation are the overall ones.
+    EXPECT_DOUBLE_EQ(row->methods[0].perConversation.at(0).auc.value, g.auc.value);
+}
+
+TEST(CueResponse, MirrorSmilesAfterLaughsAreFoundWithTheirLag) {
+    const std::vector<SynthEvent> events = plantedCues("laugh", "mirror_smile", 4);
+    Signals gt = idleListener(6);
+    for (const SynthEvent& e : events)
+        addSmile(gt, e.responseFrame);
+    auto report = evaluateCueResponses({conversationOf(events, gt)}, {}, quickOptions());
+    ASSERT_TRUE(report.ok()) << report.error().message;
+    const CueFigures& g = figures(*report, "laugh", CueResponse::MirrorSmile, "GT", true);
+    EXPECT_GT(g.auc.value, 0.95);
+    EXPECT_GT(g.hitRate.value, 0.9);
+    EXPECT_NEAR(g.latencyMedian.value, kLag, 2.0);
+    // Nods do not answer laughs here.
+    EXPECT_LT(figures(*report, "laugh", CueResponse::Nod, "GT").hitRate.value, 0.3);
+}
+
+TEST(CueResponse, WrongLengthIsAnErrorNamingMethodAndConversation) {
+    const std::vector<SynthEvent> events = plantedCues("pause_onset", "nod", 2);
+    const CueConversation conv = conversationOf(events, idleListener(1));
+    auto r =
+        evaluateCueResponses({conv}, {fixedMethod("Short", {MotionSequence(100)})}, quickOptions());
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.error().code, ErrorCode::Mismatch);
+    EXPECT_NE(r.error().message.find("Short on fixture"), std::string::npos) << r.error().message;
+}
+
+// A tiny synthetic corpus written once per test process.
+const std::string& corpusDir() {
+    static const std::string dir = [] {
+        const std::string d = test::processScratchDir("cue-corpus");
+        SynthConfig config;
+        config.trainConversations = 1;
+        config.testConversations = 2;
+        config.conversationSeconds = 40;
+        EXPECT_TRUE(writeCorpus(config, 7, d).ok());
+        return d;
+    }();
+    return dir;
+}
+
+TEST(CueConversationFolders, SynthCorpusEndToEnd) {
+    auto folders = findConversationFolders({corpusDir() + "/conversations/test"});
+    ASSERT_TRUE(folders.ok()) << folders.error().message;
+    ASSERT_EQ(folders->size(), 2u);
+    auto convs = std::make_shared<std::vector<CueConversation>>();
+    for (const std::string& f : *folders) {
+        auto c = readCueConversation(f);
+        ASSERT_TRUE(c.ok()) << c.error().message;
+        EXPECT_FALSE(c->speakerAudio.samples.empty());
+        convs->push_back(std::move(*c));
+    }
+    EXPECT_EQ(convs->at(0).id, "test/conv_000");
+    EXPECT_EQ(convs->at(0).frames(), 1200);
+    auto train = readCueConversation(corpusDir() + "/conversations/train/conv_000");
+    ASSERT_TRUE(train.ok());
+    auto pool = std::make_shared<std::vector<MotionSequence>>(1, train->listener);
+
+    BaselineContext ctx;
+    ctx.delayFrames = 17;
+    auto mirror = baselineCueMethod("delayed_mirror", ctx, convs, nullptr, 1);
+    ASSERT_TRUE(mirror.ok()) << mirror.error().message;
+    std::vector<CueMethod> methods = {randomCueMethod(convs, pool, 3, 2), *mirror};
+    CueResponseOptions o = quickOptions();
+    auto report = evaluateCueResponses(*convs, methods, o);
+    ASSERT_TRUE(report.ok()) << report.error().message;
+    EXPECT_EQ(report->methods, (std::vector<std::string>{"GT", "Random", "Delayed Mirror"}));
+    const CueFigures& g = figures(*report, "pause_onset", CueResponse::Nod, "GT", true);
+    EXPECT_GT(g.cues, 3);
+    EXPECT_GT(g.auc.value, 0.8);
+    EXPECT_GT(g.hitRate.value, 0.6);
+    EXPECT_EQ(figures(*report, "pause_onset", CueResponse::Nod, "Random").samples, 2);
+
+    const std::string out = corpusDir() + "/report";
+    ASSERT_TRUE(writeCueReport(*report, out, "Cues").ok());
+    auto json = readJsonFile(out + "/cues.json");
+    ASSERT_TRUE(json.ok());
+    EXPECT_EQ((*json)["format"], "ls-cue-eval");
+    EXPECT_EQ((*json)["rows"][0]["methods"][0]["per_conversation"].size(), 2u);
+    std::ifstream md(out + "/cues.md");
+    const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("## pause_onset x nod - all cues"), std::string::npos);
+    EXPECT_NE(text.find("## pause_onset x nod - answered"), std::string::npos);
+    EXPECT_NE(text.find("| Random (2 samples) |"), std::string::npos);
+}
+
+TEST(CueConversationFolders, ErrorsNameTheFile) {
+    const std::string dir = test::scratchDir("cue-errors-" + std::to_string(::getpid()));
+    auto none = findConversationFolders({dir});
+    ASSERT_FALSE(none.ok());
+    EXPECT_NE(none.error().message.find(dir), std::string::npos);
+    auto missing = readCueConversation(dir);
+    ASSERT_FALSE(missing.ok());
+    EXPECT_NE(missing.error().message.find("events.json"), std::string::npos);
+
+    // A copy of a conversation whose event log claims another length.
+    const std::string src = corpusDir() + "/conversations/test/conv_000";
+    for (const char* f : {"listener_motion.npy", "speaker_motion.npy"})
+        std::filesystem::copy_file(src + "/" + f, dir + "/" + f);
+    auto log = readJsonFile(src + "/events.json");
+    ASSERT_TRUE(log.ok());
+    (*log)["frames"] = 999;
+    ASSERT_TRUE(writeJsonFile(dir + "/events.json", *log).ok());
+    auto bad = readCueConversation(dir);
+    ASSERT_FALSE(bad.ok());
+    EXPECT_EQ(bad.error().code, ErrorCode::Mismatch);
+    EXPECT_NE(bad.error().message.find(dir + "/events.json"), std::string::npos)
+        << bad.error().message;
+}
+
+TEST(CueConversationFolders, ReadsTheDemoClipFolder) {
+    auto demo = readCueConversation(std::string(LS_SOURCE_DIR) + "/resources/demo");
+    ASSERT_TRUE(demo.ok()) << demo.error().message;
+    EXPECT_EQ(demo->id, "demo");
+    EXPECT_EQ(demo->speaker.frames(), demo->listener.frames());
+    EXPECT_FALSE(demo->events.empty());
+    EXPECT_TRUE(demo->speakerAudio.samples.empty());
+    EXPECT_NE(demo->audioPath.find("speaker.mp4"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace ls
