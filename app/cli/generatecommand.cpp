@@ -7,6 +7,7 @@
 #include "core/audio/melspectrogram.h"
 #include "core/base/rng.h"
 #include "core/media/audiodecoder.h"
+#include "core/model/codebook.h"
 #include "core/model/generator.h"
 #include "core/motion/flamejson.h"
 
@@ -17,7 +18,7 @@ namespace ls::cli {
 namespace {
 
 struct GenerateOptions {
-    std::string model, audio, speakerMotion, out;
+    std::string model, audio, speakerMotion, out, reencode;
     int samples = 1;
     uint64_t seed = 1;
     double temperature = -1, topP = -1;
@@ -37,10 +38,42 @@ int fail(const std::string& message) {
     return 1;
 }
 
+// The VQ round trip of a listener motion through the generation decoder: what the codebook can
+// express of a performance (the upper bound of any token sequence the predictor samples).
+int runReencode(const GenerateOptions& o, const std::shared_ptr<const ModelBundle>& bundle) {
+    auto motion = readMotionFile(o.reencode);
+    if (!motion.ok())
+        return fail(motion.error().message);
+    auto codes = encodeMotion(*bundle, *motion);
+    if (!codes.ok())
+        return fail(o.reencode + ": " + codes.error().message);
+    auto decoded = roundTripPerformance(bundle, *motion);
+    if (!decoded.ok())
+        return fail(o.reencode + ": " + decoded.error().message);
+    Json tokens = Json::array();
+    for (int c : *codes)
+        tokens.push_back(c);
+    const Json provenance = {{"generator", "listener-studio 0.1.0"},
+                             {"model", bundle->id()},
+                             {"reencoded", fs::path(o.reencode).filename().string()},
+                             {"window_frames", kWindowFrames},
+                             {"tokens", tokens},
+                             {"pins", Json::array()}};
+    if (auto s = writeFlameJson(o.out, FlameSequence{*decoded, provenance.dump()}); !s.ok())
+        return fail(s.error().message);
+    std::printf("wrote %s (%d frames re-encoded through %zu tokens)\n", o.out.c_str(),
+                decoded->frames(), codes->size());
+    return 0;
+}
+
 int runGenerate(const GenerateOptions& o) {
     auto bundle = ModelBundle::load(o.model);
     if (!bundle.ok())
         return fail(bundle.error().message);
+    if (!o.reencode.empty())
+        return runReencode(o, *bundle);
+    if (o.audio.empty())
+        return fail("--audio is required (speaker audio to listen to)");
     CliProgress progress;
     auto audio = decodeAudio(o.audio, (*bundle)->config().audio.sampleRate, progress);
     if (!audio.ok())
@@ -119,8 +152,8 @@ void addGenerateCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("-m,--model", o->model, "Model bundle (models/*.lsm)")
         ->required()
         ->check(CLI::ExistingFile);
-    cmd->add_option("-a,--audio", o->audio, "Speaker audio: any media file FFmpeg reads")
-        ->required()
+    cmd->add_option("-a,--audio", o->audio,
+                    "Speaker audio: any media file FFmpeg reads (required unless --reencode)")
         ->check(CLI::ExistingFile);
     cmd->add_option("--speaker-motion", o->speakerMotion,
                     "Speaker motion (.npy frames x 56 or FLAME .json)")
@@ -136,6 +169,10 @@ void addGenerateCommand(CLI::App& app, int& exitCode) {
         ->check(CLI::PositiveNumber);
     cmd->add_option("--top-p", o->topP, "Nucleus top-p (default: the model's)")
         ->check(CLI::Range(0.0, 1.0));
+    cmd->add_option("--reencode", o->reencode,
+                    "Instead of generating: encode this listener motion (.npy or FLAME .json) to "
+                    "the model's tokens and decode them (the VQ round trip)")
+        ->check(CLI::ExistingFile);
     cmd->callback([o, &exitCode]() { exitCode = runGenerate(*o); });
 }
 

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -35,6 +36,14 @@ Result<std::vector<MotionSequence>> decodeTokenBatch(const ModelBundle& bundle,
 // is already in the model's space (else it is normalised with the listener stats).
 Result<std::vector<int>> encodeMotion(const ModelBundle& bundle, const MotionSequence& motion,
                                       bool normalised = false);
+
+// The VQ round trip of a whole performance as generation would play it: `motion` (raw units)
+// encoded to its tokens (encodeMotion), every window pinned to its code in a Generator and decoded
+// the way generation decodes (overlapping spans, cross-faded), denormalised. What the codebook can
+// express of a performance: an upper bound of anything the predictor can sample. The frames past
+// the last whole span are held at the last decoded frame, so the result has motion.frames().
+Result<MotionSequence> roundTripPerformance(std::shared_ptr<const ModelBundle> bundle,
+                                            const MotionSequence& motion);
 
 // The ground-truth listener tokens of every sequence of a split (raw motion, normalised here):
 // count rows of frames / 8 codes (whole spans only), as stage 2 of training sees them.

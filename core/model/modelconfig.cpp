@@ -154,7 +154,9 @@ Json ModelConfig::toJson() const {
           {"commitment", vq.commitment},
           {"restart_every", vq.restartEvery},
           {"raw_scale_loss", vq.rawScaleLoss},
-          {"l2_weight", vq.l2Weight}}},
+          {"l2_weight", vq.l2Weight},
+          {"velocity_weight", vq.velocityWeight},
+          {"rotation_weight", vq.rotationWeight}}},
         {"predictor",
          {{"speaker_input", speakerInputName(predictor.speakerInput)},
           {"no_vq", predictor.noVq},
@@ -217,6 +219,8 @@ Result<ModelConfig> ModelConfig::fromJson(const Json& json, const std::string& w
     c.vq.restartEvery = v["restart_every"];
     c.vq.rawScaleLoss = v["raw_scale_loss"];
     c.vq.l2Weight = v["l2_weight"];
+    c.vq.velocityWeight = v["velocity_weight"];
+    c.vq.rotationWeight = v["rotation_weight"];
     const Json& p = merged["predictor"];
     LS_ASSIGN_OR_RETURN(c.predictor.speakerInput,
                         parseSpeakerInput(p["speaker_input"].get<std::string>(),
@@ -281,6 +285,12 @@ Status ModelConfig::validate(const std::string& where) const {
         return makeError(ErrorCode::Value, where + ".vq.restart_every: expected >= 0");
     if (!(vq.l2Weight >= 0) || !std::isfinite(vq.l2Weight))
         return makeError(ErrorCode::Value, where + ".vq.l2_weight: expected a finite value >= 0");
+    if (!(vq.velocityWeight >= 0) || !std::isfinite(vq.velocityWeight))
+        return makeError(ErrorCode::Value,
+                         where + ".vq.velocity_weight: expected a finite value >= 0");
+    if (!(vq.rotationWeight > 0) || !std::isfinite(vq.rotationWeight))
+        return makeError(ErrorCode::Value,
+                         where + ".vq.rotation_weight: expected a finite value > 0");
     LS_TRY(positive(train.batchSize, where + ".train.batch_size"));
     LS_TRY(positive(train.validateEvery, where + ".train.validate_every"));
     LS_TRY(positive(train.checkpointEvery, where + ".train.checkpoint_every"));

@@ -53,6 +53,13 @@ TEST(ModelConfig, JsonRoundTripAndErrors) {
     auto negative = ModelConfig::fromJson(Json{{"vq", {{"l2_weight", -1.0}}}}, "n.json");
     ASSERT_FALSE(negative.ok());
     EXPECT_NE(negative.error().message.find("n.json.vq.l2_weight"), std::string::npos);
+    auto velocity = ModelConfig::fromJson(Json{{"vq", {{"velocity_weight", 2.0}}}}, "v.json");
+    ASSERT_TRUE(velocity.ok());
+    EXPECT_EQ(velocity->vq.velocityWeight, 2.0);
+    EXPECT_EQ(ModelConfig::reference().vq.velocityWeight, 0.0);
+    auto badVelocity = ModelConfig::fromJson(Json{{"vq", {{"velocity_weight", -0.5}}}}, "bv.json");
+    ASSERT_FALSE(badVelocity.ok());
+    EXPECT_NE(badVelocity.error().message.find("bv.json.vq.velocity_weight"), std::string::npos);
     EXPECT_FALSE(ModelConfig::load("no-such-config.json").ok());
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "core/model/codebook.h"
 #include "core/model/generator.h"
 #include "core/model/modelbundle.h"
 #include "core/model/nn/modelstate.h"
@@ -253,4 +254,34 @@ TEST(Generator, CancelledGenerationResumesToTheSameMotion) {
         EXPECT_EQ(codes(*g), codes(whole)) << "cancelled at " << at;
         EXPECT_TRUE(g->motion().data() == whole.motion().data()) << "cancelled at " << at;
     }
+}
+
+TEST(Generator, RoundTripPerformanceDecodesTheEncodedTokensAsGenerationDoes) {
+    // A listener performance of 100 frames: 3 whole spans (96 frames) are encoded, the last 4
+    // frames hold the last decoded one.
+    MotionSequence listener(100);
+    for (int t = 0; t < listener.frames(); ++t) {
+        listener.data()(t, 50) = 0.08f * float(std::sin(t * 0.5));
+        listener.data()(t, 1) = t > 40 && t < 70 ? 1.0f : 0.0f;
+    }
+    const auto model = testModel();
+    auto round = roundTripPerformance(model, listener);
+    ASSERT_TRUE(round.ok()) << round.error().message;
+    ASSERT_EQ(round->frames(), listener.frames());
+    EXPECT_TRUE(round->checkFinite("round trip").ok());
+    EXPECT_EQ(round->data().row(99), round->data().row(95));
+
+    // The same as a generator with every window pinned to the encoded codes.
+    auto codes = encodeMotion(*model, listener);
+    ASSERT_TRUE(codes.ok());
+    ASSERT_EQ(codes->size(), 12u);
+    Clip c = clip(96, 5);
+    auto g = Generator::create(model, c.mel, &c.speaker, 3);
+    ASSERT_TRUE(g.ok());
+    for (int k = 0; k < g->windowCount(); ++k)
+        g->setToken(k, (*codes)[size_t(k)]);
+    EXPECT_TRUE(g->motion().data().isApprox(round->data().topRows(96), 1e-5f));
+
+    MotionSequence tooShort(20);
+    EXPECT_FALSE(roundTripPerformance(model, tooShort).ok());
 }

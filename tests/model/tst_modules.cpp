@@ -289,3 +289,28 @@ TEST(Modules, TransformerRunnerMatchesTheModule) {
             << c.name << ": the same on one thread";
     }
 }
+
+TEST(Modules, VelocityTermWeighsFrameToFrameErrorsOnly) {
+    torch::manual_seed(3);
+    const torch::Tensor target = torch::randn({2, 32, 56});
+    nn::VqOutput out;
+    out.quantLoss = torch::zeros({});
+    VqVaeConfig plain;
+    plain.l2Weight = 1.0;
+    VqVaeConfig withVelocity = plain;
+    withVelocity.velocityWeight = 3.0;
+    // A constant offset has no velocity error: both losses agree.
+    out.reconstruction = target + 0.5;
+    EXPECT_NEAR(nn::vqTrainingLoss(withVelocity, out, target, {}).item<double>(),
+                nn::vqTrainingLoss(plain, out, target, {}).item<double>(), 1e-6);
+    // A jittered reconstruction: the velocity term adds 3 x the loss of its frame differences.
+    out.reconstruction = target + 0.1 * torch::randn({2, 32, 56});
+    const auto diff = [](const torch::Tensor& x) {
+        return x.narrow(1, 1, 31) - x.narrow(1, 0, 31);
+    };
+    const double expected = nn::vqTrainingLoss(plain, out, target, {}).item<double>() +
+                            3.0 * (nn::motionL1Loss(diff(out.reconstruction), diff(target)) +
+                                   nn::motionL2Loss(diff(out.reconstruction), diff(target)))
+                                      .item<double>();
+    EXPECT_NEAR(nn::vqTrainingLoss(withVelocity, out, target, {}).item<double>(), expected, 1e-5);
+}

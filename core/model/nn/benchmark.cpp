@@ -160,8 +160,7 @@ ModelBenchmark runModelBenchmark(const ModelConfig& config, int threads, bool qu
         // As the trainer does it (nn/trainer.cpp).
         nn::FusedAdamW vqOpt(s.vq->parameters(), torch::optim::AdamWOptions(1e-4));
         const torch::Tensor x = torch::randn({batch, config.vq.spanFrames, 56});
-        const torch::Tensor lossWeights =
-            config.vq.rawScaleLoss ? nn::rawScaleWeights(s.listenerStats.std) : torch::Tensor();
+        const torch::Tensor lossWeights = nn::vqLossWeights(config.vq, s.listenerStats.std);
         std::vector<double> forward, backward, update;
         const double vqMs = medianMs(steps, [&] {
             const double t0 = nowMs();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <string>
 
+#include "core/model/generator.h"
 #include "core/model/nn/modelstate.h"
 
 namespace ls {
@@ -114,6 +115,30 @@ Result<std::vector<int>> encodeMotion(const ModelBundle& bundle, const MotionSeq
     const torch::Tensor idx = vq->encodeIndices(x).reshape({-1}).contiguous();
     const int64_t* p = idx.data_ptr<int64_t>();
     return std::vector<int>(p, p + idx.numel());
+}
+
+Result<MotionSequence> roundTripPerformance(std::shared_ptr<const ModelBundle> bundle,
+                                            const MotionSequence& motion) {
+    LS_ASSIGN_OR_RETURN(std::vector<int> codes, encodeMotion(*bundle, motion));
+    // With every window pinned the speaker side does not matter: silence and a still speaker.
+    const int frames = int(codes.size()) * kWindowFrames;
+    const Eigen::MatrixXf mel = Eigen::MatrixXf::Zero(4 * frames, 128);
+    const MotionSequence still(frames);
+    LS_ASSIGN_OR_RETURN(Generator generator, Generator::create(bundle, mel, &still, 1));
+    for (size_t k = 0; k < codes.size(); ++k) {
+        TokenEntry entry = generator.tokens()[k];
+        entry.code = codes[k];
+        entry.pinned = true;
+        entry.origin = TokenOrigin::Manual;
+        generator.restoreWindow(int(k), entry);
+    }
+    const MotionSequence& decoded = generator.motion();
+    MotionSequence out(motion.frames(), motion.fps());
+    const int n = std::min(decoded.frames(), motion.frames());
+    out.data().topRows(n) = decoded.data().topRows(n);
+    for (int f = n; f < motion.frames(); ++f)
+        out.data().row(f) = decoded.data().row(n - 1);
+    return out;
 }
 
 Result<std::vector<std::vector<int>>> encodeListenerSplit(const ModelBundle& bundle,

@@ -411,8 +411,7 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
             loadOptimizer(optimizer, it->second);
         Reporter reporter("vq", vqTotal, batch, onReport);
         torch::Tensor usage = torch::zeros({config.vq.codebookSize}, torch::kLong);
-        const torch::Tensor lossWeights =
-            config.vq.rawScaleLoss ? nn::rawScaleWeights(state.listenerStats.std) : torch::Tensor();
+        const torch::Tensor lossWeights = nn::vqLossWeights(config.vq, state.listenerStats.std);
         const double stageBudget = budgetSeconds > 0 ? budgetSeconds / 2 : -1;
         int step = startStep;
         bool stop = false;

@@ -178,9 +178,21 @@ torch::Tensor motionL2Loss(const torch::Tensor& prediction, const torch::Tensor&
 
 torch::Tensor vqTrainingLoss(const VqVaeConfig& config, const VqOutput& out,
                              const torch::Tensor& target, const torch::Tensor& weights) {
-    torch::Tensor loss = motionL1Loss(out.reconstruction, target, weights) + out.quantLoss;
-    if (config.l2Weight > 0)
-        loss = loss + config.l2Weight * motionL2Loss(out.reconstruction, target, weights);
+    const auto reconstruction = [&](const torch::Tensor& prediction, const torch::Tensor& truth) {
+        torch::Tensor loss = motionL1Loss(prediction, truth, weights);
+        if (config.l2Weight > 0)
+            loss = loss + config.l2Weight * motionL2Loss(prediction, truth, weights);
+        return loss;
+    };
+    torch::Tensor loss = reconstruction(out.reconstruction, target) + out.quantLoss;
+    if (config.velocityWeight > 0) {
+        const auto velocity = [](const torch::Tensor& x) {
+            const int64_t t = x.size(1);
+            return x.narrow(1, 1, t - 1) - x.narrow(1, 0, t - 1);
+        };
+        loss = loss + config.velocityWeight *
+                          reconstruction(velocity(out.reconstruction), velocity(target));
+    }
     return loss;
 }
 
@@ -195,6 +207,14 @@ torch::Tensor rawScaleWeights(const Eigen::VectorXf& std) {
         for (int d = g[0]; d < g[1]; ++d)
             w[d] = mean > 0 ? std[d] / mean : 1.0;
     }
+    return w;
+}
+
+torch::Tensor vqLossWeights(const VqVaeConfig& config, const Eigen::VectorXf& std) {
+    if (!config.rawScaleLoss && config.rotationWeight == 1.0)
+        return {};
+    torch::Tensor w = config.rawScaleLoss ? rawScaleWeights(std) : torch::ones({kMotionChannels});
+    w.slice(0, 50, 53).mul_(config.rotationWeight);
     return w;
 }
 

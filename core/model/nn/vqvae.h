@@ -109,12 +109,17 @@ torch::Tensor motionL2Loss(const torch::Tensor& prediction, const torch::Tensor&
                            const torch::Tensor& weights = {});
 
 // Stage 1's training loss for `config`: the L1 above, plus l2Weight x the squared error when
-// set, plus the quantiser's loss; `weights` as for motionL1Loss (rawScaleWeights or none).
+// set, the same on frame-to-frame differences x velocityWeight when set, plus the quantiser's
+// loss; `weights` as for motionL1Loss (rawScaleWeights or none).
 torch::Tensor vqTrainingLoss(const VqVaeConfig& config, const VqOutput& out,
                              const torch::Tensor& target, const torch::Tensor& weights);
 
 // Column weights that make a normalised-space error count as in raw units, rescaled so that each
 // group (expression, rotation, jaw) averages 1: w_d = std_d / mean(std over d's group).
 torch::Tensor rawScaleWeights(const Eigen::VectorXf& std);
+
+// The column weights stage 1 trains with: rawScaleWeights(std) when config.rawScaleLoss (else
+// ones), the rotation columns times config.rotationWeight; undefined when all would be 1.
+torch::Tensor vqLossWeights(const VqVaeConfig& config, const Eigen::VectorXf& std);
 
 }  // namespace ls::nn
