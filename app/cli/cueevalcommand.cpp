@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <sstream>
 
 #include "app/cli/cliprogress.h"
 #include "app/cli/commands.h"
@@ -35,16 +34,6 @@ constexpr int kFallbackMirrorDelay = 17;
 int fail(const std::string& message) {
     std::fprintf(stderr, "listener-cli eval: %s\n", message.c_str());
     return 1;
-}
-
-std::vector<std::string> splitList(const std::string& s) {
-    std::vector<std::string> out;
-    std::stringstream ss(s);
-    std::string item;
-    while (std::getline(ss, item, ','))
-        if (!item.empty())
-            out.push_back(item);
-    return out;
 }
 
 bool isSplitName(const std::string& n) {
@@ -108,7 +97,7 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
     if (all)
         names = known;
     else if (o.baselines != "none")
-        names = splitList(o.baselines);
+        names = splitCommaList(o.baselines);
     for (const std::string& n : names)
         if (std::find(known.begin(), known.end(), n) == known.end())
             return fail("unknown baseline '" + n + "'; known: all, none or a list of " +

@@ -37,6 +37,9 @@ int runCueEval(const EvalPipelineOptions& options, const CueEvalCliOptions& cue)
 
 // Runs the evaluation and writes the report; prints a progress line on stderr and a run-time
 // summary. Returns the process exit code (0 ok, 1 failure). `seconds` receives the wall time.
+// "a,b,,c" -> {"a", "b", "c"} (the --baselines lists).
+std::vector<std::string> splitCommaList(const std::string& s);
+
 int runEvalPipeline(const EvalPipelineOptions& options, double* seconds = nullptr);
 
 }  // namespace ls::cli

@@ -21,15 +21,7 @@ namespace fs = std::filesystem;
 
 namespace ls::cli {
 
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double since(Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
-std::vector<std::string> split(const std::string& s) {
+std::vector<std::string> splitCommaList(const std::string& s) {
     std::vector<std::string> out;
     std::stringstream ss(s);
     std::string item;
@@ -37,6 +29,14 @@ std::vector<std::string> split(const std::string& s) {
         if (!item.empty())
             out.push_back(item);
     return out;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
 int fail(const std::string& message) {
@@ -55,7 +55,7 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
     if (o.baselines == "all")
         names = baselineNames();
     else if (o.baselines != "none")
-        names = split(o.baselines);
+        names = splitCommaList(o.baselines);
     for (const std::string& n : names) {
         const auto known = baselineNames();
         if (std::find(known.begin(), known.end(), n) == known.end())
