@@ -234,7 +234,18 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
                             " frames (" + delaySource + ")");
     }
     if (bundle) {
-        methods.push_back(modelCueMethod(bundle, convs, mels, "Ours", o.seed, o.samples));
+        std::optional<SamplingParams> sampling;
+        if (cue.temperature > 0 || cue.topP > 0) {
+            sampling = SamplingParams{bundle->config().sampling.temperature,
+                                      bundle->config().sampling.topP};
+            if (cue.temperature > 0)
+                sampling->temperature = cue.temperature;
+            if (cue.topP > 0)
+                sampling->topP = cue.topP;
+            notes.push_back("Ours sampled at temperature " + std::to_string(sampling->temperature) +
+                            ", top-p " + std::to_string(sampling->topP));
+        }
+        methods.push_back(modelCueMethod(bundle, convs, mels, "Ours", o.seed, o.samples, sampling));
         if (!bundle->config().predictor.noVq) {
             methods.push_back(roundTripCueMethod(bundle, convs));
             notes.push_back(

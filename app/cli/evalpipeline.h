@@ -30,16 +30,17 @@ struct CueEvalCliOptions {
     std::string trainConversations;          // for Random; "" = found beside the conversations
     int randomMoments = 200;                 // per conversation and row
     int windowFrames = 60;                   // response window (and random-moment separation)
+    double temperature = -1, topP = -1;      // the model's sampling; <= 0: the bundle's
 };
 
 // Runs the per-cue evaluation, prints its tables, writes cues.json / cues.md. Exit code 0 / 1.
 int runCueEval(const EvalPipelineOptions& options, const CueEvalCliOptions& cue);
 
-// Runs the evaluation and writes the report; prints a progress line on stderr and a run-time
-// summary. Returns the process exit code (0 ok, 1 failure). `seconds` receives the wall time.
 // "a,b,,c" -> {"a", "b", "c"} (the --baselines lists).
 std::vector<std::string> splitCommaList(const std::string& s);
 
+// Runs the evaluation and writes the report; prints a progress line on stderr and a run-time
+// summary. Returns the process exit code (0 ok, 1 failure). `seconds` receives the wall time.
 int runEvalPipeline(const EvalPipelineOptions& options, double* seconds = nullptr);
 
 }  // namespace ls::cli

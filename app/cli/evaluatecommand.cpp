@@ -227,6 +227,13 @@ void addEvaluateCommand(CLI::App& app, int& exitCode) {
                     "distance from cues)")
         ->capture_default_str()
         ->check(CLI::Range(10, 600));
+    cmd->add_option("--temperature", cue->temperature,
+                    "With --conversations: the model's sampling temperature (default: the "
+                    "bundle's)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--top-p", cue->topP,
+                    "With --conversations: the model's nucleus top-p (default: the bundle's)")
+        ->check(CLI::Range(0.0, 1.0));
     cmd->add_option("--split", o->split, "Split to evaluate on")->capture_default_str();
     cmd->add_option("--baselines", o->baselines,
                     "all, none, or a comma-separated list of: nn_motion, nn_audio, random, "

@@ -59,18 +59,21 @@ Result<CueMels> conversationMels(const std::vector<CueConversation>& conversatio
 }
 
 CueMethod modelCueMethod(std::shared_ptr<const ModelBundle> bundle, CueConversations conversations,
-                         CueMels mels, std::string label, uint64_t seed, int samples) {
+                         CueMels mels, std::string label, uint64_t seed, int samples,
+                         std::optional<SamplingParams> sampling) {
     CueMethod m;
     m.name = label;
     m.samples = std::max(samples, 1);
-    m.listener = [bundle, conversations, mels, label, seed](int c,
-                                                            int sample) -> Result<MotionSequence> {
+    m.listener = [bundle, conversations, mels, label, seed, sampling](
+                     int c, int sample) -> Result<MotionSequence> {
         const CueConversation& conv = conversations->at(size_t(c));
         const MotionSequence* speaker = conv.speaker.empty() ? nullptr : &conv.speaker;
         const uint64_t s = mixSeed(mixSeed(seed, uint64_t(c)), uint64_t(sample) + 1);
         auto generator = Generator::create(bundle, mels->at(size_t(c)), speaker, s);
         if (!generator.ok())
             return generator.error();
+        if (sampling)
+            generator->setSampling(0, generator->windowCount(), *sampling);
         LS_TRY(generator->generate());
         return fittedTo(generator->motion(), conv.frames());
     };

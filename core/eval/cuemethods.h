@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,7 @@
 #include "core/audio/melspectrogram.h"
 #include "core/eval/baselines.h"
 #include "core/eval/cueresponse.h"
+#include "core/model/generator.h"
 #include "core/model/modelbundle.h"
 
 namespace ls {
@@ -32,8 +34,10 @@ Result<CueMels> conversationMels(const std::vector<CueConversation>& conversatio
 // mixSeed(mixSeed(seed, conversation), sample + 1) (as ModelMethod), decoded to raw motion and
 // cut / held to the conversation's length. `mels` from conversationMels with the bundle's
 // config().audio.
+// `sampling`, when given, replaces the bundle's temperature / top-p for every window.
 CueMethod modelCueMethod(std::shared_ptr<const ModelBundle> bundle, CueConversations conversations,
-                         CueMels mels, std::string label, uint64_t seed, int samples);
+                         CueMels mels, std::string label, uint64_t seed, int samples,
+                         std::optional<SamplingParams> sampling = std::nullopt);
 
 // "VQ round trip": each conversation's ground-truth listener encoded to the bundle's tokens and
 // decoded as generation decodes (roundTripPerformance in core/model/codebook.h). Deterministic.
