@@ -42,13 +42,13 @@ struct VqVaeConfig {
     // most of the time) is "no event"; the squared error's is the mean, which keeps them.
     double l2Weight = 0.0;
     // Weight of the same reconstruction loss (L1, plus l2Weight x squared) on the frame-to-frame
-    // differences (0: off, as the reference). A nod is a fast, sparse movement on top of slow
-    // sway and posture shifts that carry most of the rotation variance; without this term the
-    // codebook spends its codes on the head's slow pose and decodes nods at a tenth of their size.
+    // differences (0: off, as the reference): it rewards the shape of fast, sparse movements
+    // such as nods.
     double velocityWeight = 0.0;
     // Factor on the rotation group's column weights in the reconstruction loss (1: the groups
-    // count alike, as the reference). A nod is a few hundredths of a radian: next to a blink or
-    // a smile it is cheap to drop.
+    // count alike, as the reference). A nod is a few hundredths of a radian on top of the head's
+    // slow pose: next to a blink or a smile it is cheap to drop, and the shipped studio codebook
+    // keeps a fifth of it (docs/model.md, "Open: a codebook that keeps nods").
     double rotationWeight = 1.0;
 
     int tokensPerSpan() const;
