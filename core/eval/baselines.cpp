@@ -22,15 +22,6 @@ MotionSequence trainListener(const L2LSplit& train, int i) {
     return train.listenerSequence(i);
 }
 
-Result<MotionSequence> fitted(MotionSequence m, int frames) {
-    if (m.frames() == frames)
-        return m;
-    MotionSequence out(frames);
-    for (int t = 0; t < frames; ++t)
-        out.data().row(t) = m.data().row(std::min(t, std::max(m.frames() - 1, 0)));
-    return out;
-}
-
 // Nearest training sequence under a feature map; returns its listener.
 class NearestNeighbour final : public ListenerMethod {
 public:
@@ -46,7 +37,7 @@ public:
         const Eigen::VectorXf q = m_embed(input);
         Eigen::Index best = 0;
         (m_features.rowwise() - q.transpose()).rowwise().squaredNorm().minCoeff(&best);
-        return fitted(trainListener(*m_train, int(best)), input.speaker->frames());
+        return trainListener(*m_train, int(best)).heldTo(input.speaker->frames());
     }
 
 private:
@@ -65,7 +56,7 @@ public:
     Result<MotionSequence> predict(const EvalInput& input, int sample) override {
         Rng rng(mixSeed(mixSeed(m_seed, uint64_t(input.index)), uint64_t(sample) + 1));
         const int i = int(rng.uniformInt(0, m_train->count - 1));
-        return fitted(trainListener(*m_train, i), input.speaker->frames());
+        return trainListener(*m_train, i).heldTo(input.speaker->frames());
     }
 
 private:
@@ -150,7 +141,7 @@ public:
             g->restoreWindow(k, e);
         }
         MotionSequence out = g->motion();
-        return fitted(std::move(out), input.speaker->frames());
+        return out.heldTo(input.speaker->frames());
     }
 
 private:

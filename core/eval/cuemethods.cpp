@@ -11,16 +11,6 @@ namespace ls {
 
 namespace {
 
-// `m` with exactly `frames` frames: cut, or the last frame held.
-MotionSequence fittedTo(const MotionSequence& m, int frames) {
-    if (m.frames() == frames)
-        return m;
-    MotionSequence out(frames, m.fps());
-    for (int t = 0; t < frames; ++t)
-        out.data().row(t) = m.data().row(std::min(t, std::max(m.frames() - 1, 0)));
-    return out;
-}
-
 // `m` from frame `offset` on, looped to `frames` frames.
 MotionSequence looped(const MotionSequence& m, int frames, int offset) {
     MotionSequence out(frames, m.fps());
@@ -75,7 +65,7 @@ CueMethod modelCueMethod(std::shared_ptr<const ModelBundle> bundle, CueConversat
         if (sampling)
             generator->setSampling(0, generator->windowCount(), *sampling);
         LS_TRY(generator->generate());
-        return fittedTo(generator->motion(), conv.frames());
+        return generator->motion().heldTo(conv.frames());
     };
     return m;
 }
@@ -185,7 +175,7 @@ Result<CueMethod> baselineCueMethod(const std::string& name, const BaselineConte
         in.speaker = &conv.speaker;
         in.mel = mel;
         LS_ASSIGN_OR_RETURN(MotionSequence out, method->predict(in, sample));
-        return fittedTo(out, conv.frames());
+        return out.heldTo(conv.frames());
     };
     return m;
 }

@@ -82,6 +82,18 @@ MotionSequence MotionSequence::slice(int start, int count) const {
     return MotionSequence(m_data.middleRows(start, count), m_fps);
 }
 
+MotionSequence MotionSequence::heldTo(int frames) const {
+    frames = std::max(frames, 0);
+    if (frames == this->frames())
+        return *this;
+    MotionSequence out(frames, m_fps);
+    const int kept = std::min(frames, this->frames());
+    out.m_data.topRows(kept) = m_data.topRows(kept);
+    if (kept > 0)
+        out.m_data.bottomRows(frames - kept).rowwise() = m_data.row(kept - 1);
+    return out;
+}
+
 Status MotionSequence::checkFinite(const std::string& name) const {
     for (int t = 0; t < frames(); ++t)
         for (int c = 0; c < kMotionDims; ++c)

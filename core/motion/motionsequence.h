@@ -57,6 +57,8 @@ public:
 
     // Frames [start, start + count), clamped to the sequence.
     MotionSequence slice(int start, int count) const;
+    // Exactly `frames` frames: cut, or extended by holding the last frame (zeros when empty).
+    MotionSequence heldTo(int frames) const;
     // Fails with Value naming `name`, the frame and the column of the first non-finite value.
     Status checkFinite(const std::string& name) const;
     // The same motion at another frame rate: each output frame linearly interpolated between

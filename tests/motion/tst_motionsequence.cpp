@@ -112,3 +112,18 @@ TEST(MotionSequence, ResampledKeepsDurationAndInterpolates) {
     EXPECT_FLOAT_EQ(r.data()(29, 0), 24.0f);  // clamped at the end
     EXPECT_EQ(m.resampled(25.0).data(), m.data());
 }
+
+TEST(MotionSequence, HeldToCutsOrHoldsTheLastFrame) {
+    MotionSequence m(3, 25.0);
+    for (int t = 0; t < 3; ++t)
+        m.data()(t, 50) = float(t + 1);
+    const MotionSequence longer = m.heldTo(5);
+    ASSERT_EQ(longer.frames(), 5);
+    EXPECT_EQ(longer.fps(), 25.0);
+    EXPECT_EQ(longer.data()(2, 50), 3.0f);
+    EXPECT_EQ(longer.data()(4, 50), 3.0f);
+    EXPECT_EQ(m.heldTo(2).frames(), 2);
+    EXPECT_EQ(m.heldTo(2).data()(1, 50), 2.0f);
+    EXPECT_EQ(m.heldTo(3).data(), m.data());
+    EXPECT_TRUE(MotionSequence().heldTo(4).data().isZero());
+}

@@ -132,13 +132,7 @@ Result<MotionSequence> roundTripPerformance(std::shared_ptr<const ModelBundle> b
         entry.origin = TokenOrigin::Manual;
         generator.restoreWindow(int(k), entry);
     }
-    const MotionSequence& decoded = generator.motion();
-    MotionSequence out(motion.frames(), motion.fps());
-    const int n = std::min(decoded.frames(), motion.frames());
-    out.data().topRows(n) = decoded.data().topRows(n);
-    for (int f = n; f < motion.frames(); ++f)
-        out.data().row(f) = decoded.data().row(n - 1);
-    return out;
+    return generator.motion().heldTo(motion.frames());
 }
 
 Result<std::vector<std::vector<int>>> encodeListenerSplit(const ModelBundle& bundle,

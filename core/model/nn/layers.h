@@ -30,10 +30,10 @@ inline torch::Tensor dense(const torch::nn::Linear& layer, const torch::Tensor& 
 }
 
 // Row-major single-precision C = op(A) op(B) + beta C, op(A) m x k, op(B) k x n, through
-// oneDNN (the library libtorch's convolutions use). libtorch 1.13 sends its own products to
-// OpenBLAS, which this machine's environment pins to its AVX2 (Haswell) kernels; oneDNN picks
-// its AVX-512 kernels at run time and runs the model's products about twice as fast
-// (docs/model.md). Threads: OpenMP's, as libtorch's (single-threaded inside a parallel region).
+// oneDNN (the library libtorch's convolutions use), which picks its kernels for the processor at
+// run time, instead of the BLAS libtorch 1.13 sends its own products to (docs/model.md,
+// "Benchmark", has why and the figures). Threads: OpenMP's, as libtorch's (single-threaded
+// inside a parallel region).
 void sgemm(bool transA, bool transB, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda,
            const float* b, int64_t ldb, float beta, float* c, int64_t ldc, float alpha = 1.0f);
 
