@@ -235,15 +235,23 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
     }
     if (bundle) {
         std::optional<SamplingParams> sampling;
-        if (cue.temperature > 0 || cue.topP > 0) {
-            sampling = SamplingParams{bundle->config().sampling.temperature,
-                                      bundle->config().sampling.topP};
+        if (cue.temperature > 0 || cue.topP > 0 || cue.guidance >= 0) {
+            const SamplingConfig& d = bundle->config().sampling;
+            sampling = SamplingParams{d.temperature, d.topP, d.guidance};
             if (cue.temperature > 0)
                 sampling->temperature = cue.temperature;
             if (cue.topP > 0)
                 sampling->topP = cue.topP;
+            if (cue.guidance >= 0) {
+                if (auto s = bundle->config().checkGuidance(cue.guidance, o.model); !s.ok()) {
+                    std::fprintf(stderr, "error: %s\n", s.error().message.c_str());
+                    return 1;
+                }
+                sampling->guidance = cue.guidance;
+            }
             notes.push_back("Ours sampled at temperature " + std::to_string(sampling->temperature) +
-                            ", top-p " + std::to_string(sampling->topP));
+                            ", top-p " + std::to_string(sampling->topP) + ", guidance " +
+                            std::to_string(sampling->guidance));
         }
         methods.push_back(modelCueMethod(bundle, convs, mels, "Ours", o.seed, o.samples, sampling));
         if (!bundle->config().predictor.noVq) {

@@ -16,8 +16,9 @@ struct EvalPipelineOptions {
     int samples = 1;
     int bootstrap = 200;
     uint64_t seed = 1;
-    std::string out;     // report folder
-    bool quiet = false;  // no tables on stdout
+    std::string out;               // report folder
+    bool quiet = false;            // no tables on stdout
+    bool savePredictions = false;  // every method's outputs as L2L splits under <out>/predictions
 };
 
 // What `listener-cli eval --conversations` adds: the event-locked (per cue) evaluation over
@@ -31,6 +32,7 @@ struct CueEvalCliOptions {
     int randomMoments = 200;                 // per conversation and row
     int windowFrames = 60;                   // response window (and random-moment separation)
     double temperature = -1, topP = -1;      // the model's sampling; <= 0: the bundle's
+    double guidance = -1;                    // < 0: the bundle's
 };
 
 // Runs the per-cue evaluation, prints its tables, writes cues.json / cues.md. Exit code 0 / 1.

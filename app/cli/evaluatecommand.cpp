@@ -1,6 +1,7 @@
 // listener-cli eval (alias: evaluate): the paper's evaluation suite on an L2L split, or with
 // --conversations the event-locked (per cue) evaluation (cueevalcommand.cpp).
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -37,6 +38,43 @@ using Clock = std::chrono::steady_clock;
 
 double since(Clock::time_point t) {
     return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+// "NN motion" -> "nn_motion": a folder name for a method.
+std::string methodFolder(const std::string& method) {
+    std::string out;
+    for (char c : method) {
+        if (std::isalnum(static_cast<unsigned char>(c)))
+            out += char(std::tolower(static_cast<unsigned char>(c)));
+        else if (!out.empty() && out.back() != '_')
+            out += '_';
+    }
+    while (!out.empty() && out.back() == '_')
+        out.pop_back();
+    return out.empty() ? "method" : out;
+}
+
+// Writes one sample of a method's predictions as an L2L split beside the speaker inputs it was
+// given: <out>/predictions/<method>/sample_<s>/<split>/, and lists it in `index`.
+Status savePredictionSplit(const EvalPipelineOptions& o, const L2LSplit& test,
+                           const std::string& method, int sample,
+                           const std::vector<MotionSequence>& predictions, Json& index) {
+    L2LSplit out;
+    out.count = test.count;
+    out.frames = test.frames;
+    out.speaker = test.speaker;
+    out.audio = test.audio;
+    out.files = test.files;
+    out.listener.reserve(size_t(test.count) * size_t(test.frames) * kMotionDims);
+    for (const MotionSequence& m : predictions)
+        for (int t = 0; t < m.frames(); ++t)
+            for (int c = 0; c < kMotionDims; ++c)
+                out.listener.push_back(m.data()(t, c));
+    const std::string folder = methodFolder(method) + "/sample_" + std::to_string(sample);
+    const std::string channel = (fs::path(o.out) / "predictions" / folder).string();
+    LS_TRY(writeL2LSplit(channel, o.split, out));
+    index.push_back({{"method", method}, {"sample", sample}, {"folder", folder}});
+    return {};
 }
 
 int fail(const std::string& message) {
@@ -91,6 +129,12 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
     options.samples = o.samples;
     options.bootstrap = o.bootstrap;
     options.seed = o.seed;
+    Json savedPredictions = Json::array();
+    if (o.savePredictions)
+        options.onPredictions = [&](const std::string& method, int sample,
+                                    const std::vector<MotionSequence>& predictions) {
+            return savePredictionSplit(o, *testPtr, method, sample, predictions, savedPredictions);
+        };
     const auto prepStart = Clock::now();
     auto evaluator = Evaluator::create(trainPtr, testPtr, options, progress);
     if (!evaluator.ok())
@@ -177,6 +221,20 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
         report.title += " - a synthetic corpus: the numbers describe a simulation";
     if (Status st = writeReport(report, o.out); !st.ok())
         return fail(st.error().message);
+    if (o.savePredictions) {
+        const Json index = {{"format", "ls-eval-predictions"},
+                            {"version", 1},
+                            {"data", o.data},
+                            {"split", o.split},
+                            {"layout",
+                             "L2L: <folder>/<split>/p0_list_faces_clean_deca.npy (the "
+                             "method's listener), p1_speak_{faces,audio,files}_clean_"
+                             "deca.npy (the speaker inputs it was given)"},
+                            {"predictions", savedPredictions}};
+        const std::string path = (fs::path(o.out) / "predictions" / "index.json").string();
+        if (Status st = writeJsonFile(path, index); !st.ok())
+            return fail(st.error().message);
+    }
     if (!o.quiet) {
         std::printf("%s\n", table1Markdown(report).c_str());
         if (!report.table2.empty())
@@ -234,7 +292,15 @@ void addEvaluateCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--top-p", cue->topP,
                     "With --conversations: the model's nucleus top-p (default: the bundle's)")
         ->check(CLI::Range(0.0, 1.0));
+    cmd->add_option("--guidance", cue->guidance,
+                    "With --conversations: the model's classifier-free guidance scale (default: "
+                    "the bundle's)")
+        ->check(CLI::Range(0.0, 10.0));
     cmd->add_option("--split", o->split, "Split to evaluate on")->capture_default_str();
+    cmd->add_flag("--save-predictions", o->savePredictions,
+                  "Also write every method's outputs (each sample) as L2L splits beside the "
+                  "speaker arrays they were paired with, under <out>/predictions/ (index.json "
+                  "lists them)");
     cmd->add_option("--baselines", o->baselines,
                     "all, none, or a comma-separated list of: nn_motion, nn_audio, random, "
                     "median, mirror, delayed_mirror, random_expression, random_walk")

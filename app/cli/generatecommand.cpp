@@ -21,7 +21,7 @@ struct GenerateOptions {
     std::string model, audio, speakerMotion, out, reencode;
     int samples = 1;
     uint64_t seed = 1;
-    double temperature = -1, topP = -1;
+    double temperature = -1, topP = -1, guidance = -1;
 };
 
 std::string takePath(const std::string& out, int take, int samples) {
@@ -74,6 +74,9 @@ int runGenerate(const GenerateOptions& o) {
         return runReencode(o, *bundle);
     if (o.audio.empty())
         return fail("--audio is required (speaker audio to listen to)");
+    if (o.guidance >= 0)
+        if (auto s = (*bundle)->config().checkGuidance(o.guidance, o.model); !s.ok())
+            return fail(s.error().message);
     CliProgress progress;
     auto audio = decodeAudio(o.audio, (*bundle)->config().audio.sampleRate, progress);
     if (!audio.ok())
@@ -101,12 +104,14 @@ int runGenerate(const GenerateOptions& o) {
         auto generator = Generator::create(*bundle, mel, speaker.get(), projectSeed, progress);
         if (!generator.ok())
             return fail(generator.error().message);
-        if (o.temperature > 0 || o.topP > 0) {
+        if (o.temperature > 0 || o.topP > 0 || o.guidance >= 0) {
             SamplingParams params = generator->sampling(0);
             if (o.temperature > 0)
                 params.temperature = o.temperature;
             if (o.topP > 0)
                 params.topP = o.topP;
+            if (o.guidance >= 0)
+                params.guidance = o.guidance;
             generator->setSampling(0, generator->windowCount(), params);
         }
         if (auto s = generator->generate(progress); !s.ok())
@@ -129,6 +134,7 @@ int runGenerate(const GenerateOptions& o) {
             {"project_seed", projectSeed},
             {"temperature", params.temperature},
             {"top_p", params.topP},
+            {"guidance", params.guidance},
             {"window_frames", kWindowFrames},
             {"tokens", tokens},
             {"probabilities", probabilities},
@@ -169,6 +175,10 @@ void addGenerateCommand(CLI::App& app, int& exitCode) {
         ->check(CLI::PositiveNumber);
     cmd->add_option("--top-p", o->topP, "Nucleus top-p (default: the model's)")
         ->check(CLI::Range(0.0, 1.0));
+    cmd->add_option("--guidance", o->guidance,
+                    "Classifier-free guidance scale (default: the model's; needs a model trained "
+                    "with predictor.speaker_dropout)")
+        ->check(CLI::Range(0.0, 10.0));
     cmd->add_option("--reencode", o->reencode,
                     "Instead of generating: encode this listener motion (.npy or FLAME .json) to "
                     "the model's tokens and decode them (the VQ round trip)")

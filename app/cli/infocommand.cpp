@@ -130,7 +130,8 @@ Result<std::string> describeBundle(const std::string& path) {
            std::to_string(c.vq.codebookSize) + " codes of " + std::to_string(c.vq.codeDim) +
            "; predictor " + fmt(b->predictorParameterCount() / 1e6, 3) + " M parameters\n";
     out += "  sampling: temperature " + fmt(c.sampling.temperature) + ", top-p " +
-           fmt(c.sampling.topP) + "\n";
+           fmt(c.sampling.topP) +
+           (c.sampling.guidance != 1.0 ? ", guidance " + fmt(c.sampling.guidance) : "") + "\n";
     out += "  provenance: " + b->provenance().dump() + "\n";
     const Json& training = b->trainingState();
     if (training.value("stage", "done") != "done")

@@ -440,6 +440,8 @@ Result<MethodScores> Evaluator::evaluate(ListenerMethod& method, Progress& progr
             LS_TRY(m.checkFinite(method.name() + " on test sequence " + std::to_string(i)));
             preds[size_t(s)].push_back(std::move(m));
         }
+        if (im.options.onPredictions)
+            LS_TRY(im.options.onPredictions(method.name(), s, preds[size_t(s)]));
         LS_ASSIGN_OR_RETURN(ScoreMap scored, im.scoreSet(preds[size_t(s)], false));
         perSample.push_back(std::move(scored));
     }

@@ -29,6 +29,12 @@ struct EvalOptions {
     // The expression synchrony signal; empty: lip curvature of the built-in proxy head's
     // landmarks (core/face). The rotation signal is always the head pitch (nods).
     SeriesFunction lipCurvature;
+    // Called with each sample's predictions of a method (one per test input, in test order)
+    // before they are scored; an error stops that method's evaluation with it. For `listener-cli
+    // eval --save-predictions`.
+    std::function<Status(const std::string& method, int sample,
+                         const std::vector<MotionSequence>& predictions)>
+        onPredictions;
 };
 
 // Metric keys: "<block>.<metric>", block "expression" or "rotation", metric one of

@@ -27,6 +27,15 @@ struct TokenEntry {
 struct SamplingParams {
     double temperature = 0.7;
     double topP = 0.9;
+    // Classifier-free guidance scale (ModelConfig's sampling.guidance): logits = null + g *
+    // (speaker - null) before temperature. 1 = plain; a model trained without
+    // predictor.speaker_dropout ignores other values (it has no null-speaker distribution).
+    double guidance = 1.0;
+
+    bool operator==(const SamplingParams& o) const {
+        return temperature == o.temperature && topP == o.topP && guidance == o.guidance;
+    }
+    bool operator!=(const SamplingParams& o) const { return !(*this == o); }
 };
 
 // A candidate for one window, not committed.

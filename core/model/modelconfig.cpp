@@ -169,7 +169,8 @@ Json ModelConfig::toJson() const {
           {"fusion_layers", predictor.fusionLayers},
           {"fusion_heads", predictor.fusionHeads},
           {"fusion_ffn", predictor.fusionFfn},
-          {"dropout", predictor.dropout}}},
+          {"dropout", predictor.dropout},
+          {"speaker_dropout", predictor.speakerDropout}}},
         {"train",
          {{"batch_size", train.batchSize},
           {"vq_steps", train.vqSteps},
@@ -183,7 +184,10 @@ Json ModelConfig::toJson() const {
           {"checkpoint_every", train.checkpointEvery},
           {"threads", train.threads},
           {"seed", train.seed}}},
-        {"sampling", {{"temperature", sampling.temperature}, {"top_p", sampling.topP}}},
+        {"sampling",
+         {{"temperature", sampling.temperature},
+          {"top_p", sampling.topP},
+          {"guidance", sampling.guidance}}},
         {"audio_features", audio.toJson()},
     };
 }
@@ -236,6 +240,7 @@ Result<ModelConfig> ModelConfig::fromJson(const Json& json, const std::string& w
     c.predictor.fusionHeads = p["fusion_heads"];
     c.predictor.fusionFfn = p["fusion_ffn"];
     c.predictor.dropout = p["dropout"];
+    c.predictor.speakerDropout = p["speaker_dropout"];
     const Json& t = merged["train"];
     c.train.batchSize = t["batch_size"];
     c.train.vqSteps = t["vq_steps"];
@@ -251,10 +256,21 @@ Result<ModelConfig> ModelConfig::fromJson(const Json& json, const std::string& w
     c.train.seed = t["seed"];
     c.sampling.temperature = merged["sampling"]["temperature"];
     c.sampling.topP = merged["sampling"]["top_p"];
+    c.sampling.guidance = merged["sampling"]["guidance"];
     LS_ASSIGN_OR_RETURN(c.audio,
                         MelConfig::fromJson(merged["audio_features"], where + ".audio_features"));
     LS_TRY(c.validate(where));
     return c;
+}
+
+Status ModelConfig::checkGuidance(double g, const std::string& where) const {
+    if (g == 1.0 || (predictor.speakerDropout > 0 && !predictor.noVq))
+        return {};
+    return makeError(ErrorCode::InvalidArgument,
+                     where + ": guidance " + std::to_string(g) +
+                         " needs a token predictor trained with predictor.speaker_dropout > 0 "
+                         "(config '" +
+                         name + "' has none); use 1");
 }
 
 Status ModelConfig::validate(const std::string& where) const {
@@ -281,6 +297,9 @@ Status ModelConfig::validate(const std::string& where) const {
     if (!(predictor.dropout >= 0 && predictor.dropout < 1))
         return makeError(ErrorCode::Value,
                          where + ".predictor.dropout: expected a value in [0, 1)");
+    if (!(predictor.speakerDropout >= 0 && predictor.speakerDropout < 1))
+        return makeError(ErrorCode::Value,
+                         where + ".predictor.speaker_dropout: expected a value in [0, 1)");
     if (vq.restartEvery < 0)
         return makeError(ErrorCode::Value, where + ".vq.restart_every: expected >= 0");
     if (!(vq.l2Weight >= 0) || !std::isfinite(vq.l2Weight))
@@ -306,6 +325,10 @@ Status ModelConfig::validate(const std::string& where) const {
         return makeError(ErrorCode::Value, where + ".sampling.temperature: expected > 0");
     if (!(sampling.topP > 0 && sampling.topP <= 1))
         return makeError(ErrorCode::Value, where + ".sampling.top_p: expected a value in (0, 1]");
+    if (!(sampling.guidance >= 0 && sampling.guidance <= 10))
+        return makeError(ErrorCode::Value,
+                         where + ".sampling.guidance: expected a value in [0, 10]");
+    LS_TRY(checkGuidance(sampling.guidance, where + ".sampling.guidance"));
     if (audio.nMels != 128 || audio.framesPerMotionFrame != 4)
         return makeError(
             ErrorCode::Value,

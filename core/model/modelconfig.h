@@ -71,6 +71,10 @@ struct PredictorConfig {
     // Dropout in the predictor's transformers during training (0 in the reference; ours
     // regularises the small studio model on a small corpus).
     double dropout = 0.0;
+    // Classifier-free guidance (docs/model.md, "Guidance"): the share of training examples whose
+    // speaker encoding is replaced by the null speaker (zeros), so that the same predictor also
+    // learns p(token | past tokens) without the speaker. 0: never (no guidance at sampling).
+    double speakerDropout = 0.0;
 
     // Speaker context of one prediction: the past windows and one window of lookahead.
     int speakerFrames() const;
@@ -96,6 +100,9 @@ struct TrainConfig {
 struct SamplingConfig {
     double temperature = 0.7;
     double topP = 0.9;
+    // Classifier-free guidance scale g: logits = null + g * (speaker - null). 1: the plain
+    // conditional distribution; > 1 needs predictor.speaker_dropout > 0.
+    double guidance = 1.0;
 };
 
 struct ModelConfig {
@@ -105,6 +112,10 @@ struct ModelConfig {
     TrainConfig train;
     SamplingConfig sampling;
     MelConfig audio;
+
+    // Whether sampling at guidance scale `g` is possible: g == 1, or a predictor trained with
+    // the null speaker. Otherwise an error naming `where` and the fix.
+    Status checkGuidance(double g, const std::string& where) const;
 
     // The authors' hyperparameters exactly (REFERENCE.md).
     static ModelConfig reference();

@@ -101,10 +101,13 @@ std::string projectToJson(const Project& project, const std::string& baseDir) {
     const auto& s = project.track.sampling;
     for (size_t k = 0; k < s.size();) {
         size_t end = k + 1;
-        while (end < s.size() && s[end].temperature == s[k].temperature && s[end].topP == s[k].topP)
+        while (end < s.size() && s[end] == s[k])
             ++end;
-        sampling.push_back(
-            {{"begin", k}, {"end", end}, {"temperature", s[k].temperature}, {"top_p", s[k].topP}});
+        sampling.push_back({{"begin", k},
+                            {"end", end},
+                            {"temperature", s[k].temperature},
+                            {"top_p", s[k].topP},
+                            {"guidance", s[k].guidance}});
         k = end;
     }
     const Json j = {
@@ -219,8 +222,13 @@ Result<Project> parseProject(const std::string& text, const std::string& name,
             if (!(t > 0.0 && t <= 10.0) || !(tp > 0.0 && tp <= 1.0))
                 return makeError(ErrorCode::Value,
                                  at + ": temperature must be in (0, 10] and top_p in (0, 1]");
+            // Projects written before guidance existed sampled without it.
+            const Json guidance = r.value("guidance", Json(1.0));
+            if (!guidance.is_number() || !(guidance.get<double>() >= 0.0) ||
+                !(guidance.get<double>() <= 10.0))
+                return makeError(ErrorCode::Value, at + ": guidance must be a number in [0, 10]");
             for (int k = begin; k < end; ++k) {
-                p.track.sampling[size_t(k)] = {t, tp};
+                p.track.sampling[size_t(k)] = {t, tp, guidance.get<double>()};
                 covered[size_t(k)] = true;
             }
         }

@@ -18,7 +18,7 @@ bool sameEntry(const TokenEntry& a, const TokenEntry& b) {
 }
 
 bool sameSampling(const SamplingParams& a, const SamplingParams& b) {
-    return a.temperature == b.temperature && a.topP == b.topP;
+    return a == b;
 }
 
 std::vector<int> sortedUnique(std::vector<int> v) {

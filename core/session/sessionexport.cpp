@@ -22,7 +22,7 @@ std::string fileName(const std::string& path) {
 
 std::string sessionProvenanceJson(Session& session, const std::string& face) {
     Json tokens = Json::array(), probabilities = Json::array(), pins = Json::array();
-    Json temperature = Json::array(), topP = Json::array();
+    Json temperature = Json::array(), topP = Json::array(), guidance = Json::array();
     for (int k = 0; k < session.windowCount(); ++k) {
         const TokenEntry& e = session.tokens()[size_t(k)];
         tokens.push_back(e.code);
@@ -31,6 +31,7 @@ std::string sessionProvenanceJson(Session& session, const std::string& face) {
             pins.push_back(k);
         temperature.push_back(session.sampling(k).temperature);
         topP.push_back(session.sampling(k).topP);
+        guidance.push_back(session.sampling(k).guidance);
     }
     const ClipSources& c = session.clip().sources;
     const Json j = {{"generator", "listener-studio 0.1.0"},
@@ -46,7 +47,8 @@ std::string sessionProvenanceJson(Session& session, const std::string& face) {
                     {"probabilities", probabilities},
                     {"pins", pins},
                     {"temperature", temperature},
-                    {"top_p", topP}};
+                    {"top_p", topP},
+                    {"guidance", guidance}};
     return j.dump();
 }
 

@@ -25,7 +25,7 @@ foreach(variant a novq)
 endforeach()
 execute_process(COMMAND ${CLI} eval --model ${MODEL} --data ${WORK}/corpus --split test
                         --baselines all --samples 2 --bootstrap 20 --out ${WORK}/report
-                        --ablations ${WORK}/a.lsm ${WORK}/novq.lsm
+                        --ablations ${WORK}/a.lsm ${WORK}/novq.lsm --save-predictions
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "eval failed (${rc}): ${out} ${err}")
@@ -33,6 +33,28 @@ endif()
 foreach(f table1.md table1.csv report.json tlcc.png tlcc.svg table2.md table2.csv)
   if(NOT EXISTS ${WORK}/report/${f})
     message(FATAL_ERROR "eval did not write ${f}")
+  endif()
+endforeach()
+# --save-predictions: every method's outputs (each sample) in the L2L layout, paired with the
+# speaker arrays of the test split, and an index.
+file(READ ${WORK}/report/predictions/index.json index)
+foreach(folder ours/sample_0 ours/sample_1 nn_motion/sample_0 delayed_mirror/sample_0
+               ours_random_walk/sample_1 a/sample_0)
+  foreach(f p0_list_faces_clean_deca.npy p1_speak_faces_clean_deca.npy
+            p1_speak_audio_clean_deca.npy)
+    set(path ${WORK}/report/predictions/${folder}/test/${f})
+    if(NOT EXISTS ${path})
+      message(FATAL_ERROR "--save-predictions did not write ${path}")
+    endif()
+  endforeach()
+  file(SIZE ${WORK}/report/predictions/${folder}/test/p0_list_faces_clean_deca.npy saved)
+  file(SIZE ${WORK}/corpus/test/p0_list_faces_clean_deca.npy expected)
+  if(NOT saved EQUAL expected)
+    message(FATAL_ERROR "${folder}: listener array of ${saved} bytes, the test split's has ${expected}")
+  endif()
+  string(FIND "${index}" "\"folder\": \"${folder}\"" pos)
+  if(pos LESS 0)
+    message(FATAL_ERROR "index.json does not list ${folder}:\n${index}")
   endif()
 endforeach()
 file(READ ${WORK}/report/table1.md t1)

@@ -285,3 +285,74 @@ TEST(Generator, RoundTripPerformanceDecodesTheEncodedTokensAsGenerationDoes) {
     MotionSequence tooShort(20);
     EXPECT_FALSE(roundTripPerformance(model, tooShort).ok());
 }
+
+// Classifier-free guidance: at scale 0 the distribution is the null speaker's (the same for any
+// speaker), at 1 the plain conditional one, and above 1 it moves further from the null.
+TEST(Generator, GuidanceBlendsTheSpeakerAndTheNullSpeaker) {
+    ModelConfig cfg = ModelConfig::studio();
+    cfg.vq.layers = 1;
+    cfg.predictor.speakerDropout = 0.2;
+    auto bundle = ModelBundle::create(cfg, 5);
+    bundle->state().vq->eval();
+    bundle->state().predictor->eval();
+    const Clip a = clip(120, 1), b = clip(120, 2);
+    auto distributionAt = [&](const Clip& c, double guidance, int k) {
+        auto g = Generator::create(bundle, c.mel, &c.speaker, 3);
+        EXPECT_TRUE(g.ok()) << g.error().message;
+        SamplingParams p = g->sampling(0);
+        EXPECT_EQ(p.guidance, 1.0);  // the config's default
+        p.guidance = guidance;
+        g->setSampling(0, g->windowCount(), p);
+        EXPECT_EQ(g->sampling(k).guidance, guidance);
+        return g->distribution(k);
+    };
+    // Window 0 has no past: at guidance 0 only the position rows remain, whatever the speaker.
+    const std::vector<float> nullA = distributionAt(a, 0.0, 0), nullB = distributionAt(b, 0.0, 0);
+    ASSERT_EQ(nullA.size(), nullB.size());
+    for (size_t i = 0; i < nullA.size(); ++i)
+        EXPECT_NEAR(nullA[i], nullB[i], 1e-6);
+    const std::vector<float> plainA = distributionAt(a, 1.0, 0), plainB = distributionAt(b, 1.0, 0);
+    double plainGap = 0, nullGap = 0, guidedGap = 0;
+    const std::vector<float> guidedA = distributionAt(a, 3.0, 0);
+    for (size_t i = 0; i < plainA.size(); ++i) {
+        plainGap += std::abs(plainA[i] - plainB[i]);
+        nullGap += std::abs(plainA[i] - nullA[i]);
+        guidedGap += std::abs(guidedA[i] - nullA[i]);
+    }
+    EXPECT_GT(plainGap, 1e-4);  // the speaker matters at guidance 1
+    EXPECT_GT(nullGap, 1e-4);
+    EXPECT_GT(guidedGap, nullGap);  // and more at guidance 3
+    // The same speaker, seeds and guidance: the same tokens.
+    auto run = [&](double guidance) {
+        auto g = Generator::create(bundle, a.mel, &a.speaker, 9);
+        SamplingParams p = g->sampling(0);
+        p.guidance = guidance;
+        g->setSampling(0, g->windowCount(), p);
+        EXPECT_TRUE(g->generate().ok());
+        return codes(*g);
+    };
+    EXPECT_EQ(run(2.0), run(2.0));
+}
+
+TEST(Generator, GuidanceNeedsAPredictorTrainedWithTheNullSpeaker) {
+    ModelConfig cfg = ModelConfig::studio();
+    EXPECT_TRUE(cfg.checkGuidance(1.0, "m.lsm").ok());
+    const Status s = cfg.checkGuidance(2.0, "m.lsm");
+    ASSERT_FALSE(s.ok());
+    EXPECT_NE(s.error().message.find("m.lsm"), std::string::npos);
+    EXPECT_NE(s.error().message.find("speaker_dropout"), std::string::npos);
+    cfg.predictor.speakerDropout = 0.1;
+    EXPECT_TRUE(cfg.checkGuidance(2.0, "m.lsm").ok());
+    // The config file says the same at load time.
+    const auto bad = ModelConfig::fromJson(Json{{"sampling", {{"guidance", 2.0}}}}, "g.json");
+    ASSERT_FALSE(bad.ok());
+    EXPECT_NE(bad.error().message.find("g.json.sampling.guidance"), std::string::npos);
+    const auto good = ModelConfig::fromJson(
+        Json{{"predictor", {{"speaker_dropout", 0.2}}}, {"sampling", {{"guidance", 2.0}}}},
+        "g.json");
+    ASSERT_TRUE(good.ok()) << good.error().message;
+    EXPECT_EQ(good->sampling.guidance, 2.0);
+    EXPECT_EQ(good->predictor.speakerDropout, 0.2);
+    EXPECT_FALSE(
+        ModelConfig::fromJson(Json{{"predictor", {{"speaker_dropout", 1.0}}}}, "g.json").ok());
+}

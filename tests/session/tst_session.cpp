@@ -189,7 +189,7 @@ TEST(Project, RoundTripReproducesMotionBitIdentically) {
     auto session = makeSession(writeClip(dir, 8.0), 11);
     session->resample({1, 6});
     session->setPinned({2}, true);
-    session->setSampling(3, 8, SamplingParams{0.9, 0.8});
+    session->setSampling(3, 8, SamplingParams{0.9, 0.8, 1.5});
     session->setToken(9, 5);
     const MotionMatrix motion = session->motion().data();
     const std::string path = dir + "/take.lsproj";
@@ -206,6 +206,8 @@ TEST(Project, RoundTripReproducesMotionBitIdentically) {
     EXPECT_EQ(codes(**reopened), codes(*session));
     EXPECT_TRUE((*reopened)->tokens()[2].pinned);
     EXPECT_DOUBLE_EQ((*reopened)->sampling(4).temperature, 0.9);
+    EXPECT_DOUBLE_EQ((*reopened)->sampling(4).guidance, 1.5);
+    EXPECT_DOUBLE_EQ((*reopened)->sampling(2).guidance, 1.0);
     EXPECT_DOUBLE_EQ((*reopened)->sampling(2).temperature, session->sampling(2).temperature);
     EXPECT_EQ((*reopened)->motion().data(), motion);
 
@@ -233,6 +235,7 @@ TEST(Project, BadFilesGiveNamedErrors) {
         {"\"pinned\": false", "\"pinned\": 3", ErrorCode::Format, "windows[0]"},
         {"\"origin\": \"sampled\"", "\"origin\": \"magic\"", ErrorCode::Format, "magic"},
         {"\"top_p\": 0.9", "\"top_p\": 7.0", ErrorCode::Value, "sampling[0]"},
+        {"\"guidance\": 1.0", "\"guidance\": 20.0", ErrorCode::Value, "sampling[0]"},
     };
     for (const Case& c : cases) {
         std::string text = good;
@@ -244,6 +247,15 @@ TEST(Project, BadFilesGiveNamedErrors) {
         EXPECT_EQ(p.error().code, c.code) << p.error().message;
         EXPECT_NE(p.error().message.find("x.lsproj"), std::string::npos);
         EXPECT_NE(p.error().message.find(c.mentions), std::string::npos) << p.error().message;
+    }
+    {  // A project written before guidance existed sampled without it.
+        std::string old = good;
+        const size_t at = old.find("\"guidance\": 1.0,");
+        ASSERT_NE(at, std::string::npos);
+        old.erase(at, std::string("\"guidance\": 1.0,").size());
+        auto p = parseProject(old, "x.lsproj", dir);
+        ASSERT_TRUE(p.ok()) << p.error().message;
+        EXPECT_EQ(p->track.sampling[0].guidance, 1.0);
     }
     auto truncated = parseProject(good.substr(0, good.size() / 2), "x.lsproj", dir);
     ASSERT_FALSE(truncated.ok());

@@ -38,6 +38,8 @@ struct Generator::Impl {
     torch::Tensor speakerTokens;  // [K, P+1, Df]
     // The per-window step of token predictors (NoVQ models run the module itself).
     mutable std::unique_ptr<nn::PredictorStepper> stepper;
+    // The same step with the null speaker (classifier-free guidance), built on first use.
+    mutable std::unique_ptr<nn::PredictorStepper> nullStepper;
     // The VQ decoder's transformer stack for inference (token models).
     std::unique_ptr<nn::TransformerRunner> decoderRunner;
     mutable GeneratorProfile profile;
@@ -57,8 +59,9 @@ struct Generator::Impl {
         return Rng(mixSeed(projectSeed, e.seed)).uniform();
     }
 
-    // Logits for window k from the current tokens ([K] codes, or NoVQ window motion).
-    torch::Tensor logits(int k) const {
+    // Logits for window k from the current tokens ([K] codes, or NoVQ window motion), with the
+    // clip's speaker or (`nullSpeaker`) the null speaker the predictor was trained with.
+    torch::Tensor logits(int k, bool nullSpeaker = false) const {
         c10::InferenceMode inference;
         const auto start = Clock::now();
         ++profile.steps;
@@ -68,7 +71,16 @@ struct Generator::Impl {
                 const int w = k - past + j;
                 pastCodes[j] = w >= 0 ? entries[size_t(w)].code : -1;
             }
-            torch::Tensor out = stepper->logits(k, pastCodes);
+            torch::Tensor out;
+            if (nullSpeaker) {
+                if (!nullStepper) {
+                    nullStepper = std::make_unique<nn::PredictorStepper>(*predictor);
+                    nullStepper->setSpeaker(torch::zeros_like(speakerTokens.narrow(0, 0, 1)));
+                }
+                out = nullStepper->logits(0, pastCodes);
+            } else {
+                out = stepper->logits(k, pastCodes);
+            }
             profile.stepMs += msSince(start);
             return out;
         }
@@ -91,10 +103,28 @@ struct Generator::Impl {
             }
             visible[0][j] = true;
         }
-        torch::Tensor out =
-            predictor(speakerTokens.narrow(0, k, 1), pastInput, visible)[0];  // [K] or [8*56]
+        torch::Tensor speaker = speakerTokens.narrow(0, k, 1);
+        if (nullSpeaker)
+            speaker = torch::zeros_like(speaker);
+        torch::Tensor out = predictor(speaker, pastInput, visible)[0];  // [K] or [8*56]
         profile.stepMs += msSince(start);
         return out;
+    }
+
+    // Whether window k samples with classifier-free guidance.
+    bool guided(int k) const {
+        return params[size_t(k)].guidance != 1.0 && config.predictor.speakerDropout > 0 &&
+               !config.predictor.noVq;
+    }
+
+    // Window k's distribution over codes: guided logits, then temperature.
+    std::vector<float> distribution(int k) const {
+        torch::Tensor l = logits(k);
+        if (guided(k)) {
+            const torch::Tensor n = logits(k, true);
+            l = n + params[size_t(k)].guidance * (l - n);
+        }
+        return distributionFromLogits(l, params[size_t(k)].temperature);
     }
 
     std::vector<float> distributionFromLogits(const torch::Tensor& l, double temperature) const {
@@ -163,8 +193,7 @@ struct Generator::Impl {
                 motionDirty = true;
                 continue;
             }
-            const torch::Tensor l = logits(k);
-            probabilities[size_t(k)] = distributionFromLogits(l, params[size_t(k)].temperature);
+            probabilities[size_t(k)] = distribution(k);
             const std::vector<float>& p = probabilities[size_t(k)];
             const int old = e.code;
             if (!e.pinned || e.code < 0 ||
@@ -476,8 +505,8 @@ Result<Generator> Generator::create(std::shared_ptr<const ModelBundle> bundle,
     impl->entries.resize(size_t(k));
     for (int64_t i = 0; i < k; ++i)
         impl->entries[size_t(i)].seed = mixSeed(uint64_t(i), 0);
-    impl->params.assign(size_t(k),
-                        SamplingParams{config.sampling.temperature, config.sampling.topP});
+    impl->params.assign(size_t(k), SamplingParams{config.sampling.temperature, config.sampling.topP,
+                                                  config.sampling.guidance});
     impl->probabilities.assign(size_t(k), {});
     impl->windowMotion.assign(size_t(k), torch::Tensor());
     for (int s = 0;; s += impl->stride) {
@@ -546,8 +575,7 @@ std::vector<Take> Generator::takes(int k, int n, uint64_t salt) const {
     std::vector<Take> out;
     if (k < 0 || k >= m_impl->windows || m_impl->config.predictor.noVq)
         return out;
-    const std::vector<float> p =
-        m_impl->distributionFromLogits(m_impl->logits(k), m_impl->params[size_t(k)].temperature);
+    const std::vector<float> p = m_impl->distribution(k);
     for (int i = 0; i < n; ++i) {
         Take t;
         t.seed = mixSeed(m_impl->entries[size_t(k)].seed, mixSeed(salt, uint64_t(i) + 1));
@@ -578,7 +606,8 @@ std::vector<int> Generator::setSampling(int begin, int end, const SamplingParams
 
 SamplingParams Generator::sampling(int k) const {
     if (k < 0 || k >= m_impl->windows)
-        return SamplingParams{m_impl->config.sampling.temperature, m_impl->config.sampling.topP};
+        return SamplingParams{m_impl->config.sampling.temperature, m_impl->config.sampling.topP,
+                              m_impl->config.sampling.guidance};
     return m_impl->params.at(size_t(k));
 }
 
@@ -596,8 +625,7 @@ std::vector<float> Generator::distribution(int k) const {
     if (k < 0 || k >= m_impl->windows)
         return {};
     if (m_impl->probabilities[size_t(k)].empty() && !m_impl->config.predictor.noVq)
-        return m_impl->distributionFromLogits(m_impl->logits(k),
-                                              m_impl->params[size_t(k)].temperature);
+        return m_impl->distribution(k);
     return m_impl->probabilities[size_t(k)];
 }
 

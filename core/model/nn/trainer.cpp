@@ -184,6 +184,7 @@ double validateVq(nn::VqVae& vq, const Data& data, int span, std::set<int64_t>* 
 // The predictor's examples: target window k of sequence i, with k in [P, windows).
 struct Batch {
     torch::Tensor audio, motion, past, visible, target;
+    torch::Tensor speakerKeep;  // [B, 1, 1] 1 = the speaker, 0 = the null speaker; or undefined
 };
 
 Batch makeBatch(const Data& data, const torch::Tensor& tokens, const PredictorConfig& pc,
@@ -215,7 +216,9 @@ Batch makeBatch(const Data& data, const torch::Tensor& tokens, const PredictorCo
 
 torch::Tensor predictorLoss(nn::Predictor& predictor, const Batch& b, const PredictorConfig& pc,
                             torch::Tensor* logitsOut) {
-    const torch::Tensor speaker = predictor->speakerEncoder()(b.audio, b.motion);
+    torch::Tensor speaker = predictor->speakerEncoder()(b.audio, b.motion);
+    if (b.speakerKeep.defined())  // the null speaker: zero features, as the Generator's
+        speaker = speaker * b.speakerKeep;
     const torch::Tensor out = predictor(speaker, b.past, b.visible);
     if (logitsOut)
         *logitsOut = out;
@@ -523,11 +526,17 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
                 k[size_t(b)] = rng.uniformInt(pc.pastTokens, windows - 1);
             }
             const int mask = int(rng.uniformInt(0, 20));
+            Batch examples = makeBatch(data, tokens, pc, seq, k, mask);
+            if (pc.speakerDropout > 0) {
+                std::vector<float> keep(n);
+                for (float& x : keep)
+                    x = rng.bernoulli(pc.speakerDropout) ? 0.0f : 1.0f;
+                examples.speakerKeep = torch::tensor(keep).view({int64_t(n), 1, 1});
+            }
             setRate<torch::optim::AdamOptions>(
                 optimizer, noamRate(config.train.predictorPeakLr, config.train.predictorWarmupSteps,
                                     step + 1));
-            const torch::Tensor loss = predictorLoss(
-                state.predictor, makeBatch(data, tokens, pc, seq, k, mask), pc, nullptr);
+            const torch::Tensor loss = predictorLoss(state.predictor, examples, pc, nullptr);
             nn::clearGradients(optimizer);
             loss.backward();
             optimizer.step();
