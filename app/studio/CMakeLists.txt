@@ -6,12 +6,12 @@ add_library(ls_studio_app STATIC
   mainwindow.cpp mainwindow.h studiostyle.cpp studiostyle.h
   studiodocument.cpp studiodocument.h editcommand.cpp editcommand.h
   playback.cpp playback.h takespanel.cpp takespanel.h codebookatlas.cpp codebookatlas.h
-  sessionviews.cpp sessionviews.h)
+  sessionviews.cpp sessionviews.h cueviews.cpp cueviews.h)
 target_include_directories(ls_studio_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(ls_studio_app PRIVATE LS_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 target_link_libraries(ls_studio_app
   PUBLIC Qt6::Widgets Qt6::Multimedia ls_widgets ls_widgets_mesh ls_session ls_face ls_metrics
-         ls_media ls_render ls_track ls_inspect
+         ls_media ls_render ls_track ls_inspect ls_eval
   PRIVATE ls_warnings)
 
 add_executable(listener-studio main.cpp)

@@ -42,6 +42,7 @@
 #include <QVBoxLayout>
 
 #include "app/studio/codebookatlas.h"
+#include "app/studio/cueviews.h"
 #include "app/studio/playback.h"
 #include "app/studio/sessionviews.h"
 #include "app/studio/studiodocument.h"
@@ -443,12 +444,14 @@ void MainWindow::connectWidgets() {
         if (!m_doc->hasSession())
             return;
         QList<int> sel = selection();
-        const SamplingParams p{m_transport->temperature(), m_transport->topP()};
-        if (sel.isEmpty())
-            m_doc->setSampling(0, m_doc->session()->windowCount(), p);
-        else
-            m_doc->setSampling(*std::min_element(sel.begin(), sel.end()),
-                               *std::max_element(sel.begin(), sel.end()) + 1, p);
+        const int begin = sel.isEmpty() ? 0 : *std::min_element(sel.begin(), sel.end());
+        const int end = sel.isEmpty() ? m_doc->session()->windowCount()
+                                      : *std::max_element(sel.begin(), sel.end()) + 1;
+        // The transport sets temperature and top-p; guidance stays as the range has it.
+        SamplingParams p = m_doc->session()->sampling(begin);
+        p.temperature = m_transport->temperature();
+        p.topP = m_transport->topP();
+        m_doc->setSampling(begin, end, p);
     };
     connect(m_transport, &widgets::TransportBar::temperatureChanged, this, applySampling);
     connect(m_transport, &widgets::TransportBar::topPChanged, this, applySampling);
@@ -852,6 +855,8 @@ void MainWindow::onSessionReplaced() {
     m_speakerNod = v.speakerNod;
     m_truthLip = v.truthLip;
     m_truthNod = v.truthNod;
+    m_cues = v.cues;
+    m_timeline->waveform()->setCueMarkers(cueMarkers(m_cues, kDefaultFps));
     m_plots->setGroundTruth(m_truthLip, m_truthNod);
     stopCodePreview();
     // The atlas follows the model and face (built once, off the GUI thread); a new clip only
@@ -944,6 +949,10 @@ void MainWindow::refreshMotion() {
     const std::vector<double> listenerNod = nodSeries(motion);
     m_plots->setLipCurvature(m_speakerLip, m_listenerLip);
     m_plots->setNod(m_speakerNod, listenerNod);
+    const CueAnswers answers = cueAnswers(m_cues, motion);
+    m_plots->setCueResponses(widgets::SynchronyPlots::Nod, answers.pauses, answers.pauseCounter);
+    m_plots->setCueResponses(widgets::SynchronyPlots::LipCurvature, answers.laughs,
+                             answers.laughCounter);
     if (!m_speakerLip.empty()) {
         m_plots->setRollingPcc(widgets::rollingPearson(m_speakerLip, m_listenerLip, kRollingWindow),
                                kRollingWindow, tr("lip curvature"));

@@ -9,6 +9,7 @@
 #include <QPixmap>
 #include <QStringList>
 
+#include "core/eval/cuemarks.h"
 #include "core/face/facemodel.h"
 #include "core/media/videoreader.h"
 #include "core/session/clip.h"
@@ -70,6 +71,7 @@ public:
     widgets::TimeAxis* timeAxis() const { return m_axis; }
     widgets::TimelinePanel* timeline() const { return m_timeline; }
     widgets::MeshView* meshView() const { return m_mesh; }
+    widgets::SynchronyPlots* synchronyPlots() const { return m_plots; }
     TakesPanel* takesPanel() const { return m_takes; }
     widgets::CodebookDock* codebookDock() const { return m_codebook; }
     CodebookAtlasBuilder* atlasBuilder() const { return m_atlasBuilder; }
@@ -192,6 +194,7 @@ private:
     // Synchrony caches: per-frame series of the speaker (fixed per clip) and the listener
     // (re-posed only where the motion changed).
     std::vector<double> m_speakerLip, m_speakerNod, m_listenerLip, m_truthLip, m_truthNod;
+    std::vector<SpeechCue> m_cues;  // the clip's speech cues (markers, per-cue answers)
     MotionMatrix m_lastMotion;
     widgets::WindowAlternatives m_alternatives;
     int m_previewWindow = -1;

@@ -1,6 +1,7 @@
 #include "app/studio/sessionviews.h"
 
 #include "core/face/facemeasures.h"
+#include "core/synth/speechanalysis.h"
 
 namespace ls::studio {
 
@@ -22,6 +23,8 @@ SessionViews computeSessionViews(Session& session, const FaceModel& face) {
         v.truthNod = nodSeries(*clip.groundTruth);
     }
     v.listenerLip = lipOf(session.motion());
+    v.cues = speechCues(analyseSpeech(clip.audio),
+                        session.motion().fps() > 0 ? session.motion().fps() : kDefaultFps);
     return v;
 }
 

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "core/audio/waveformpyramid.h"
+#include "core/eval/cuemarks.h"
 #include "core/face/facemodel.h"
 #include "core/session/session.h"
 
@@ -16,6 +17,7 @@ struct SessionViews {
     const FaceModel* face = nullptr;  // identity: the face the lip curvatures were measured on
     std::shared_ptr<const WaveformPyramid> waveform;
     std::vector<double> speakerLip, speakerNod, truthLip, truthNod, listenerLip;
+    std::vector<SpeechCue> cues;  // found in the clip's audio (analyseSpeech)
 };
 
 // Decodes the motion if needed (hence not const).

@@ -4,6 +4,6 @@
 find_package(ZLIB REQUIRED)
 ls_add_core_library(eval
   SOURCES baselines.cpp modelmethod.cpp evaluator.cpp evalreport.cpp lineplot.cpp
-          cueresponse.cpp cueconversation.cpp cuemethods.cpp cuereport.cpp
+          cueresponse.cpp cueconversation.cpp cuemethods.cpp cuereport.cpp cuemarks.cpp
   PUBLIC_LIBS ls_metrics ls_face ls_model ls_motion ls_synth
   PRIVATE_LIBS ZLIB::ZLIB)

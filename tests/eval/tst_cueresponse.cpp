@@ -9,6 +9,7 @@
 #include "core/base/json.h"
 #include "core/base/rng.h"
 #include "core/eval/cueconversation.h"
+#include "core/eval/cuemarks.h"
 #include "core/eval/cuemethods.h"
 #include "core/eval/cuereport.h"
 #include "core/eval/cueresponse.h"
@@ -281,6 +282,82 @@ const std::string& corpusDir() {
         return d;
     }();
     return dir;
+}
+
+// The studio's per-cue verdicts: cues from a speech analysis, answers from fixed thresholds.
+TEST(CueMarks, SpeechCuesAreSortedFramesOfPausesLaughsAndEmphasis) {
+    SpeechAnalysis a;
+    a.duration = 20;
+    a.pauses = {{2.0, 2.5}, {9.0, 10.0}};
+    SpeechAnalysis::Laugh laugh;
+    laugh.start = 5.0;
+    laugh.end = 6.2;
+    a.laughs.push_back(laugh);
+    AnalysedSyllable plain, loud;
+    plain.peakTime = 1.0;
+    plain.end = 1.1;
+    loud.peakTime = 7.0;
+    loud.end = 7.2;
+    loud.emphasis = true;
+    a.syllables = {plain, loud};
+    const std::vector<SpeechCue> cues = speechCues(a, 30.0);
+    ASSERT_EQ(cues.size(), 4u);
+    EXPECT_EQ(cues[0].type, "pause_onset");
+    EXPECT_EQ(cues[0].frame, 60);
+    EXPECT_EQ(cues[0].endFrame, 75);
+    EXPECT_EQ(cues[1].type, "laugh");
+    EXPECT_EQ(cues[1].frame, 150);
+    EXPECT_EQ(cues[2].type, "emphasis");
+    EXPECT_EQ(cues[2].frame, 210);
+    EXPECT_EQ(cues[3].frame, 270);
+}
+
+TEST(CueMarks, AnswersAreCountedPerCueWithTheirResponseAndLatency) {
+    // Ten pause onsets every 600 frames; nods after the first six (lag 17), a smile after the
+    // seventh, nothing after the rest; two laughs, one answered with a mirror smile.
+    Signals s = idleListener(5);
+    std::vector<SpeechCue> cues;
+    for (int i = 0; i < 10; ++i) {
+        const int onset = 300 + 600 * i;
+        cues.push_back({"pause_onset", onset, onset + 20});
+        if (i < 6)
+            addNod(s, onset + kLag);
+        else if (i == 6)
+            addSmile(s, onset + kLag);
+    }
+    cues.push_back({"laugh", 3400, 3440});
+    cues.push_back({"laugh", 4600, 4640});
+    addSmile(s, 3400 + kLag);
+    cues.push_back({"emphasis", 5000, 5005});
+    cues.push_back({"pause_onset", kFrames - 30, kFrames - 10});  // its window runs past the end
+    std::stable_sort(cues.begin(), cues.end(),
+                     [](const SpeechCue& a, const SpeechCue& b) { return a.frame < b.frame; });
+    const std::vector<CueVerdict> v = judgeCues(cues, toMotion(s));
+    ASSERT_EQ(v.size(), cues.size());
+    const CueTally pauses = tallyCues(v, "pause_onset");
+    EXPECT_EQ(pauses.scored, 10);
+    EXPECT_EQ(pauses.responded, 7);
+    EXPECT_EQ(pauses.nods, 6);
+    const CueTally laughs = tallyCues(v, "laugh");
+    EXPECT_EQ(laughs.scored, 2);
+    EXPECT_EQ(laughs.responded, 1);
+    for (const CueVerdict& c : v) {
+        if (c.cue.frame == 300) {
+            EXPECT_TRUE(c.responded);
+            EXPECT_EQ(c.response, CueResponse::Nod);
+            EXPECT_NEAR(c.latency, kLag, 3);
+        }
+        if (c.cue.type == "emphasis") {
+            EXPECT_TRUE(c.expected.empty());
+            EXPECT_FALSE(c.responded);
+        }
+        if (c.cue.frame == kFrames - 30)
+            EXPECT_FALSE(c.scored);
+    }
+    // A still listener answers nothing.
+    MotionSequence still(kFrames);
+    still.data().setZero();
+    EXPECT_EQ(tallyCues(judgeCues(cues, still), "pause_onset").responded, 0);
 }
 
 TEST(CueConversationFolders, SynthCorpusEndToEnd) {

@@ -4,6 +4,7 @@
 #include <QDropEvent>
 #include <QMenuBar>
 #include <QMimeData>
+#include <QScatterSeries>
 #include <QSignalSpy>
 #include <QStatusBar>
 #include <QTemporaryDir>
@@ -20,6 +21,7 @@
 #include "app/studio/studiostyle.h"
 #include "app/studio/takespanel.h"
 #include "core/audio/audiobuffer.h"
+#include "core/eval/cuemarks.h"
 #include "core/face/proxyhead.h"
 #include "core/media/mediainfo.h"
 #include "core/metrics/synchrony.h"
@@ -30,8 +32,10 @@
 #include "widgets/codebook/codebookentry.h"
 #include "widgets/common/timeaxis.h"
 #include "widgets/mesh/meshview.h"
+#include "widgets/plots/synchronyplots.h"
 #include "widgets/timeline/timelinepanel.h"
 #include "widgets/timeline/tokentimeline.h"
+#include "widgets/waveform/waveformview.h"
 
 using namespace ls;
 using ls::studio::MainWindow;
@@ -292,6 +296,54 @@ private Q_SLOTS:
 
     // Audio alone (no video, no motion file): the audio-only model listens, and the status bar
     // says so.
+    void marksTheCuesAndCountsTheAnsweredPauses() {
+        // The test clip's structure is known: 1 s of speech, 0.5 s of pause, repeated; in 10 s
+        // pauses start at 1.0, 2.5, ..., 8.5 s, and the 2 s response window of the first five
+        // lies inside the clip.
+        QTemporaryDir dir;
+        MainWindow w;
+        w.resize(1400, 900);
+        w.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w));
+        QVERIFY(w.openClip(generatedClip(dir, 10), true));
+        w.waitUntilIdle();
+        QVERIFY2(w.document()->hasSession(), qPrintable(w.lastError()));
+        const auto& markers = w.timeline()->waveform()->cueMarkers();
+        std::vector<int> pauses;
+        for (const widgets::CueMarker& m : markers)
+            if (m.kind == widgets::CueMarker::Kind::Pause)
+                pauses.push_back(m.frame);
+        QCOMPARE(int(pauses.size()), 6);
+        for (int i = 0; i < 6; ++i)
+            QVERIFY2(std::abs(pauses[size_t(i)] - (30 + 45 * i)) <= 4,
+                     qPrintable(QString::number(pauses[size_t(i)])));
+        QVERIFY(markers.front().tip.startsWith("Pause"));
+
+        // The counter is the performance's own verdicts, and follows every edit.
+        auto expected = [&w]() {
+            Session* s = w.document()->session();
+            const CueTally t = tallyCues(
+                judgeCues(speechCues(analyseSpeech(s->clip().audio), kDefaultFps), s->motion()),
+                "pause_onset");
+            return QStringLiteral("responds to %1 of %2 pauses (%3 nods)")
+                .arg(t.responded)
+                .arg(t.scored)
+                .arg(t.nods);
+        };
+        widgets::SynchronyPlots* plots = w.synchronyPlots();
+        QCOMPARE(plots->cueCounter(widgets::SynchronyPlots::Nod), expected());
+        QVERIFY(plots->cueCounter(widgets::SynchronyPlots::Nod).contains(" of 5 pauses"));
+        QCOMPARE(plots->cueSeries(widgets::SynchronyPlots::Nod, true)->count() +
+                     plots->cueSeries(widgets::SynchronyPlots::Nod, false)->count(),
+                 5);
+        w.selectWindows({4, 5, 6, 7, 8, 9, 10});
+        w.activateWindow();
+        QVERIFY(QTest::qWaitForWindowActive(&w));
+        press(&w, Qt::Key_R);
+        w.waitUntilIdle();
+        QCOMPARE(plots->cueCounter(widgets::SynchronyPlots::Nod), expected());
+    }
+
     void audioAloneUsesTheAudioOnlyModel() {
         QTemporaryDir dir;
         const QString wav = generatedClip(dir, 3);

@@ -220,6 +220,46 @@ private Q_SLOTS:
         QCOMPARE(plots.chart(SynchronyPlots::Tlcc)->titleBrush().color(), QColor(200, 210, 220));
     }
 
+    void cueGlyphsAndCounterFollowTheAnswers() {
+        TimeAxis axis;
+        axis.setFrameCount(300);
+        SynchronyPlots plots(&axis);
+        plots.setNod(sine(300, 60), sine(300, 60, 1.0));
+        const QString title = plots.chart(SynchronyPlots::Nod)->title();
+        std::vector<CueGlyph> glyphs{{30, true, QStringLiteral("a")},
+                                     {120, false, QStringLiteral("b")},
+                                     {210, true, QStringLiteral("c")}};
+        plots.setCueResponses(SynchronyPlots::Nod, glyphs,
+                              QStringLiteral("responds to 2 of 3 pauses (2 nods)"));
+        QCOMPARE(plots.cueCounter(SynchronyPlots::Nod),
+                 QStringLiteral("responds to 2 of 3 pauses (2 nods)"));
+        QVERIFY(plots.chart(SynchronyPlots::Nod)
+                    ->title()
+                    .endsWith("responds to 2 of 3 pauses (2 nods)"));
+        QScatterSeries* hits = plots.cueSeries(SynchronyPlots::Nod, true);
+        QScatterSeries* misses = plots.cueSeries(SynchronyPlots::Nod, false);
+        QVERIFY(hits && misses);
+        QCOMPARE(hits->count(), 2);
+        QCOMPARE(misses->count(), 1);
+        QCOMPARE(hits->at(0).x(), 1.0);    // frame 30 at 30 fps
+        QCOMPARE(misses->at(0).x(), 4.0);  // frame 120
+        // Glyphs ride just under the top of the y range, and stay there when it moves.
+        auto* y =
+            qobject_cast<QValueAxis*>(plots.chart(SynchronyPlots::Nod)->axes(Qt::Vertical).first());
+        QVERIFY(hits->at(0).y() < y->max() && hits->at(0).y() > 0.5 * (y->max() + y->min()));
+        auto big = sine(300, 60, 0.0);
+        for (double& v : big)
+            v *= 10;
+        plots.setNod(sine(300, 60), big);
+        QVERIFY(hits->at(0).y() > 5.0 && hits->at(0).y() < y->max());
+        // The lip-curvature plot has its own; the rolling PCC plot has none.
+        QCOMPARE(plots.cueSeries(SynchronyPlots::LipCurvature, true)->count(), 0);
+        QVERIFY(!plots.cueSeries(SynchronyPlots::RollingPcc, true));
+        plots.setCueResponses(SynchronyPlots::Nod, {}, QString());
+        QCOMPARE(hits->count(), 0);
+        QCOMPARE(plots.chart(SynchronyPlots::Nod)->title(), title);
+    }
+
     void rollingPearsonEdgeCases() {
         QVERIFY(rollingPearson({}, {}, 10).empty());
         const auto flat = rollingPearson(std::vector<double>(50, 1.0), sine(50, 10), 10);

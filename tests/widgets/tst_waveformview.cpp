@@ -156,6 +156,33 @@ private Q_SLOTS:
         QVERIFY(!near(img.pixelColor(x - 4, 2), kAccent, 30));
     }
 
+    void cueMarkersAreDrawnAndNamedUnderTheMouse() {
+        TimeAxis axis;
+        axis.setFrameCount(300);  // 2 px per frame at 600 px
+        WaveformView w(&axis);
+        w.resize(600, 80);
+        w.setAudio(toneWithPause());
+        std::vector<CueMarker> cues;
+        cues.push_back({CueMarker::Kind::Pause, 120, 150, QStringLiteral("Pause 4.00 s")});
+        cues.push_back({CueMarker::Kind::Laugh, 30, 60, QStringLiteral("Laugh 1.00 s")});
+        cues.push_back({CueMarker::Kind::Emphasis, 250, 255, QStringLiteral("Emphasis")});
+        w.setCueMarkers(cues);
+        QCOMPARE(int(w.cueMarkers().size()), 3);
+        QCOMPARE(w.cueMarkerAtX(240.0), 0);  // the pause onset at frame 120
+        QCOMPARE(w.cueMarkerAtX(63.0), 1);
+        QCOMPARE(w.cueMarkerAtX(500.0), 2);
+        QCOMPARE(w.cueMarkerAtX(400.0), -1);
+        const QImage img = w.grab().toImage();
+        // The onset triangle at the top edge, in the pause colour; the band over the pause is
+        // a faint tint of the base, not the base itself.
+        QVERIFY2(near(img.pixelColor(240, 1), QColor(0xe8, 0xc5, 0x6a), 40),
+                 qPrintable(img.pixelColor(240, 1).name()));
+        QVERIFY(!near(img.pixelColor(270, 20), kBase, 2));
+        QVERIFY(near(img.pixelColor(340, 20), kBase, 4));  // silent, outside every cue
+        w.setCueMarkers({});
+        QCOMPARE(w.cueMarkerAtX(240.0), -1);
+    }
+
     void noAudioDrawsOnlyTheBase() {
         TimeAxis axis;
         axis.setFrameCount(300);

@@ -3,10 +3,12 @@
 #include <QChart>
 #include <QChartView>
 #include <QGridLayout>
+#include <QHelpEvent>
 #include <QLegendMarker>
 #include <QLineSeries>
 #include <QMouseEvent>
 #include <QScatterSeries>
+#include <QToolTip>
 #include <QValueAxis>
 #include <QWheelEvent>
 
@@ -24,6 +26,9 @@ const QColor kListenerColour(0xe0, 0x8f, 0xc0);  // the generated listener
 const QColor kTruthColour(0xb8, 0xba, 0xbd);     // ground truth, dashed
 const QColor kCurveColour(0x9a, 0xd1, 0x8a);     // single curves (PCC, TLCC)
 const QColor kPeakColour(0xf4, 0xf4, 0xf5);
+const QColor kHitColour(0x9a, 0xd1, 0x8a);   // a cue the listener answered
+const QColor kMissColour(0xe0, 0x6c, 0x5f);  // a cue it let pass
+constexpr double kGlyphTipPixels = 7.0;
 constexpr int kPlayheadWidth = 2;
 
 QList<QPointF> toPoints(const std::vector<double>& values, double xScale) {
@@ -52,6 +57,24 @@ SynchronyPlots::SynchronyPlots(TimeAxis* axis, QWidget* parent)
     addSeries(m_plots[Nod], tr("speaker"), kSpeakerColour);
     addSeries(m_plots[Nod], tr("listener"), kListenerColour);
     addSeries(m_plots[Nod], tr("ground truth"), kTruthColour, Qt::DashLine);
+    for (Plot which : {LipCurvature, Nod}) {
+        TimePlot& p = m_plots[which];
+        for (bool responded : {true, false}) {
+            auto* g = new QScatterSeries;
+            g->setName(responded ? tr("cue answered") : tr("cue not answered"));
+            g->setMarkerShape(responded ? QScatterSeries::MarkerShapeCircle
+                                        : QScatterSeries::MarkerShapeRectangle);
+            g->setMarkerSize(responded ? 8 : 7);
+            g->setColor(responded ? kHitColour : QColor(0, 0, 0, 0));
+            g->setBorderColor(responded ? kHitColour.darker(160) : kMissColour);
+            p.chart->addSeries(g);
+            g->attachAxis(p.x);
+            g->attachAxis(p.y);
+            for (QLegendMarker* m : p.chart->legend()->markers(g))
+                m->setVisible(false);
+            (responded ? p.hits : p.misses) = g;
+        }
+    }
 
     m_plots[RollingPcc] = makePlot(tr("Rolling PCC"), QString());
     addSeries(m_plots[RollingPcc], tr("PCC"), kCurveColour);
@@ -148,6 +171,7 @@ SynchronyPlots::TimePlot SynchronyPlots::makePlot(const QString& title, const QS
     plot.chart = new QChart;
     styleChart(plot.chart);
     plot.chart->setTitle(title);
+    plot.title = title;
     const QColor text = palette().color(QPalette::Text);
     const QColor grid(0x3a, 0x3d, 0x42);
     QFont small = font();
@@ -234,6 +258,59 @@ void SynchronyPlots::fitY(TimePlot& plot) {
     plot.y->setRange(lo - pad, hi + pad);
     plot.y->setTickCount(5);
     plot.y->applyNiceNumbers();  // round tick values (it may widen the range a little)
+    placeGlyphs(plot);
+}
+
+void SynchronyPlots::placeGlyphs(TimePlot& plot) {
+    if (!plot.hits)
+        return;
+    const double y = plot.y->max() - 0.06 * (plot.y->max() - plot.y->min());
+    const double fps = m_axis->fps();
+    QList<QPointF> hits, misses;
+    for (const CueGlyph& g : plot.glyphs)
+        (g.responded ? hits : misses).append(QPointF(g.frame / fps, y));
+    plot.hits->replace(hits);
+    plot.misses->replace(misses);
+}
+
+void SynchronyPlots::setCueResponses(Plot which, const std::vector<CueGlyph>& glyphs,
+                                     const QString& counter) {
+    TimePlot& p = m_plots[which];
+    if (!p.hits)
+        return;
+    p.glyphs = glyphs;
+    p.counter = counter;
+    p.chart->setTitle(counter.isEmpty() ? p.title : p.title + QStringLiteral(" \u00b7 ") + counter);
+    placeGlyphs(p);
+}
+
+QString SynchronyPlots::cueCounter(Plot plot) const {
+    return m_plots[plot].counter;
+}
+
+QScatterSeries* SynchronyPlots::cueSeries(Plot plot, bool responded) const {
+    return responded ? m_plots[plot].hits : m_plots[plot].misses;
+}
+
+void SynchronyPlots::showGlyphTip(TimePlot& p, const QPoint& viewPos, const QPoint& globalPos) {
+    const QPointF inChart = p.chart->mapFromScene(p.view->mapToScene(viewPos));
+    const double fps = m_axis->fps();
+    const CueGlyph* nearest = nullptr;
+    double best = kGlyphTipPixels;
+    for (const CueGlyph& g : p.glyphs) {
+        QScatterSeries* s = g.responded ? p.hits : p.misses;
+        const QPointF at = p.chart->mapToPosition(
+            QPointF(g.frame / fps, s->count() > 0 ? s->at(0).y() : p.y->max()), s);
+        const double d = std::hypot(at.x() - inChart.x(), at.y() - inChart.y());
+        if (d < best) {
+            best = d;
+            nearest = &g;
+        }
+    }
+    if (nearest)
+        QToolTip::showText(globalPos, nearest->tip, p.view);
+    else
+        QToolTip::hideText();
 }
 
 void SynchronyPlots::setData(TimePlot& plot, int index, const std::vector<double>& values) {
@@ -425,6 +502,11 @@ bool SynchronyPlots::eventFilter(QObject* watched, QEvent* event) {
         TimePlot& p = m_plots[which];
         if (!p.view || watched != p.view->viewport())
             continue;
+        if (event->type() == QEvent::ToolTip) {
+            auto* help = static_cast<QHelpEvent*>(event);
+            showGlyphTip(p, help->pos(), help->globalPos());
+            return true;
+        }
         if (event->type() == QEvent::Wheel) {
             auto* wheel = static_cast<QWheelEvent*>(event);
             const int steps =

@@ -18,6 +18,14 @@ namespace ls::widgets {
 
 class TimeAxis;
 
+// A speaker cue (pause onset, laugh) and whether the listener performance answered it, for the
+// glyph row of a time plot. `tip` names the cue and the response (the glyph's tooltip).
+struct CueGlyph {
+    int frame = 0;
+    bool responded = false;
+    QString tip;
+};
+
 // The synchrony panel (Qt Charts), four plots in a 2 x 2 grid:
 //   lip curvature: speaker and listener (and the ground-truth listener when given)
 //   nod signal (head pitch, rad): speaker and listener (and ground truth)
@@ -53,6 +61,13 @@ public:
     // -1 before a TLCC curve is set.
     int tlccPeakLag() const { return m_peakLag; }
 
+    // Per-cue glyphs along the top of a time plot (filled: responded, hollow: not) and its
+    // counter (e.g. "responds to 9 of 12 pauses"), shown after the plot's title. Empty clears.
+    void setCueResponses(Plot plot, const std::vector<CueGlyph>& glyphs, const QString& counter);
+    QString cueCounter(Plot plot) const;
+    // The glyph series of a time plot (responded or not), for tests.
+    QScatterSeries* cueSeries(Plot plot, bool responded) const;
+
     QChart* chart(Plot plot) const;
     QChartView* chartView(Plot plot) const;
     // The series of a plot in drawing order (lip/nod: speaker, listener, ground truth; rolling
@@ -86,12 +101,20 @@ private:
         // a moved child widget repaints its two strips in the same pass.
         QWidget* playhead = nullptr;
         bool fixedY = false;
+        QString title;                     // without the counter
+        QString counter;                   // per-cue counter ("" = none)
+        std::vector<CueGlyph> glyphs;      // as given
+        QScatterSeries* hits = nullptr;    // glyphs of answered cues
+        QScatterSeries* misses = nullptr;  // glyphs of unanswered cues
     };
 
     TimePlot makePlot(const QString& title, const QString& yLabel);
     QLineSeries* addSeries(TimePlot& plot, const QString& name, const QColor& colour,
                            Qt::PenStyle style = Qt::SolidLine);
     void fitY(TimePlot& plot);
+    // Puts the glyphs just under the top of the y range (after every fit).
+    void placeGlyphs(TimePlot& plot);
+    void showGlyphTip(TimePlot& plot, const QPoint& viewPos, const QPoint& globalPos);
     void setData(TimePlot& plot, int index, const std::vector<double>& values);
     // Hands each series the points of the visible frames only, at most two per pixel bucket
     // (min and max, in time order), so the cost of an update or a scroll does not grow with

@@ -1,7 +1,10 @@
 #include "widgets/waveform/waveformview.h"
 
+#include <QHelpEvent>
 #include <QMouseEvent>
 #include <QPainter>
+#include <QPainterPath>
+#include <QToolTip>
 
 #include <algorithm>
 #include <cmath>
@@ -10,6 +13,13 @@
 #include "widgets/common/timeaxis.h"
 
 namespace ls::widgets {
+
+namespace {
+const QColor kPauseColour(0xe8, 0xc5, 0x6a);     // pause onsets: where a nod is expected
+const QColor kLaughColour(0xe0, 0x8f, 0xc0);     // laughs: where a smile is expected
+const QColor kEmphasisColour(0xb8, 0xba, 0xbd);  // emphasised syllables
+constexpr double kCueHitPixels = 6.0;
+}  // namespace
 
 WaveformView::WaveformView(TimeAxis* axis, QWidget* parent) : TimelineRow(axis, parent) {
     setAttribute(Qt::WA_OpaquePaintEvent);
@@ -60,6 +70,70 @@ std::vector<std::pair<float, float>> WaveformView::visibleColumns() const {
     return columns;
 }
 
+void WaveformView::setCueMarkers(std::vector<CueMarker> markers) {
+    m_cues = std::move(markers);
+    update();
+}
+
+int WaveformView::cueMarkerAtX(double x) const {
+    int best = -1;
+    double bestDistance = kCueHitPixels;
+    for (size_t i = 0; i < m_cues.size(); ++i) {
+        const double d = std::abs(frameToX(double(m_cues[i].frame)) - x);
+        if (d <= bestDistance) {
+            bestDistance = d;
+            best = int(i);
+        }
+    }
+    return best;
+}
+
+bool WaveformView::event(QEvent* event) {
+    if (event->type() == QEvent::ToolTip) {
+        auto* help = static_cast<QHelpEvent*>(event);
+        const int i = cueMarkerAtX(help->pos().x());
+        if (i >= 0)
+            QToolTip::showText(help->globalPos(), m_cues[size_t(i)].tip, this);
+        else
+            QToolTip::showText(help->globalPos(), toolTip(), this);
+        return true;
+    }
+    return TimelineRow::event(event);
+}
+
+void WaveformView::paintCues(QPainter& p) {
+    const int h = height();
+    p.save();
+    p.setRenderHint(QPainter::Antialiasing);
+    for (const CueMarker& c : m_cues) {
+        const double x0 = frameToX(double(c.frame));
+        const double x1 = frameToX(double(std::max(c.endFrame, c.frame + 1)));
+        if (x1 < -8 || x0 > width() + 8)
+            continue;
+        if (c.kind == CueMarker::Kind::Emphasis) {
+            QColor tick = kEmphasisColour;
+            tick.setAlpha(170);
+            p.fillRect(QRectF(x0 - 0.5, 0, 1.0, 5.0), tick);
+            continue;
+        }
+        const QColor colour = c.kind == CueMarker::Kind::Pause ? kPauseColour : kLaughColour;
+        QColor band = colour;
+        band.setAlpha(c.kind == CueMarker::Kind::Pause ? 22 : 34);
+        p.fillRect(QRectF(x0, 0, x1 - x0, h), band);
+        QColor line = colour;
+        line.setAlpha(150);
+        p.fillRect(QRectF(x0 - 0.5, 0, 1.0, h), line);
+        // The onset glyph: a small downward triangle at the top edge.
+        QPainterPath tri;
+        tri.moveTo(x0 - 4.5, 0);
+        tri.lineTo(x0 + 4.5, 0);
+        tri.lineTo(x0, 7);
+        tri.closeSubpath();
+        p.fillPath(tri, colour);
+    }
+    p.restore();
+}
+
 void WaveformView::paintEvent(QPaintEvent* event) {
     QPainter p(this);
     const QRect r = rect();
@@ -98,6 +172,7 @@ void WaveformView::paintEvent(QPaintEvent* event) {
             p.fillRect(QRectF(x, top, 1, bottom - top), wave);
         }
     }
+    paintCues(p);
     paintOverlay(p);
 }
 
