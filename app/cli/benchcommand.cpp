@@ -61,8 +61,9 @@ void print(const ModelBenchmark& b, bool reference) {
 
 void addBenchCommand(CLI::App& app, int& exitCode) {
     struct Options {
-        std::vector<std::string> configs{"reference", "studio"};
-        std::vector<std::string> models{"studio=models/studio.lsm"};
+        // The shipped model's recipe beside the two built-in configs (paths from the repo root).
+        std::vector<std::string> configs{"reference", "studio", "models/configs/listening.json"};
+        std::vector<std::string> models{"models/configs/listening.json=models/studio.lsm"};
         int threads = 2;
         bool quick = false;
         bool cpuTime = false;

@@ -112,6 +112,15 @@ TEST(Modules, PredictorStepperMatchesTheModule) {
                 ASSERT_EQ(got.sizes(), expected.sizes());
                 EXPECT_LT((got - expected).abs().max().item<double>(), 1e-4)
                     << layers << " layers, window " << k;
+                // The guided step: the same row, and the null speaker's (zero features).
+                const torch::Tensor expectedNull =
+                    predictor(torch::zeros_like(speaker.narrow(0, k, 1)), past, visible)[0];
+                const torch::Tensor pair = stepper.guidedLogits(k, codes.data());
+                ASSERT_EQ(pair.size(0), 2);
+                EXPECT_LT((pair[0] - expected).abs().max().item<double>(), 1e-4)
+                    << layers << " layers, window " << k;
+                EXPECT_LT((pair[1] - expectedNull).abs().max().item<double>(), 1e-4)
+                    << layers << " layers, window " << k << " (null speaker)";
             }
         }
     }

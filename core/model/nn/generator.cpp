@@ -38,8 +38,6 @@ struct Generator::Impl {
     torch::Tensor speakerTokens;  // [K, P+1, Df]
     // The per-window step of token predictors (NoVQ models run the module itself).
     mutable std::unique_ptr<nn::PredictorStepper> stepper;
-    // The same step with the null speaker (classifier-free guidance), built on first use.
-    mutable std::unique_ptr<nn::PredictorStepper> nullStepper;
     // The VQ decoder's transformer stack for inference (token models).
     std::unique_ptr<nn::TransformerRunner> decoderRunner;
     mutable GeneratorProfile profile;
@@ -59,9 +57,10 @@ struct Generator::Impl {
         return Rng(mixSeed(projectSeed, e.seed)).uniform();
     }
 
-    // Logits for window k from the current tokens ([K] codes, or NoVQ window motion), with the
-    // clip's speaker or (`nullSpeaker`) the null speaker the predictor was trained with.
-    torch::Tensor logits(int k, bool nullSpeaker = false) const {
+    // Logits for window k from the current tokens ([K] codes, or NoVQ window motion); with
+    // `withNull` (token models only) [2, K]: the clip's speaker, then the null speaker the
+    // predictor was trained with (classifier-free guidance).
+    torch::Tensor logits(int k, bool withNull = false) const {
         c10::InferenceMode inference;
         const auto start = Clock::now();
         ++profile.steps;
@@ -71,16 +70,8 @@ struct Generator::Impl {
                 const int w = k - past + j;
                 pastCodes[j] = w >= 0 ? entries[size_t(w)].code : -1;
             }
-            torch::Tensor out;
-            if (nullSpeaker) {
-                if (!nullStepper) {
-                    nullStepper = std::make_unique<nn::PredictorStepper>(*predictor);
-                    nullStepper->setSpeaker(torch::zeros_like(speakerTokens.narrow(0, 0, 1)));
-                }
-                out = nullStepper->logits(0, pastCodes);
-            } else {
-                out = stepper->logits(k, pastCodes);
-            }
+            torch::Tensor out =
+                withNull ? stepper->guidedLogits(k, pastCodes) : stepper->logits(k, pastCodes);
             profile.stepMs += msSince(start);
             return out;
         }
@@ -104,9 +95,13 @@ struct Generator::Impl {
             visible[0][j] = true;
         }
         torch::Tensor speaker = speakerTokens.narrow(0, k, 1);
-        if (nullSpeaker)
-            speaker = torch::zeros_like(speaker);
-        torch::Tensor out = predictor(speaker, pastInput, visible)[0];  // [K] or [8*56]
+        torch::Tensor out;
+        if (withNull)  // both in one batch: [2, K]
+            out = predictor(torch::cat({speaker, torch::zeros_like(speaker)}, 0),
+                            pastInput.expand({2, past}).contiguous(),
+                            visible.expand({2, past}).contiguous());
+        else
+            out = predictor(speaker, pastInput, visible)[0];  // [K] or [8*56]
         profile.stepMs += msSince(start);
         return out;
     }
@@ -119,12 +114,12 @@ struct Generator::Impl {
 
     // Window k's distribution over codes: guided logits, then temperature.
     std::vector<float> distribution(int k) const {
-        torch::Tensor l = logits(k);
-        if (guided(k)) {
-            const torch::Tensor n = logits(k, true);
-            l = n + params[size_t(k)].guidance * (l - n);
-        }
-        return distributionFromLogits(l, params[size_t(k)].temperature);
+        if (!guided(k))
+            return distributionFromLogits(logits(k), params[size_t(k)].temperature);
+        const torch::Tensor pair = logits(k, true);
+        const torch::Tensor speaker = pair[0], null = pair[1];
+        return distributionFromLogits(null + params[size_t(k)].guidance * (speaker - null),
+                                      params[size_t(k)].temperature);
     }
 
     std::vector<float> distributionFromLogits(const torch::Tensor& l, double temperature) const {

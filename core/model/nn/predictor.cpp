@@ -155,21 +155,25 @@ PredictorStepper::PredictorStepper(PredictorImpl& p) {
     }
     m_rows = m_listenerRows;
     m_rowQkv = m_listenerQkv;
-    const size_t t = size_t(2 * m_past + 1), d = size_t(m_dim);
-    m_index.assign(t, 0);
-    m_x.assign(t * d, 0.0f);
-    m_n.assign(t * d, 0.0f);
-    m_y.assign(t * d, 0.0f);
-    m_qkv.assign(t * 3 * d, 0.0f);
-    m_ff.assign(t * size_t(m_ffn), 0.0f);
+    // Room for two sequences side by side (a guided step: the speaker's and the null's).
+    const size_t t = size_t(2 * m_past + 1), d = size_t(m_dim), rows = 2 * t;
+    m_index.assign(rows, 0);
+    m_x.assign(rows * d, 0.0f);
+    m_n.assign(rows * d, 0.0f);
+    m_y.assign(rows * d, 0.0f);
+    m_qkv.assign(rows * 3 * d, 0.0f);
+    m_ff.assign(rows * size_t(m_ffn), 0.0f);
     m_probs.assign(t, 0.0f);
 }
 
 void PredictorStepper::setSpeaker(const torch::Tensor& speaker) {
     c10::InferenceMode inference;
     m_windows = speaker.size(0);
-    const torch::Tensor rows = (speaker + m_position.narrow(0, m_past, m_past + 1))
-                                   .reshape({m_windows * (m_past + 1), m_dim});
+    // The clip's windows, then one more: the null speaker (zero features, position only).
+    const torch::Tensor withNull =
+        torch::cat({speaker, torch::zeros({1, speaker.size(1), speaker.size(2)})}, 0);
+    const torch::Tensor rows = (withNull + m_position.narrow(0, m_past, m_past + 1))
+                                   .reshape({(m_windows + 1) * (m_past + 1), m_dim});
     m_rows = torch::cat({m_listenerRows, rows}, 0);
     if (!m_layers.empty()) {
         const Layer& l0 = m_layers.front();
@@ -207,107 +211,134 @@ const float* ptr(const torch::Tensor& t) {
 
 }  // namespace
 
-void PredictorStepper::layer(const Layer& l, bool qkvReady, bool lastOnly) {
+void PredictorStepper::layer(const Layer& l, bool qkvReady, bool lastOnly, int64_t seqs) {
     const int64_t t = 2 * m_past + 1, d = m_dim, h = m_heads, dh = d / h, f = l.ffn;
     float *x = m_x.data(), *n = m_n.data(), *qkv = m_qkv.data(), *y = m_y.data();
+    // The sequences' rows are stacked: sequence s has rows [s t, s t + t) of x and qkv.
     if (!qkvReady) {
-        layerNormRows(x, t, d, ptr(l.norm1Weight), ptr(l.norm1Bias), l.eps1, n);
-        if (lastOnly) {  // keys and values of every row, the query of the last only
+        layerNormRows(x, seqs * t, d, ptr(l.norm1Weight), ptr(l.norm1Bias), l.eps1, n);
+        if (lastOnly) {  // keys and values of every row, the query of each last row only
             // (rows [0, D) of the stacked weights are Q's, [D, 3D) K's and V's)
             const float *w = ptr(l.qkvWeight), *b = ptr(l.qkvBias);
-            fillRows(qkv + d, t, 2 * d, 3 * d, b + d);
-            sgemm(false, true, t, 2 * d, d, n, d, w + d * d, d, 1.0f, qkv + d, 3 * d);
-            fillRows(qkv + (t - 1) * 3 * d, 1, d, 3 * d, b);
-            sgemm(false, true, 1, d, d, n + (t - 1) * d, d, w, d, 1.0f, qkv + (t - 1) * 3 * d,
-                  3 * d);
+            fillRows(qkv + d, seqs * t, 2 * d, 3 * d, b + d);
+            sgemm(false, true, seqs * t, 2 * d, d, n, d, w + d * d, d, 1.0f, qkv + d, 3 * d);
+            for (int64_t sq = 0; sq < seqs; ++sq) {
+                const int64_t r = sq * t + t - 1;
+                fillRows(qkv + r * 3 * d, 1, d, 3 * d, b);
+                sgemm(false, true, 1, d, d, n + r * d, d, w, d, 1.0f, qkv + r * 3 * d, 3 * d);
+            }
         } else {
-            fillRows(qkv, t, 3 * d, 3 * d, ptr(l.qkvBias));
-            sgemm(false, true, t, 3 * d, d, n, d, ptr(l.qkvWeight), d, 1.0f, qkv, 3 * d);
+            fillRows(qkv, seqs * t, 3 * d, 3 * d, ptr(l.qkvBias));
+            sgemm(false, true, seqs * t, 3 * d, d, n, d, ptr(l.qkvWeight), d, 1.0f, qkv, 3 * d);
         }
     }
-    // Attention of the query rows [first, t) over all t rows, per head: a handful of rows, so
-    // plain loops (a product call would cost more than its arithmetic).
+    // Attention of the query rows [first, t) of each sequence over that sequence's t rows, per
+    // head: a handful of rows, so plain loops (a product call would cost more than its
+    // arithmetic). Output row i of sequence s goes to row s tq + i.
     const int64_t first = lastOnly ? t - 1 : 0, tq = t - first;
     const float scale = float(1.0 / std::sqrt(double(dh)));
     float* attended = n;  // the normalised rows are consumed: reuse their buffer
     float* p = m_probs.data();
-    for (int64_t i = 0; i < tq; ++i) {
-        const float* q = qkv + (first + i) * 3 * d;
-        for (int64_t hh = 0; hh < h; ++hh) {
-            const int64_t o = hh * dh;
-            float top = -std::numeric_limits<float>::infinity();
-            for (int64_t j = 0; j < t; ++j) {
-                const float* k = qkv + j * 3 * d + d;
-                float s = 0;
-                for (int64_t e = 0; e < dh; ++e)
-                    s += q[o + e] * k[o + e];
-                p[j] = s * scale;
-                top = std::max(top, p[j]);
-            }
-            float sum = 0;
-            for (int64_t j = 0; j < t; ++j)
-                sum += (p[j] = std::exp(p[j] - top));
-            float* a = attended + i * d + o;
-            std::fill(a, a + dh, 0.0f);
-            for (int64_t j = 0; j < t; ++j) {
-                const float* v = qkv + j * 3 * d + 2 * d;
-                const float w = p[j] / sum;
-                for (int64_t e = 0; e < dh; ++e)
-                    a[e] += w * v[o + e];
+    for (int64_t sq = 0; sq < seqs; ++sq) {
+        const float* base = qkv + sq * t * 3 * d;
+        for (int64_t i = 0; i < tq; ++i) {
+            const float* q = base + (first + i) * 3 * d;
+            for (int64_t hh = 0; hh < h; ++hh) {
+                const int64_t o = hh * dh;
+                float top = -std::numeric_limits<float>::infinity();
+                for (int64_t j = 0; j < t; ++j) {
+                    const float* k = base + j * 3 * d + d;
+                    float s = 0;
+                    for (int64_t e = 0; e < dh; ++e)
+                        s += q[o + e] * k[o + e];
+                    p[j] = s * scale;
+                    top = std::max(top, p[j]);
+                }
+                float sum = 0;
+                for (int64_t j = 0; j < t; ++j)
+                    sum += (p[j] = std::exp(p[j] - top));
+                float* a = attended + (sq * tq + i) * d + o;
+                std::fill(a, a + dh, 0.0f);
+                for (int64_t j = 0; j < t; ++j) {
+                    const float* v = base + j * 3 * d + 2 * d;
+                    const float w = p[j] / sum;
+                    for (int64_t e = 0; e < dh; ++e)
+                        a[e] += w * v[o + e];
+                }
             }
         }
     }
     // y = x + attended W_out^T + b_out (the query rows), then x = y + FFN(LN(y)).
-    for (int64_t i = 0; i < tq; ++i) {
-        const float *xr = x + (first + i) * d, *b = ptr(l.outBias);
-        for (int64_t e = 0; e < d; ++e)
-            y[i * d + e] = xr[e] + b[e];
+    const int64_t rows = seqs * tq;
+    for (int64_t sq = 0; sq < seqs; ++sq) {
+        for (int64_t i = 0; i < tq; ++i) {
+            const float *xr = x + (sq * t + first + i) * d, *b = ptr(l.outBias);
+            float* yr = y + (sq * tq + i) * d;
+            for (int64_t e = 0; e < d; ++e)
+                yr[e] = xr[e] + b[e];
+        }
     }
-    sgemm(false, true, tq, d, d, attended, d, ptr(l.outWeight), d, 1.0f, y, d);
-    layerNormRows(y, tq, d, ptr(l.norm2Weight), ptr(l.norm2Bias), l.eps2, n);
+    sgemm(false, true, rows, d, d, attended, d, ptr(l.outWeight), d, 1.0f, y, d);
+    layerNormRows(y, rows, d, ptr(l.norm2Weight), ptr(l.norm2Bias), l.eps2, n);
     float* hidden = m_ff.data();
-    fillRows(hidden, tq, f, f, ptr(l.ff1Bias));
-    sgemm(false, true, tq, f, d, n, d, ptr(l.ff1Weight), d, 1.0f, hidden, f);
-    for (int64_t i = 0; i < tq * f; ++i)  // exact (erf) GELU, as F::gelu
+    fillRows(hidden, rows, f, f, ptr(l.ff1Bias));
+    sgemm(false, true, rows, f, d, n, d, ptr(l.ff1Weight), d, 1.0f, hidden, f);
+    for (int64_t i = 0; i < rows * f; ++i)  // exact (erf) GELU, as F::gelu
         hidden[i] = 0.5f * hidden[i] * (1.0f + std::erf(hidden[i] * float(M_SQRT1_2)));
-    for (int64_t i = 0; i < tq; ++i) {
+    for (int64_t i = 0; i < rows; ++i) {
         const float* b = ptr(l.ff2Bias);
         for (int64_t e = 0; e < d; ++e)
             x[i * d + e] = y[i * d + e] + b[e];
     }
-    sgemm(false, true, tq, d, f, hidden, f, ptr(l.ff2Weight), f, 1.0f, x, d);
+    sgemm(false, true, rows, d, f, hidden, f, ptr(l.ff2Weight), f, 1.0f, x, d);
 }
 
 torch::Tensor PredictorStepper::logits(int64_t window, const int64_t* pastCodes) {
     TORCH_CHECK(window >= 0 && window < m_windows, "PredictorStepper: window out of range");
+    return run(window, pastCodes, false);
+}
+
+torch::Tensor PredictorStepper::guidedLogits(int64_t window, const int64_t* pastCodes) {
+    TORCH_CHECK(window >= 0 && window < m_windows, "PredictorStepper: window out of range");
+    return run(window, pastCodes, true);
+}
+
+torch::Tensor PredictorStepper::run(int64_t window, const int64_t* pastCodes, bool withNull) {
     SingleThreaded oneThread;  // products of 9 rows: a second thread costs more than it saves
-    const int64_t t = 2 * m_past + 1, d = m_dim;
+    const int64_t t = 2 * m_past + 1, d = m_dim, seqs = withNull ? 2 : 1;
     std::vector<int64_t>& index = m_index;
-    for (int64_t j = 0; j < m_past; ++j) {
-        const int64_t c = pastCodes[j];
-        index[size_t(j)] = j * (m_codes + 1) + (c >= 0 && c < m_codes ? c : m_codes);
+    for (int64_t sq = 0; sq < seqs; ++sq) {
+        for (int64_t j = 0; j < m_past; ++j) {
+            const int64_t c = pastCodes[j];
+            index[size_t(sq * t + j)] = j * (m_codes + 1) + (c >= 0 && c < m_codes ? c : m_codes);
+        }
+        // Sequence 1 reads the null speaker's rows (the block after the last window).
+        const int64_t w = sq == 0 ? window : m_windows;
+        const int64_t speakerBase = m_past * (m_codes + 1) + w * (m_past + 1);
+        for (int64_t i = 0; i <= m_past; ++i)
+            index[size_t(sq * t + m_past + i)] = speakerBase + i;
     }
-    const int64_t speakerBase = m_past * (m_codes + 1) + window * (m_past + 1);
-    for (int64_t i = 0; i <= m_past; ++i)
-        index[size_t(m_past + i)] = speakerBase + i;
     const float *rows = ptr(m_rows), *rowQkv = m_rowQkv.defined() ? ptr(m_rowQkv) : nullptr;
-    for (int64_t r = 0; r < t; ++r) {
+    for (int64_t r = 0; r < seqs * t; ++r) {
         std::copy_n(rows + index[size_t(r)] * d, d, m_x.data() + r * d);
         if (rowQkv)
             std::copy_n(rowQkv + index[size_t(r)] * 3 * d, 3 * d, m_qkv.data() + r * 3 * d);
     }
     const size_t n = m_layers.size();
     for (size_t i = 0; i < n; ++i)
-        layer(m_layers[i], i == 0, i + 1 == n);
-    // The predicted token's row: row 0 after the last layer (which computes that row only), the
-    // last input row without layers.
-    const float* last = n == 0 ? m_x.data() + (t - 1) * d : m_x.data();
-    layerNormRows(last, 1, d, ptr(m_normWeight), ptr(m_normBias), m_normEps, m_n.data());
-    torch::Tensor out = torch::empty({m_codes}, torch::kFloat);
-    fillRows(out.data_ptr<float>(), 1, m_codes, m_codes, ptr(m_headBias));
-    sgemm(false, true, 1, m_codes, d, m_n.data(), d, ptr(m_headWeight), d, 1.0f,
+        layer(m_layers[i], i == 0, i + 1 == n, seqs);
+    // Each sequence's predicted-token row: row s after the last layer (which computes those rows
+    // only), the last input row of each sequence without layers.
+    for (int64_t sq = 0; sq < seqs; ++sq) {
+        const float* last = n == 0 ? m_x.data() + (sq * t + t - 1) * d : m_x.data() + sq * d;
+        layerNormRows(last, 1, d, ptr(m_normWeight), ptr(m_normBias), m_normEps,
+                      m_n.data() + sq * d);
+    }
+    torch::Tensor out = torch::empty({seqs, m_codes}, torch::kFloat);
+    fillRows(out.data_ptr<float>(), seqs, m_codes, m_codes, ptr(m_headBias));
+    sgemm(false, true, seqs, m_codes, d, m_n.data(), d, ptr(m_headWeight), d, 1.0f,
           out.data_ptr<float>(), m_codes);
-    return out;  // [K]
+    return withNull ? out : out[0];  // [2, K] or [K]
 }
 
 }  // namespace ls::nn

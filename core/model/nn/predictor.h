@@ -72,12 +72,17 @@ public:
     // position j (window - P + j), or -1 when that position is masked (before the clip start or
     // not yet derived).
     torch::Tensor logits(int64_t window, const int64_t* pastCodes);
+    // [2, K]: row 0 as logits(window, pastCodes), row 1 the same past with the null speaker
+    // (classifier-free guidance), computed together: the products of both run as one.
+    torch::Tensor guidedLogits(int64_t window, const int64_t* pastCodes);
 
 private:
     using Layer = LayerWeights;
-    // One pre-LN layer over the 2P+1 rows in m_x, in place; layer 0's Q/K/V rows are already in
-    // m_qkv (`qkvReady`). With `lastOnly`, computes the last row only, into m_x's row 0.
-    void layer(const Layer& l, bool qkvReady, bool lastOnly);
+    // One pre-LN layer over `seqs` (1 or 2) stacked sequences of 2P+1 rows in m_x, in place;
+    // layer 0's Q/K/V rows are already in m_qkv (`qkvReady`). With `lastOnly`, computes each
+    // sequence's last row only, into m_x's rows 0 (and 1).
+    void layer(const Layer& l, bool qkvReady, bool lastOnly, int64_t seqs);
+    torch::Tensor run(int64_t window, const int64_t* pastCodes, bool withNull);
 
     int64_t m_past = 4, m_codes = 0, m_dim = 0, m_heads = 1, m_windows = 0, m_ffn = 0;
     double m_normEps = 1e-5;
@@ -86,11 +91,12 @@ private:
     torch::Tensor m_normWeight, m_normBias;  // final LayerNorm
     torch::Tensor m_headWeight, m_headBias;  // [K, D], [K]
     // Layer-0 rows: P * (K + 1) listener rows (position j, code c; c = K: masked), then
-    // windows() * (P + 1) speaker rows. m_rows [N, D] inputs, m_rowQkv [N, 3D] their projections.
+    // (windows() + 1) * (P + 1) speaker rows (the last block: the null speaker). m_rows [N, D]
+    // inputs, m_rowQkv [N, 3D] their projections.
     torch::Tensor m_listenerRows, m_listenerQkv, m_rows, m_rowQkv;
     // Per-step work buffers (a step is a few small products: no tensors, no allocations).
-    std::vector<int64_t> m_index;                   // [2P+1] rows of m_rows
-    std::vector<float> m_x, m_n, m_y, m_qkv, m_ff;  // [2P+1, D|D|D|3D|FFN]
+    std::vector<int64_t> m_index;                   // [2 (2P+1)] rows of m_rows
+    std::vector<float> m_x, m_n, m_y, m_qkv, m_ff;  // [2 (2P+1), D|D|D|3D|FFN]: two sequences
     std::vector<float> m_probs;                     // [2P+1] one head's attention weights
 };
 
