@@ -59,12 +59,8 @@ std::string methodFolder(const std::string& method) {
 Status savePredictionSplit(const EvalPipelineOptions& o, const L2LSplit& test,
                            const std::string& method, int sample,
                            const std::vector<MotionSequence>& predictions, Json& index) {
-    L2LSplit out;
-    out.count = test.count;
-    out.frames = test.frames;
-    out.speaker = test.speaker;
-    out.audio = test.audio;
-    out.files = test.files;
+    L2LSplit out = test;  // the speaker arrays and bookkeeping as evaluated
+    out.listener.clear();
     out.listener.reserve(size_t(test.count) * size_t(test.frames) * kMotionDims);
     for (const MotionSequence& m : predictions)
         for (int t = 0; t < m.frames(); ++t)

@@ -56,9 +56,11 @@ Result<std::vector<std::vector<int>>> encodeListenerSplit(const ModelBundle& bun
 // encodeListenerSplit), its speaker context (pastTokens + 1 windows of speaker audio and motion)
 // from the split, as in training. Rows are ordered by sequence, then window.
 struct SplitDistributions {
-    std::vector<int> sequence;    // row -> sequence index in the split
-    std::vector<int> window;      // row -> window index within the sequence
-    Eigen::MatrixXf probability;  // rows x K, softmax(logits / temperature), each row sums to 1
+    std::vector<int> sequence;  // row -> sequence index in the split
+    std::vector<int> window;    // row -> window index within the sequence
+    // rows x K, softmax(logits / temperature), each row sums to 1; the logits guided by the
+    // model's own sampling.guidance (when it was trained with a null speaker), as generation.
+    Eigen::MatrixXf probability;
 };
 // InvalidArgument when `tokens` does not match the split, the split has no audio or the
 // sequences are too short; Unsupported for NoVQ models. Cancellable (Cancelled).

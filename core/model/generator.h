@@ -58,9 +58,9 @@ struct GeneratorProfile {
 
 // The generation engine the studio and CLI drive (ARCHITECTURE.md, "Generation semantics").
 // Left to right over windows; window k is sampled from p(s_k | speaker context, previous
-// tokens) with temperature + top-p, by inverse CDF (in code-id order over the nucleus) from one
-// uniform number fixed by (project seed, window seed). The speaker side is encoded once per clip,
-// batched. Everything is deterministic for the same inputs, seeds and edits.
+// tokens) with guidance, temperature + top-p, by inverse CDF (in code-id order over the nucleus)
+// from one uniform number fixed by (project seed, window seed). The speaker side is encoded once
+// per clip, batched. Everything is deterministic for the same inputs, seeds and edits.
 class Generator final {
 public:
     ~Generator();
@@ -101,7 +101,8 @@ public:
     // Restores a saved window exactly (project files): seed, code, pin and origin.
     void restoreWindow(int k, const TokenEntry& entry);
 
-    // The full distribution of window k (after temperature, before top-p), K values summing to 1.
+    // The full distribution of window k (guided, after temperature, before top-p), K values
+    // summing to 1.
     std::vector<float> distribution(int k) const;
 
     // The decoded listener motion (denormalised, frameCount() frames at the model's 30 fps).

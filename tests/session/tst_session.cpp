@@ -120,12 +120,17 @@ TEST(Session, EditsAreUndoneExactlyByRestore) {
     const MotionMatrix original = session->motion().data();
     const TrackState before = session->state();
 
-    // Resample window 3 until its token changes (each resample draws a new seed).
+    // Resample a window until its token changes (each resample draws a new seed). With the
+    // guided default model some windows are all but certain (one code holds the nucleus), so
+    // try window after window.
     std::vector<int> changed;
-    for (int i = 0; i < 20 && changed.empty(); ++i)
-        changed = session->resample({3});
+    int k = 3;
+    for (; k < session->windowCount() && changed.empty(); ++k)
+        for (int i = 0; i < 20 && changed.empty(); ++i)
+            changed = session->resample({k});
     ASSERT_FALSE(changed.empty());
-    EXPECT_EQ(changed.front(), 3);
+    --k;
+    EXPECT_EQ(changed.front(), k);
     EXPECT_NE(session->motion().data(), original);
     const TrackState after = session->state();
 
@@ -140,8 +145,8 @@ TEST(Session, EditsAreUndoneExactlyByRestore) {
     EXPECT_EQ(session->motion().data(), original);  // bit-identical
 
     ASSERT_TRUE(session->restore(after).ok());
-    EXPECT_EQ(session->state().tokens[3].seed, after.tokens[3].seed);
-    EXPECT_EQ(session->tokens()[3].code, after.tokens[3].code);
+    EXPECT_EQ(session->state().tokens[size_t(k)].seed, after.tokens[size_t(k)].seed);
+    EXPECT_EQ(session->tokens()[size_t(k)].code, after.tokens[size_t(k)].code);
 }
 
 TEST(Session, PinnedWindowsSurviveResampleAll) {
@@ -207,7 +212,7 @@ TEST(Project, RoundTripReproducesMotionBitIdentically) {
     EXPECT_TRUE((*reopened)->tokens()[2].pinned);
     EXPECT_DOUBLE_EQ((*reopened)->sampling(4).temperature, 0.9);
     EXPECT_DOUBLE_EQ((*reopened)->sampling(4).guidance, 1.5);
-    EXPECT_DOUBLE_EQ((*reopened)->sampling(2).guidance, 1.0);
+    EXPECT_DOUBLE_EQ((*reopened)->sampling(2).guidance, session->sampling(2).guidance);
     EXPECT_DOUBLE_EQ((*reopened)->sampling(2).temperature, session->sampling(2).temperature);
     EXPECT_EQ((*reopened)->motion().data(), motion);
 
@@ -229,13 +234,15 @@ TEST(Project, BadFilesGiveNamedErrors) {
         ErrorCode code;
         std::string mentions;
     };
+    // The model's default guidance as the project writes it.
+    const std::string guidance = "\"guidance\": " + Json(session->sampling(0).guidance).dump();
     const std::vector<Case> cases = {
         {"listener-studio/project", "something/else", ErrorCode::Format, "format"},
         {"\"version\": 1", "\"version\": 9", ErrorCode::Unsupported, "version 9"},
         {"\"pinned\": false", "\"pinned\": 3", ErrorCode::Format, "windows[0]"},
         {"\"origin\": \"sampled\"", "\"origin\": \"magic\"", ErrorCode::Format, "magic"},
         {"\"top_p\": 0.9", "\"top_p\": 7.0", ErrorCode::Value, "sampling[0]"},
-        {"\"guidance\": 1.0", "\"guidance\": 20.0", ErrorCode::Value, "sampling[0]"},
+        {guidance, "\"guidance\": 20.0", ErrorCode::Value, "sampling[0]"},
     };
     for (const Case& c : cases) {
         std::string text = good;
@@ -250,9 +257,9 @@ TEST(Project, BadFilesGiveNamedErrors) {
     }
     {  // A project written before guidance existed sampled without it.
         std::string old = good;
-        const size_t at = old.find("\"guidance\": 1.0,");
+        const size_t at = old.find(guidance + ",");
         ASSERT_NE(at, std::string::npos);
-        old.erase(at, std::string("\"guidance\": 1.0,").size());
+        old.erase(at, guidance.size() + 1);
         auto p = parseProject(old, "x.lsproj", dir);
         ASSERT_TRUE(p.ok()) << p.error().message;
         EXPECT_EQ(p->track.sampling[0].guidance, 1.0);

@@ -205,6 +205,7 @@ Result<SplitDistributions> predictSplit(const ModelBundle& bundle, const L2LSpli
     const torch::Tensor audio =
         splitTensor(split.audio, split.count, 4 * split.frames, kMelBins, bundle.audioStats());
     nn::Predictor predictor = bundle.state().predictor;
+    const double guidance = config.predictor.speakerDropout > 0 ? config.sampling.guidance : 1.0;
     for (int64_t start = 0; start < rows; start += kBatch) {
         const int64_t n = std::min<int64_t>(kBatch, rows - start);
         std::vector<torch::Tensor> a, m;
@@ -220,7 +221,11 @@ Result<SplitDistributions> predictSplit(const ModelBundle& bundle, const L2LSpli
         const torch::Tensor visible = torch::ones({n, p}, torch::kBool);
         const torch::Tensor speakerTokens =
             predictor->speakerEncoder()(torch::stack(a), torch::stack(m));
-        const torch::Tensor logits = predictor(speakerTokens, past, visible);  // [n, K]
+        torch::Tensor logits = predictor(speakerTokens, past, visible);  // [n, K]
+        if (guidance != 1.0) {  // as the Generator samples: null + g (speaker - null)
+            const torch::Tensor null = predictor(torch::zeros_like(speakerTokens), past, visible);
+            logits = null + guidance * (logits - null);
+        }
         const torch::Tensor prob =
             torch::softmax(logits.to(torch::kFloat64) / std::max(temperature, 1e-4), 1)
                 .to(torch::kFloat32)
