@@ -101,7 +101,7 @@ struct SamplingConfig {
     double temperature = 0.7;
     double topP = 0.9;
     // Classifier-free guidance scale g: logits = null + g * (speaker - null). 1: the plain
-    // conditional distribution; > 1 needs predictor.speaker_dropout > 0.
+    // conditional distribution; any other value needs predictor.speaker_dropout > 0.
     double guidance = 1.0;
 };
 
