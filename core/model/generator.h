@@ -36,6 +36,11 @@ struct SamplingParams {
         return temperature == o.temperature && topP == o.topP && guidance == o.guidance;
     }
     bool operator!=(const SamplingParams& o) const { return !(*this == o); }
+
+    // A model's defaults (its config's sampling section).
+    static SamplingParams from(const SamplingConfig& c) {
+        return {c.temperature, c.topP, c.guidance};
+    }
 };
 
 // A candidate for one window, not committed.

@@ -264,7 +264,7 @@ Result<ModelConfig> ModelConfig::fromJson(const Json& json, const std::string& w
 }
 
 Status ModelConfig::checkGuidance(double g, const std::string& where) const {
-    if (g == 1.0 || (predictor.speakerDropout > 0 && !predictor.noVq))
+    if (g == 1.0 || predictor.hasNullSpeaker())
         return {};
     return makeError(ErrorCode::InvalidArgument,
                      where + ": guidance " + std::to_string(g) +

@@ -76,6 +76,10 @@ struct PredictorConfig {
     // learns p(token | past tokens) without the speaker. 0: never (no guidance at sampling).
     double speakerDropout = 0.0;
 
+    // Whether the predictor has a null-speaker distribution to guide against (a token predictor
+    // trained with speakerDropout > 0): what any guidance other than 1 needs.
+    bool hasNullSpeaker() const { return speakerDropout > 0 && !noVq; }
+
     // Speaker context of one prediction: the past windows and one window of lookahead.
     int speakerFrames() const;
 };

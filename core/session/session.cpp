@@ -17,10 +17,6 @@ bool sameEntry(const TokenEntry& a, const TokenEntry& b) {
            a.seed == b.seed && a.origin == b.origin;
 }
 
-bool sameSampling(const SamplingParams& a, const SamplingParams& b) {
-    return a == b;
-}
-
 std::vector<int> sortedUnique(std::vector<int> v) {
     std::sort(v.begin(), v.end());
     v.erase(std::unique(v.begin(), v.end()), v.end());
@@ -220,11 +216,11 @@ Result<std::vector<int>> Session::restore(const TrackState& state) {
     // Sampling first (it re-derives), then every window exactly as saved.
     for (int k = 0; k < n;) {
         int end = k + 1;
-        while (end < n && sameSampling(state.sampling[size_t(end)], state.sampling[size_t(k)]))
+        while (end < n && state.sampling[size_t(end)] == state.sampling[size_t(k)])
             ++end;
         bool differs = false;
         for (int j = k; j < end && !differs; ++j)
-            differs = !sameSampling(g.sampling(j), state.sampling[size_t(k)]);
+            differs = g.sampling(j) != state.sampling[size_t(k)];
         if (differs)
             g.setSampling(k, end, state.sampling[size_t(k)]);
         k = end;

@@ -205,7 +205,7 @@ Result<SplitDistributions> predictSplit(const ModelBundle& bundle, const L2LSpli
     const torch::Tensor audio =
         splitTensor(split.audio, split.count, 4 * split.frames, kMelBins, bundle.audioStats());
     nn::Predictor predictor = bundle.state().predictor;
-    const double guidance = config.predictor.speakerDropout > 0 ? config.sampling.guidance : 1.0;
+    const double guidance = config.predictor.hasNullSpeaker() ? config.sampling.guidance : 1.0;
     for (int64_t start = 0; start < rows; start += kBatch) {
         const int64_t n = std::min<int64_t>(kBatch, rows - start);
         std::vector<torch::Tensor> a, m;

@@ -108,8 +108,7 @@ struct Generator::Impl {
 
     // Whether window k samples with classifier-free guidance.
     bool guided(int k) const {
-        return params[size_t(k)].guidance != 1.0 && config.predictor.speakerDropout > 0 &&
-               !config.predictor.noVq;
+        return params[size_t(k)].guidance != 1.0 && config.predictor.hasNullSpeaker();
     }
 
     // Window k's distribution over codes: guided logits, then temperature.
@@ -500,8 +499,7 @@ Result<Generator> Generator::create(std::shared_ptr<const ModelBundle> bundle,
     impl->entries.resize(size_t(k));
     for (int64_t i = 0; i < k; ++i)
         impl->entries[size_t(i)].seed = mixSeed(uint64_t(i), 0);
-    impl->params.assign(size_t(k), SamplingParams{config.sampling.temperature, config.sampling.topP,
-                                                  config.sampling.guidance});
+    impl->params.assign(size_t(k), SamplingParams::from(config.sampling));
     impl->probabilities.assign(size_t(k), {});
     impl->windowMotion.assign(size_t(k), torch::Tensor());
     for (int s = 0;; s += impl->stride) {
@@ -601,8 +599,7 @@ std::vector<int> Generator::setSampling(int begin, int end, const SamplingParams
 
 SamplingParams Generator::sampling(int k) const {
     if (k < 0 || k >= m_impl->windows)
-        return SamplingParams{m_impl->config.sampling.temperature, m_impl->config.sampling.topP,
-                              m_impl->config.sampling.guidance};
+        return SamplingParams::from(m_impl->config.sampling);
     return m_impl->params.at(size_t(k));
 }
 
