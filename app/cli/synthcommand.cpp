@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -23,7 +25,54 @@ struct SynthOptions {
     bool printConfig = false;
     bool seedGiven = false;
     std::string speech;
+    std::vector<std::string> recordings;
+    double recordingShare = 0.25;
 };
+
+bool isAudioFile(const std::filesystem::path& p) {
+    std::string ext = p.extension().string();
+    for (char& c : ext)
+        c = char(std::tolower(static_cast<unsigned char>(c)));
+    for (const char* e : {".wav", ".flac", ".mp3", ".ogg", ".opus", ".m4a", ".aac", ".mp4", ".mkv",
+                          ".webm", ".mov"})
+        if (ext == e)
+            return true;
+    return false;
+}
+
+// The recordings named by --recordings (files, or folders whose audio files are taken in name
+// order), decoded at the corpus' sample rate.
+Result<CorpusRecordings> loadRecordings(const SynthOptions& o, const SynthConfig& config) {
+    namespace fs = std::filesystem;
+    std::vector<std::string> files;
+    for (const std::string& path : o.recordings) {
+        std::error_code ec;
+        if (!fs::is_directory(path, ec)) {
+            files.push_back(path);
+            continue;
+        }
+        std::vector<std::string> inFolder;
+        for (const auto& entry : fs::directory_iterator(path, ec))
+            if (entry.is_regular_file(ec) && isAudioFile(entry.path()))
+                inFolder.push_back(entry.path().string());
+        if (inFolder.empty())
+            return makeError(ErrorCode::InvalidArgument,
+                             path + ": the folder holds no audio files (.wav, .flac, .mp3, ...)");
+        std::sort(inFolder.begin(), inFolder.end());
+        files.insert(files.end(), inFolder.begin(), inFolder.end());
+    }
+    CorpusRecordings r;
+    r.share = o.recordingShare;
+    CliProgress progress;
+    for (const std::string& file : files) {
+        auto audio = decodeAudio(file, config.sampleRate, progress);
+        if (!audio.ok())
+            return audio.error();
+        r.names.push_back(fs::path(file).filename().string());
+        r.audio.push_back(std::move(*audio));
+    }
+    return r;
+}
 
 int runSpeech(const SynthOptions& o, const SynthConfig& config, uint64_t seed) {
     CliProgress progress;
@@ -95,8 +144,17 @@ int runSynth(const SynthOptions& o) {
     }
     if (!o.speech.empty())
         return runSpeech(o, config, seed);
+    CorpusRecordings recordings;
+    if (!o.recordings.empty()) {
+        auto loaded = loadRecordings(o, config);
+        if (!loaded.ok()) {
+            std::fprintf(stderr, "listener-cli synth: %s\n", loaded.error().message.c_str());
+            return 1;
+        }
+        recordings = std::move(*loaded);
+    }
     CliProgress progress;
-    auto status = writeCorpus(config, seed, o.out, progress);
+    auto status = writeCorpus(config, seed, o.out, progress, recordings);
     if (!status.ok()) {
         std::fprintf(stderr, "listener-cli synth: %s\n", status.error().message.c_str());
         return status.error().code == ErrorCode::Cancelled ? 130 : 1;
@@ -105,6 +163,13 @@ int runSynth(const SynthOptions& o) {
         "wrote synthetic corpus (seed %llu, %d train + %d test conversations of %.0f s) to %s\n",
         (unsigned long long)seed, config.trainConversations, config.testConversations,
         config.conversationSeconds, o.out.c_str());
+    if (!recordings.audio.empty()) {
+        int spoken = 0;
+        for (int i = 0; i < config.trainConversations; ++i)
+            spoken += recordings.recordingFor(i) >= 0;
+        std::printf("%d of the train conversations are spoken by the %zu recordings\n", spoken,
+                    recordings.audio.size());
+    }
     std::printf("describe it with: listener-cli info %s\n", o.out.c_str());
     return 0;
 }
@@ -139,6 +204,18 @@ void addSynthCommand(CLI::App& app, int& exitCode) {
                     "is this recording, with utterances, pauses, emphasis and laughs derived "
                     "from its energy and pitch, instead of a synthetic corpus")
         ->check(CLI::ExistingFile);
+    CLI::Option* recordings =
+        cmd->add_option("--recordings", options->recordings,
+                        "Recordings (audio or media files, or folders of them) that speak for "
+                        "a share of the train conversations instead of the synthetic voice, "
+                        "e.g. the output of scripts/make-speech (docs/synthetic.md, "
+                        "\"Recorded speech\")")
+            ->check(CLI::ExistingPath);
+    cmd->add_option("--recording-share", options->recordingShare,
+                    "Share of the train conversations spoken by --recordings (default 0.25)")
+        ->check(CLI::Range(0.0, 1.0))
+        ->needs(recordings);
+    recordings->excludes("--speech");
     cmd->add_flag("--force", options->force, "Write into a non-empty output folder");
     cmd->add_flag("--print-config", options->printConfig,
                   "Print the effective config as JSON and exit");

@@ -447,14 +447,18 @@ void MainWindow::connectWidgets() {
         const int begin = sel.isEmpty() ? 0 : *std::min_element(sel.begin(), sel.end());
         const int end = sel.isEmpty() ? m_doc->session()->windowCount()
                                       : *std::max_element(sel.begin(), sel.end()) + 1;
-        // The transport sets temperature and top-p; guidance stays as the range has it.
+        // The transport sets temperature, top-p and (for a model with a null speaker) guidance;
+        // otherwise guidance stays as the range has it.
         SamplingParams p = m_doc->session()->sampling(begin);
         p.temperature = m_transport->temperature();
         p.topP = m_transport->topP();
+        if (m_transport->guidanceAvailable())
+            p.guidance = m_transport->guidance();
         m_doc->setSampling(begin, end, p);
     };
     connect(m_transport, &widgets::TransportBar::temperatureChanged, this, applySampling);
     connect(m_transport, &widgets::TransportBar::topPChanged, this, applySampling);
+    connect(m_transport, &widgets::TransportBar::guidanceChanged, this, applySampling);
 
     connect(m_timeline, &widgets::TimelinePanel::seekRequested, m_playback, &Playback::seek);
     connect(m_plots, &widgets::SynchronyPlots::seekRequested, m_playback, &Playback::seek);
@@ -824,6 +828,8 @@ void MainWindow::onSessionReplaced() {
     m_transport->blockSignals(true);
     m_transport->setTemperature(s->sampling(0).temperature);
     m_transport->setTopP(s->sampling(0).topP);
+    m_transport->setGuidance(s->sampling(0).guidance);
+    m_transport->setGuidanceAvailable(s->bundle().config().predictor.hasNullSpeaker());
     m_transport->blockSignals(false);
     // The worker that opened the session derived the waveform and the synchrony series (unless
     // the face changed since: then they are measured here).
@@ -1061,7 +1067,27 @@ void MainWindow::selectWindows(const QList<int>& windows) {
 
 void MainWindow::resampleSelection() {
     const QList<int> sel = selection();
-    m_doc->resample(std::vector<int>(sel.begin(), sel.end()));
+    Session* s = m_doc->session();
+    const int k = sel.size() == 1 ? sel.front() : -1;
+    const bool single = s && k >= 0 && k < s->windowCount() && !s->tokens()[size_t(k)].pinned;
+    const int before = single ? s->tokens()[size_t(k)].code : -1;
+    if (!m_doc->resample(std::vector<int>(sel.begin(), sel.end())) || before < 0 ||
+        s->tokens()[size_t(k)].code != before)
+        return;
+    // A window whose code holds more probability than top-p is its own nucleus: resampling
+    // cannot move it. Say so rather than leave the user pressing R.
+    const std::vector<float> p = s->distribution(k);
+    const double topP = s->sampling(k).topP;
+    if (size_t(before) < p.size() && p[size_t(before)] >= topP)
+        statusBar()->showMessage(
+            tr("Window %1 keeps code %2: it holds %3% of the probability, more than top-p %4, "
+               "so it is the only candidate. Raise top-p or the temperature, or open its "
+               "takes (T).")
+                .arg(k)
+                .arg(before)
+                .arg(100.0 * p[size_t(before)], 0, 'f', 0)
+                .arg(topP),
+            8000);
 }
 
 void MainWindow::togglePinSelection() {

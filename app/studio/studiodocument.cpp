@@ -212,7 +212,10 @@ bool StudioDocument::applyTake(int window, const Take& take) {
 }
 
 bool StudioDocument::setSampling(int begin, int end, const SamplingParams& params) {
-    return push(tr("Sampling T=%1 top-p=%2").arg(params.temperature).arg(params.topP),
+    return push(tr("Sampling T=%1 top-p=%2 guidance=%3")
+                    .arg(params.temperature)
+                    .arg(params.topP)
+                    .arg(params.guidance),
                 [begin, end, params](Session& s) { return s.setSampling(begin, end, params); });
 }
 

@@ -30,10 +30,11 @@ std::vector<SpeechCue> speechCues(const SpeechAnalysis& speech, double fps);
 // 1.0-1.4, a brow raise 0.6-1.0; the ground truth's 95th percentile at random moments is below
 // a third of each.
 struct CueJudgeOptions {
-    CueResponseOptions measure;   // windows and filters (the evaluation's defaults)
-    double nodThreshold = 0.02;   // rad, peak to peak of the high-passed pitch
-    double smileThreshold = 0.3;  // rise of the smile component
-    double browThreshold = 0.25;  // rise of the brow-raise component
+    CueResponseOptions measure;  // windows and filters (the evaluation's defaults)
+    // Defaults: visibleThreshold (cueresponse.h).
+    double nodThreshold = visibleThreshold(CueResponse::Nod);  // rad, peak to peak, high-passed
+    double smileThreshold = visibleThreshold(CueResponse::MirrorSmile);  // smile rise
+    double browThreshold = visibleThreshold(CueResponse::BrowRaise);     // brow-raise rise
     double threshold(CueResponse response) const;
 };
 

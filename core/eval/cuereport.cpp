@@ -30,6 +30,8 @@ Json figuresJson(const CueFigures& f) {
             {"auc", estimateJson(f.auc)},
             {"hit_rate", estimateJson(f.hitRate)},
             {"false_alarm_rate", estimateJson(f.falseAlarmRate)},
+            {"visible_hit_rate", estimateJson(f.visibleHitRate)},
+            {"visible_false_alarm_rate", estimateJson(f.visibleFalseAlarmRate)},
             {"latency_median", estimateJson(f.latencyMedian)},
             {"latency_q1", number(f.latencyQ1)},
             {"latency_q3", number(f.latencyQ3)},
@@ -83,6 +85,7 @@ Json cueReportJson(const CueReport& report, const Json& info) {
                     {"brow_column", o.browColumn},
                     {"random_moments", o.randomMoments},
                     {"separation_frames", o.separationFrames},
+                    {"min_random_moments", o.minRandomMoments},
                     {"threshold_percentile", o.thresholdPercentile},
                     {"bootstrap", o.bootstrap},
                     {"level", o.level},
@@ -160,9 +163,9 @@ std::string cueReportMarkdown(const CueReport& report, const std::string& title,
             s << ", planted lag median (event log) " << fmt(row.plantedLagMedian, "%g")
               << " frames";
         s << ".\n\n";
-        s << "| method | n cues | AUC [CI] | hit rate [CI] | false alarms [CI] | latency median "
-             "[IQR] | size rel. GT [CI] |\n";
-        s << "| --- | ---: | --- | --- | --- | --- | --- |\n";
+        s << "| method | n cues | AUC [CI] | hit rate [CI] | false alarms [CI] | visible hit / "
+             "false alarms | latency median [IQR] | size rel. GT [CI] |\n";
+        s << "| --- | ---: | --- | --- | --- | --- | --- | --- |\n";
         for (size_t i = 0; i < row.methods.size(); ++i) {
             const CueMethodResult& m = row.methods[i];
             const CueFigures& f = m.overall;
@@ -174,10 +177,13 @@ std::string cueReportMarkdown(const CueReport& report, const std::string& title,
                 latency += " [" + fmt(f.latencyQ1, "%.1f") + ", " + fmt(f.latencyQ3, "%.1f") + "]";
             s << "| " << name << " | " << f.cues << " | " << withInterval(f.auc) << " | "
               << withInterval(f.hitRate) << " | " << withInterval(f.falseAlarmRate) << " | "
+              << fmt(f.visibleHitRate.value) << " / " << fmt(f.visibleFalseAlarmRate.value) << " | "
               << latency << " | " << withInterval(f.sizeRelativeToGt) << " |\n";
         }
         // Per conversation: AUC / hit rate (n cues).
-        s << "\nPer conversation (AUC / hit rate / n cues):\n\n| method |";
+        s << "\nPer conversation (AUC / hit rate / n cues / n random moments; no AUC with fewer "
+             "than "
+          << report.options.minRandomMoments << " random moments):\n\n| method |";
         for (const std::string& c : report.conversations)
             s << " " << c << " |";
         s << "\n| --- |";
@@ -188,7 +194,7 @@ std::string cueReportMarkdown(const CueReport& report, const std::string& title,
             s << "| " << m.method << " |";
             for (const CueFigures& f : m.perConversation)
                 s << " " << fmt(f.auc.value) << " / " << fmt(f.hitRate.value) << " / " << f.cues
-                  << " |";
+                  << " / " << f.randomMoments << " |";
             s << "\n";
         }
         for (const CueMethodResult& m : row.methods) {

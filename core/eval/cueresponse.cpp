@@ -124,7 +124,7 @@ struct RowPlan {
 // The figures of one method over the cues `cues` and random moments `moments` (indices into
 // the row's lists). `gt`: the GT's observations of the row (for the size ratio).
 CueFigures figuresFor(const RowObservations& obs, const RowObservations& gt, double threshold,
-                      const std::vector<int>& cues, const std::vector<int>& moments,
+                      double visible, const std::vector<int>& cues, const std::vector<int>& moments,
                       const CueResponseOptions& o, uint64_t bootstrapSeed) {
     CueFigures f;
     const int samples = int(obs.size.size());
@@ -145,13 +145,15 @@ CueFigures figuresFor(const RowObservations& obs, const RowObservations& gt, dou
     neg.sortByValue();
 
     struct Values {
-        double auc, hit, falseAlarm, latency, relative;
+        double auc, hit, falseAlarm, visibleHit, visibleFalseAlarm, latency, relative;
     };
     auto compute = [&](const std::vector<double>& wc, const std::vector<double>& wr) {
         Values v;
         v.auc = pooledAuc(pos, wc, neg, wr);
         v.hit = fractionAbove(pos, wc, threshold);
         v.falseAlarm = fractionAbove(neg, wr, threshold);
+        v.visibleHit = fractionAbove(pos, wc, visible);
+        v.visibleFalseAlarm = fractionAbove(neg, wr, visible);
         v.latency = poolQuantile(lat, wc, 0.5);
         const double gtMean = pooledMean(gtPos, wc);
         v.relative = gtMean > 0 ? pooledMean(pos, wc) / gtMean : kNaN;
@@ -175,7 +177,7 @@ CueFigures figuresFor(const RowObservations& obs, const RowObservations& gt, dou
         f.sampleAuc.push_back(pooledAuc(p, onesC, n, onesR));
     }
 
-    std::vector<double> rAuc, rHit, rFa, rLat, rRel;
+    std::vector<double> rAuc, rHit, rFa, rVisHit, rVisFa, rLat, rRel;
     if (o.bootstrap > 0 && !cues.empty()) {
         // The same seeds for every method: paired resamples.
         const Bootstrap bc(int(cues.size()), o.bootstrap, bootstrapSeed);
@@ -185,13 +187,24 @@ CueFigures figuresFor(const RowObservations& obs, const RowObservations& gt, dou
             rAuc.push_back(v.auc);
             rHit.push_back(v.hit);
             rFa.push_back(v.falseAlarm);
+            rVisHit.push_back(v.visibleHit);
+            rVisFa.push_back(v.visibleFalseAlarm);
             rLat.push_back(v.latency);
             rRel.push_back(v.relative);
         }
     }
-    f.auc = Bootstrap::interval(point.auc, rAuc, o.level);
     f.hitRate = Bootstrap::interval(point.hit, rHit, o.level);
-    f.falseAlarmRate = Bootstrap::interval(point.falseAlarm, rFa, o.level);
+    f.visibleHitRate = Bootstrap::interval(point.visibleHit, rVisHit, o.level);
+    if (int(moments.size()) >= o.minRandomMoments) {
+        f.auc = Bootstrap::interval(point.auc, rAuc, o.level);
+        f.falseAlarmRate = Bootstrap::interval(point.falseAlarm, rFa, o.level);
+        f.visibleFalseAlarmRate = Bootstrap::interval(point.visibleFalseAlarm, rVisFa, o.level);
+    } else {
+        // A handful of cue-free moments cannot say how the listener moves at random: a
+        // bootstrap over three values gives a narrow interval around noise.
+        f.auc = f.falseAlarmRate = f.visibleFalseAlarmRate = Estimate{};
+        std::fill(f.sampleAuc.begin(), f.sampleAuc.end(), kNaN);
+    }
     f.latencyMedian = Bootstrap::interval(point.latency, rLat, o.level);
     f.sizeRelativeToGt = Bootstrap::interval(point.relative, rRel, o.level);
     return f;
@@ -217,6 +230,18 @@ std::vector<CueResponse> cueResponses() {
 
 std::vector<std::string> cueTypes() {
     return {"pause_onset", "laugh", "emphasis"};
+}
+
+double visibleThreshold(CueResponse response) {
+    switch (response) {
+        case CueResponse::Nod:
+            return 0.02;
+        case CueResponse::MirrorSmile:
+            return 0.3;
+        case CueResponse::BrowRaise:
+            return 0.25;
+    }
+    return 0.02;
 }
 
 bool plantedAs(const SynthEvent& event, CueResponse response) {
@@ -560,8 +585,9 @@ Result<CueReport> evaluateCueResponses(const std::vector<CueConversation>& conve
             std::vector<int> cueIdx(p.cueFrame.size()), momIdx(p.momentFrame.size());
             std::iota(cueIdx.begin(), cueIdx.end(), 0);
             std::iota(momIdx.begin(), momIdx.end(), 0);
+            const double visible = visibleThreshold(p.row.response);
             result.overall =
-                figuresFor(obs[r], gtObs[r], p.row.threshold, cueIdx, momIdx, o, rowSeed);
+                figuresFor(obs[r], gtObs[r], p.row.threshold, visible, cueIdx, momIdx, o, rowSeed);
             for (int c = 0; c < nConv; ++c) {
                 std::vector<int> ci, mi;
                 for (size_t k = 0; k < p.cueConv.size(); ++k)
@@ -570,8 +596,8 @@ Result<CueReport> evaluateCueResponses(const std::vector<CueConversation>& conve
                 for (size_t k = 0; k < p.momentConv.size(); ++k)
                     if (p.momentConv[k] == c)
                         mi.push_back(int(k));
-                result.perConversation.push_back(figuresFor(obs[r], gtObs[r], p.row.threshold, ci,
-                                                            mi, o,
+                result.perConversation.push_back(figuresFor(obs[r], gtObs[r], p.row.threshold,
+                                                            visible, ci, mi, o,
                                                             mixSeed(rowSeed, uint64_t(c) + 1)));
             }
             plans[r].row.methods.push_back(std::move(result));

@@ -34,6 +34,13 @@ std::vector<std::string> cueTypes();
 // of a pause onset, same expression column); brow_raise <- "brow_raise".
 bool plantedAs(const SynthEvent& event, CueResponse response);
 
+// The size of a response an animator can see, in the units of responseSize: a nod of 0.02 rad
+// peak to peak (about 1 degree), a smile rise of 0.3, a brow rise of 0.25 (docs/evaluation.md,
+// "Cues in the studio"). A planted nod is 0.06-0.2 rad, a mirror smile 1.0-1.4, a brow raise
+// 0.6-1.0. The studio judges cues with these (cuemarks.h); the evaluation reports its hit and
+// false-alarm rates at them too, beside those at the ground truth's own threshold.
+double visibleThreshold(CueResponse response);
+
 // Windows and sizes of the measures, in motion frames (30 fps). The defaults are documented in
 // docs/evaluation.md.
 struct CueResponseOptions {
@@ -47,6 +54,8 @@ struct CueResponseOptions {
     int randomMoments = 200;           // random moments per conversation and (cue type, response)
     int separationFrames = 60;         // random moments keep this far from the row's cues and
                                        // from planted responses of the row's response type
+    int minRandomMoments = 20;         // fewer (a conversation of short utterances): no AUC
+                                       // or false alarms for it, only hits and sizes
     double thresholdPercentile = 95;   // threshold: this percentile of GT random-moment sizes
     int bootstrap = 200;               // bootstrap resamples (0: no intervals)
     double level = 0.95;               // confidence level of the intervals
@@ -132,14 +141,16 @@ struct CueMethod {
 // The figures of one method on one set of cues. Intervals: bootstrap percentile intervals over
 // cues (and random moments, independently, for AUC and false alarms); NaN where undefined.
 struct CueFigures {
-    int cues = 0;             // distinct cues (each scored once per sample)
-    int samples = 0;          // draws of the method pooled
-    int randomMoments = 0;    // distinct random moments
-    int hits = 0;             // cue observations above the threshold (pooled over samples)
-    Estimate auc;             // cue-locked vs random-moment sizes, pooled over samples
-    Estimate hitRate;         // fraction of cue observations above the threshold
-    Estimate falseAlarmRate;  // fraction of random-moment observations above it
-    Estimate latencyMedian;   // frames after the cue, over the hits
+    int cues = 0;                    // distinct cues (each scored once per sample)
+    int samples = 0;                 // draws of the method pooled
+    int randomMoments = 0;           // distinct random moments
+    int hits = 0;                    // cue observations above the threshold (pooled over samples)
+    Estimate auc;                    // cue-locked vs random-moment sizes, pooled over samples
+    Estimate hitRate;                // fraction of cue observations above the threshold
+    Estimate falseAlarmRate;         // fraction of random-moment observations above it
+    Estimate visibleHitRate;         // the same two at visibleThreshold(response): what an
+    Estimate visibleFalseAlarmRate;  // animator would see, whatever the GT's noise level
+    Estimate latencyMedian;          // frames after the cue, over the hits
     double latencyQ1 = std::numeric_limits<double>::quiet_NaN();  // quartiles of the hits'
     double latencyQ3 = std::numeric_limits<double>::quiet_NaN();  // latencies (NaN: no hit)
     Estimate sizeRelativeToGt;  // mean cue-locked size / GT's on the same cues

@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "core/base/rng.h"
+#include "core/model/tokenpick.h"
 
 namespace ls {
 
@@ -19,31 +20,6 @@ double perplexity(const std::vector<int64_t>& counts) {
             h -= p * std::log(p);
         }
     return std::exp(h);
-}
-
-int pickFromNucleus(const float* p, int codes, double topP, double u) {
-    std::vector<int> order(static_cast<size_t>(codes));
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return p[a] > p[b]; });
-    std::vector<char> in(size_t(codes), 0);
-    double mass = 0;
-    for (int c : order) {
-        in[size_t(c)] = 1;
-        mass += p[c];
-        if (mass >= topP)
-            break;
-    }
-    double cumulative = 0;
-    int last = order.front();
-    for (int c = 0; c < codes; ++c) {
-        if (!in[size_t(c)])
-            continue;
-        cumulative += p[c] / mass;
-        last = c;
-        if (u < cumulative)
-            return c;
-    }
-    return last;
 }
 
 CodeUsage computeUsage(int codes, const std::vector<std::vector<int>>& tokens,
@@ -66,8 +42,7 @@ CodeUsage computeUsage(int codes, const std::vector<std::vector<int>>& tokens,
                 p[size_t(c)] = predicted.probability(r, c);
                 u.meanProbability[size_t(c)] += p[size_t(c)] / double(rows);
             }
-            const double uniform = Rng(mixSeed(seed, uint64_t(r))).uniform();
-            ++u.predicted[size_t(pickFromNucleus(p.data(), codes, topP, uniform))];
+            ++u.predicted[size_t(pickToken(p.data(), codes, topP, mixSeed(seed, uint64_t(r))))];
             ++u.predictedWindows;
         }
     }

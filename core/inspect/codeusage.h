@@ -25,12 +25,9 @@ inline constexpr double kRareShare = 0.2;
 double perplexity(const std::vector<int64_t>& counts);
 
 // Counts codes over `tokens` (encodeListenerSplit) and draws one code per row of `predicted`
-// with `temperature` already applied there and nucleus `topP`, from a uniform number seeded by
-// (seed, row) and picked by inverse CDF in code-id order (as the Generator does).
+// with `temperature` already applied there and nucleus `topP`, by the Generator's rule
+// (pickToken, core/model/tokenpick.h) from the seed (seed, row).
 CodeUsage computeUsage(int codes, const std::vector<std::vector<int>>& tokens,
                        const SplitDistributions& predicted, double topP, uint64_t seed);
-
-// The Generator's pick: nucleus of mass topP (largest first), inverse CDF in code-id order.
-int pickFromNucleus(const float* p, int codes, double topP, double u);
 
 }  // namespace ls

@@ -9,7 +9,7 @@ find_package(OpenMP REQUIRED)
 # Public headers (core/model/*.h) are torch-free; torch lives in core/model/nn/ and is linked
 # PRIVATE so that nothing above this layer compiles against it.
 ls_add_core_library(model
-  SOURCES modelconfig.cpp nn/layers.cpp nn/vqvae.cpp nn/predictor.cpp nn/modelbundle.cpp nn/trainer.cpp nn/adamw.cpp nn/generator.cpp nn/benchmark.cpp nn/codebook.cpp
+  SOURCES modelconfig.cpp tokenpick.cpp nn/layers.cpp nn/vqvae.cpp nn/predictor.cpp nn/modelbundle.cpp nn/trainer.cpp nn/adamw.cpp nn/generator.cpp nn/benchmark.cpp nn/codebook.cpp
   PUBLIC_LIBS ls_motion ls_audio
   PRIVATE_LIBS torch ${DNNL_LIBRARY} OpenMP::OpenMP_CXX)
 

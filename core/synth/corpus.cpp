@@ -2,6 +2,7 @@
 #include "core/synth/speechanalysis.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -130,7 +131,8 @@ std::string provenance(const std::string& id, const std::string& role, uint64_t 
 
 Status writeConversationFiles(const Conversation& conv, const std::string& id,
                               const std::string& dir, const SynthConfig& config,
-                              uint64_t corpusSeed, OutputTracker& tracker) {
+                              uint64_t corpusSeed, OutputTracker& tracker,
+                              const std::string& recording = {}) {
     LS_TRY(tracker.makeDirectories(dir));
     const auto motionArray = [](const MotionSequence& m) {
         const float* p = m.data().data();
@@ -150,16 +152,19 @@ Status writeConversationFiles(const Conversation& conv, const std::string& id,
                           {conv.listener, provenance(id, "listener", corpusSeed, conv.seed)}));
     Json events = conversationEventsJson(conv, id, config);
     events["corpus_seed"] = corpusSeed;
+    if (!recording.empty())
+        events["recording"] = recording;
     LS_TRY(writeJsonFile(path("events.json"), events));
     return {};
 }
 
 // Appends the conversation's windows to `split`: motion rows [s, s+T), mel rows [4s, 4s+4T).
+// `source` is the windows' second `files` string: "synthetic" or the recording's name.
 void appendWindows(const Conversation& conv, const Eigen::MatrixXf& mel, const std::string& id,
-                   const SynthConfig& config, L2LSplit& split) {
+                   const std::string& source, const SynthConfig& config, L2LSplit& split) {
     const int T = config.windowFrames;
     const int audioRows = T * kAudioPerMotionFrame;
-    const int windows = config.windowsPerConversation();
+    const int windows = (conv.listener.frames() - T) / config.windowStride + 1;
     for (int w = 0; w < windows; ++w) {
         const int start = w * config.windowStride;
         const float* listener = conv.listener.data().data() + size_t(start) * kMotionDims;
@@ -172,7 +177,7 @@ void appendWindows(const Conversation& conv, const Eigen::MatrixXf& mel, const s
                 split.audio.push_back(mel(start * kAudioPerMotionFrame + r, c));
         for (int t = 0; t < T; ++t) {
             split.files.push_back(id);
-            split.files.push_back("synthetic");
+            split.files.push_back(source);
             split.files.push_back(std::to_string(start + t));
         }
         ++split.count;
@@ -226,7 +231,52 @@ Json summaryJson(const std::vector<ConversationRecord>& records) {
         {"mirror_smile_rate", rate(count("laugh:mirror_smile"), laughs)}};
 }
 
+// The first `seconds` of `audio` (all of it when shorter).
+AudioBuffer leadingSeconds(const AudioBuffer& audio, double seconds) {
+    const size_t keep = size_t(std::llround(seconds * audio.sampleRate));
+    if (audio.samples.size() <= keep)
+        return audio;
+    AudioBuffer out;
+    out.sampleRate = audio.sampleRate;
+    out.samples.assign(audio.samples.begin(), audio.samples.begin() + std::ptrdiff_t(keep));
+    return out;
+}
+
+Status checkRecordings(const CorpusRecordings& r, const SynthConfig& config) {
+    if (!(r.share >= 0 && r.share <= 1))
+        return makeError(ErrorCode::Value, "speech recordings: share must lie in [0, 1], got " +
+                                               std::to_string(r.share));
+    if (r.names.size() != r.audio.size())
+        return makeError(ErrorCode::InvalidArgument,
+                         "speech recordings: one name per recording expected");
+    if (r.share > 0 && r.audio.empty())
+        return makeError(ErrorCode::InvalidArgument,
+                         "speech recordings: a share above 0 needs at least one recording");
+    const double minSeconds = config.windowFrames / config.fps;
+    for (size_t i = 0; i < r.audio.size(); ++i) {
+        if (r.audio[i].sampleRate <= 0 || r.audio[i].durationSeconds() < minSeconds) {
+            char what[64];
+            std::snprintf(what, sizeof what, "%.2f s", r.audio[i].durationSeconds());
+            return makeError(ErrorCode::Value, r.names[i] + ": the recording lasts " + what +
+                                                   ", shorter than one training window (" +
+                                                   std::to_string(config.windowFrames) +
+                                                   " frames)");
+        }
+    }
+    return {};
+}
+
 }  // namespace
+
+int CorpusRecordings::recordingFor(int index) const {
+    if (share <= 0 || audio.empty() || index < 0)
+        return -1;
+    // Conversation i is spoken when floor((i + 1) p) > floor(i p): p of them, evenly spread.
+    const auto upTo = [&](int n) { return int(std::floor(n * share + 1e-9)); };
+    if (upTo(index + 1) == upTo(index))
+        return -1;
+    return upTo(index) % int(audio.size());
+}
 
 std::string conversationId(const std::string& split, int index) {
     char name[32];
@@ -255,12 +305,13 @@ Json conversationEventsJson(const Conversation& conversation, const std::string&
 }
 
 Status writeCorpus(const SynthConfig& config, uint64_t seed, const std::string& outDirArg,
-                   Progress& progress) {
+                   Progress& progress, const CorpusRecordings& recordings) {
     // One spelling of the root, so the tracker can tell which paths lie inside what it made.
     std::string outDir = fs::path(outDirArg).lexically_normal().string();
     while (outDir.size() > 1 && outDir.back() == '/')
         outDir.pop_back();
     LS_TRY(config.validate("synth config"));
+    LS_TRY(checkRecordings(recordings, config));
     std::error_code ec;
     if (fs::exists(outDir, ec) && !fs::is_directory(outDir, ec))
         return makeError(ErrorCode::InvalidArgument,
@@ -271,8 +322,8 @@ Status writeCorpus(const SynthConfig& config, uint64_t seed, const std::string& 
 
     const MelSpectrogram mel(config.audioFeatures);
     const int total = config.trainConversations + config.testConversations;
-    const int frames = config.conversationFrames();
     std::vector<ConversationRecord> records;
+    Json recordingsUsed = Json::array();
     int done = 0;
     for (const std::string split : {"train", "test"}) {
         const int count = split == "train" ? config.trainConversations : config.testConversations;
@@ -285,12 +336,24 @@ Status writeCorpus(const SynthConfig& config, uint64_t seed, const std::string& 
                 return makeError(ErrorCode::Cancelled, outDir + ": corpus generation cancelled");
             const std::string id = conversationId(split, i);
             progress.update(done, total, "conversation " + id);
+            const int recording = split == "train" ? recordings.recordingFor(i) : -1;
+            const uint64_t convSeed = conversationSeed(seed, split, i);
             const Conversation conv =
-                generateConversation(config, conversationSeed(seed, split, i));
+                recording < 0
+                    ? generateConversation(config, convSeed)
+                    : conversationFromSpeech(config,
+                                             leadingSeconds(recordings.audio[size_t(recording)],
+                                                            config.conversationSeconds),
+                                             convSeed);
+            const std::string source =
+                recording < 0 ? "synthetic" : recordings.names[size_t(recording)];
+            if (recording >= 0)
+                recordingsUsed.push_back({{"conversation", id}, {"recording", source}});
+            const int frames = conv.listener.frames();
             LS_TRY(conv.speaker.checkFinite(id + ": speaker motion"));
             LS_TRY(conv.listener.checkFinite(id + ": listener motion"));
             LS_TRY(writeConversationFiles(conv, id, outDir + "/conversations/" + id, config, seed,
-                                          tracker));
+                                          tracker, recording < 0 ? std::string() : source));
             ConversationRecord record;
             record.id = id;
             record.split = split;
@@ -298,7 +361,8 @@ Status writeCorpus(const SynthConfig& config, uint64_t seed, const std::string& 
             record.seed = conv.seed;
             record.frames = frames;
             record.firstWindow = data.count;
-            appendWindows(conv, mel.computeForMotion(conv.speakerAudio, frames), id, config, data);
+            appendWindows(conv, mel.computeForMotion(conv.speakerAudio, frames), id, source, config,
+                          data);
             record.windows = data.count - record.firstWindow;
             record.events = conv.events;
             records.push_back(std::move(record));
@@ -323,22 +387,27 @@ Status writeCorpus(const SynthConfig& config, uint64_t seed, const std::string& 
                                  {"first_window", r.firstWindow},
                                  {"windows", r.windows},
                                  {"events", eventsJson(r.events)}});
-    const Json allEvents = {{"format", "ls-synth-events"},
-                            {"version", 1},
-                            {"generator", kSynthGenerator},
-                            {"simulation", true},
-                            {"seed", seed},
-                            {"config", configJson},
-                            {"summary", summaryJson(records)},
-                            {"conversations", conversations}};
+    Json allEvents = {{"format", "ls-synth-events"},
+                      {"version", 1},
+                      {"generator", kSynthGenerator},
+                      {"simulation", true},
+                      {"seed", seed},
+                      {"config", configJson},
+                      {"summary", summaryJson(records)},
+                      {"conversations", conversations}};
+    if (!recordingsUsed.empty())
+        allEvents["recordings"] = recordingsUsed;
     tracker.willWrite(outDir + "/events.json");
     tracker.willWrite(outDir + "/synth_config.json");
     LS_TRY(writeJsonFile(outDir + "/events.json", allEvents));
-    LS_TRY(writeJsonFile(outDir + "/synth_config.json", {{"format", "ls-synth-config"},
-                                                         {"version", 1},
-                                                         {"generator", kSynthGenerator},
-                                                         {"seed", seed},
-                                                         {"config", configJson}}));
+    Json synthConfig = {{"format", "ls-synth-config"},
+                        {"version", 1},
+                        {"generator", kSynthGenerator},
+                        {"seed", seed},
+                        {"config", configJson}};
+    if (!recordingsUsed.empty())
+        synthConfig["recordings"] = {{"share", recordings.share}, {"names", recordings.names}};
+    LS_TRY(writeJsonFile(outDir + "/synth_config.json", synthConfig));
     progress.update(total, total, "done");
     tracker.commit();
     return {};

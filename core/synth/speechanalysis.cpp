@@ -7,10 +7,12 @@ namespace ls {
 
 namespace {
 
-constexpr double kHop = 0.010;             // analysis hop, seconds
-constexpr double kWindow = 0.040;          // analysis window (two periods of a 50 Hz voice)
-constexpr double kActiveBelowLoud = 32.0;  // dB below the loud level that still counts as speech
-constexpr double kMinPause = 0.25;         // seconds of quiet that make a pause
+constexpr double kHop = 0.010;                // analysis hop, seconds
+constexpr double kWindow = 0.040;             // analysis window (two periods of a 50 Hz voice)
+constexpr double kActiveBelowLoud = 32.0;     // dB below the loud level that still counts as speech
+constexpr double kMinPause = 0.25;            // seconds of quiet that make a pause
+constexpr double kNoiseFloorQuantile = 0.05;  // the background's level: the quietest frames'
+constexpr double kAboveNoise = 10.0;          // dB above the background that count as speech
 constexpr double kVoicedCorrelation = 0.5;
 
 double percentile(std::vector<double> v, double q) {
@@ -70,10 +72,17 @@ Frames analyseFrames(const AudioBuffer& audio) {
         if (best > kVoicedCorrelation && bestLag > 0)
             f.f0[size_t(i)] = double(rate) / bestLag;
     }
+    // Speech is what stands out of the background: at most kActiveBelowLoud below the loud
+    // level, and, in a recording with audible background noise (a room, a microphone), clearly
+    // above that noise's level, taken from the quietest frames. In clean audio the noise lies
+    // far below and the first rule alone decides.
     const double loud = percentile(f.db, 0.95);
+    const double floor = percentile(f.db, kNoiseFloorQuantile);
+    const double margin = std::min(kAboveNoise, (loud - floor) / 3.0);
+    const double threshold = std::max(loud - kActiveBelowLoud, floor + margin);
     for (int i = 0; i < count; ++i) {
+        f.active[size_t(i)] = f.db[size_t(i)] > threshold && loud > -80.0;
         f.db[size_t(i)] -= loud;
-        f.active[size_t(i)] = f.db[size_t(i)] > -kActiveBelowLoud && loud > -80.0;
     }
     // Close short gaps (stop consonants) and drop clicks.
     const int closeGap = int(0.15 / kHop), minRun = int(0.06 / kHop);

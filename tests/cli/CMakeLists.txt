@@ -40,3 +40,11 @@ add_test(NAME recipe_follows_the_planted_lag
           -DWORK=${PROJECT_BINARY_DIR}/test-tmp/recipe-lags -P ${CMAKE_CURRENT_SOURCE_DIR}/recipe_lags.cmake)
 set_tests_properties(recipe_follows_the_planted_lag PROPERTIES LABELS "cli;recipe" TIMEOUT 1500
   RUN_SERIAL TRUE)
+
+# Recorded speech: held-out espeak-ng voices in rooms (scripts/make-speech) are answered by the
+# shipped model, and synth --recordings mixes recordings into a corpus (needs espeak-ng, sox).
+add_test(NAME cli_recorded_speech
+  COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:listener-cli> -DMODEL=${PROJECT_SOURCE_DIR}/models/studio.lsm
+          -DSCRIPT=${PROJECT_SOURCE_DIR}/scripts/make-speech
+          -DWORK=${PROJECT_BINARY_DIR}/test-tmp/cli-speech -P ${CMAKE_CURRENT_SOURCE_DIR}/speech.cmake)
+set_tests_properties(cli_recorded_speech PROPERTIES LABELS cli TIMEOUT 600)

@@ -243,6 +243,46 @@ TEST(CueResponse, PlantedNodsAfterPauseOnsetsAreFoundWithTheirLag) {
 
     // The per-conversation figures of a single conversation are the overall ones.
     EXPECT_DOUBLE_EQ(row->methods[0].perConversation.at(0).auc.value, g.auc.value);
+
+    // At the visible threshold (0.02 rad): GT's nods are seen, the random nods are seen at
+    // random moments too, the still listener never.
+    EXPECT_GT(g.visibleHitRate.value, 0.9);
+    EXPECT_LT(g.visibleFalseAlarmRate.value, 0.05);
+    EXPECT_GT(r.visibleFalseAlarmRate.value, 0.1);
+    EXPECT_EQ(s.visibleHitRate.value, 0.0);
+    EXPECT_EQ(s.visibleFalseAlarmRate.value, 0.0);
+}
+
+TEST(CueResponse, AnInvisibleTremorIsAFalseAlarmOnlyAtTheGroundTruthsThreshold) {
+    const std::vector<SynthEvent> events = plantedCues("pause_onset", "nod", 2);
+    Signals gt = idleListener(5);
+    for (const SynthEvent& e : events)
+        addNod(gt, e.responseFrame, 2);
+    // The same nods plus a 2.5 Hz tremor of 0.004 rad: far above GT's idle noise, far below
+    // what an animator sees.
+    Signals tremor = gt;
+    for (int t = 0; t < kFrames; ++t)
+        tremor.pitch[size_t(t)] += 0.004 * std::sin(2 * kPi * 2.5 * t / 30.0);
+    auto report = evaluateCueResponses({conversationOf(events, gt)},
+                                       {fixedMethod("Tremor", {toMotion(tremor)})}, quickOptions());
+    ASSERT_TRUE(report.ok()) << report.error().message;
+    const CueFigures& f = figures(*report, "pause_onset", CueResponse::Nod, "Tremor");
+    EXPECT_GT(f.falseAlarmRate.value, 0.9);
+    EXPECT_LT(f.visibleFalseAlarmRate.value, 0.05);
+    EXPECT_GT(f.visibleHitRate.value, 0.9);
+    EXPECT_DOUBLE_EQ(visibleThreshold(CueResponse::Nod), CueJudgeOptions().nodThreshold);
+
+    // Too few cue-free moments for a conversation: no AUC or false alarms, hits still counted.
+    CueResponseOptions strict = quickOptions();
+    strict.minRandomMoments = f.randomMoments + 1;
+    auto few = evaluateCueResponses({conversationOf(events, gt)},
+                                    {fixedMethod("Tremor", {toMotion(tremor)})}, strict);
+    ASSERT_TRUE(few.ok()) << few.error().message;
+    const CueFigures& n = figures(*few, "pause_onset", CueResponse::Nod, "Tremor");
+    EXPECT_TRUE(std::isnan(n.auc.value));
+    EXPECT_TRUE(std::isnan(n.falseAlarmRate.value));
+    EXPECT_TRUE(std::isnan(n.sampleAuc.at(0)));
+    EXPECT_DOUBLE_EQ(n.hitRate.value, f.hitRate.value);
 }
 
 TEST(CueResponse, MirrorSmilesAfterLaughsAreFoundWithTheirLag) {
@@ -351,8 +391,9 @@ TEST(CueMarks, AnswersAreCountedPerCueWithTheirResponseAndLatency) {
             EXPECT_TRUE(c.expected.empty());
             EXPECT_FALSE(c.responded);
         }
-        if (c.cue.frame == kFrames - 30)
+        if (c.cue.frame == kFrames - 30) {
             EXPECT_FALSE(c.scored);
+        }
     }
     // A still listener answers nothing.
     MotionSequence still(kFrames);

@@ -1,6 +1,7 @@
 // The studio window end to end: open a clip, play, edit with the keys, undo/redo, export.
 #include <QAction>
 #include <QDockWidget>
+#include <QDoubleSpinBox>
 #include <QDropEvent>
 #include <QMenuBar>
 #include <QMimeData>
@@ -122,15 +123,38 @@ private Q_SLOTS:
         press(&w, Qt::Key_Space);
         QVERIFY(!w.playback()->isPlaying());
 
-        // Resample window 3 (R) until its code changes, pin window 4 (P).
+        // Resample window r (R) until its code changes, pin window r + 1 (P). r is the first
+        // window from 3 on whose distribution is open enough for a resample to move it (a
+        // window whose top code holds more than top-p keeps it: its nucleus is that code).
         const auto before = s->tokens();
-        w.selectWindows({3});
-        for (int i = 0; i < 20 && s->tokens()[3].code == before[3].code; ++i)
+        int r = 3;
+        auto top = [&](int k) {
+            const std::vector<float> p = s->distribution(k);
+            return *std::max_element(p.begin(), p.end());
+        };
+        while (r + 3 < s->windowCount() && top(r) > 0.6f)
+            ++r;
+        QVERIFY2(top(r) <= 0.6f, "no window with an open distribution");
+        // A window whose code holds more than top-p cannot move: the status bar says why.
+        for (int q = 0; q < s->windowCount(); ++q) {
+            if (top(q) < s->sampling(q).topP + 0.01)
+                continue;
+            w.selectWindows({q});
             press(&w, Qt::Key_R);
-        QVERIFY(s->tokens()[3].code != before[3].code);
-        w.selectWindows({4});
+            QCOMPARE(s->tokens()[size_t(q)].code, before[size_t(q)].code);
+            QVERIFY2(w.statusBar()->currentMessage().contains("only candidate"),
+                     qPrintable(w.statusBar()->currentMessage()));
+            w.document()->undoStack()->undo();
+            break;
+        }
+        const int pin = r + 1, taken = r + 2;
+        w.selectWindows({r});
+        for (int i = 0; i < 20 && s->tokens()[size_t(r)].code == before[size_t(r)].code; ++i)
+            press(&w, Qt::Key_R);
+        QVERIFY(s->tokens()[size_t(r)].code != before[size_t(r)].code);
+        w.selectWindows({pin});
         press(&w, Qt::Key_P);
-        QVERIFY(s->tokens()[4].pinned);
+        QVERIFY(s->tokens()[size_t(pin)].pinned);
         QVERIFY(w.windowTitle().contains("*"));
         const auto edited = s->tokens();
 
@@ -138,28 +162,28 @@ private Q_SLOTS:
         QUndoStack* undo = w.document()->undoStack();
         while (undo->canUndo())
             press(&w, Qt::Key_Z, Qt::ControlModifier);
-        QCOMPARE(s->tokens()[3].code, before[3].code);
-        QVERIFY(!s->tokens()[4].pinned);
+        QCOMPARE(s->tokens()[size_t(r)].code, before[size_t(r)].code);
+        QVERIFY(!s->tokens()[size_t(pin)].pinned);
         QVERIFY(!w.windowTitle().contains("*"));
         while (undo->canRedo())
             press(&w, Qt::Key_Z, Qt::ControlModifier | Qt::ShiftModifier);
-        QCOMPARE(s->tokens()[3].code, edited[3].code);
-        QVERIFY(s->tokens()[4].pinned);
-        w.selectWindows({3, 4});
-        w.playback()->seek(3 * 8 + 4);
+        QCOMPARE(s->tokens()[size_t(r)].code, edited[size_t(r)].code);
+        QVERIFY(s->tokens()[size_t(pin)].pinned);
+        w.selectWindows({r, pin});
+        w.playback()->seek(r * 8 + 4);
         w.timeAxis()->setVisibleRange(0, 300);
         screenshot(w, "studio-edit.png");
 
-        // Takes for window 5: choosing one commits it, pinned.
-        w.openTakes(5);
-        QCOMPARE(w.takesPanel()->window(), 5);
+        // Takes for window r + 2: choosing one commits it, pinned.
+        w.openTakes(taken);
+        QCOMPARE(w.takesPanel()->window(), taken);
         QVERIFY(!w.takesPanel()->takes().empty());
         screenshot(w, "studio-takes.png");
         const int pick = std::min<int>(1, int(w.takesPanel()->takes().size()) - 1);
         const int code = w.takesPanel()->takes()[size_t(pick)].code;
         press(&w, Qt::Key(Qt::Key_1 + pick));
-        QCOMPARE(s->tokens()[5].code, code);
-        QVERIFY(s->tokens()[5].pinned);
+        QCOMPARE(s->tokens()[size_t(taken)].code, code);
+        QVERIFY(s->tokens()[size_t(taken)].pinned);
 
         // Export FLAME JSON and read it back.
         const QString out = dir.path() + "/listener.json";
@@ -168,7 +192,9 @@ private Q_SLOTS:
         QVERIFY(back.ok());
         QCOMPARE(back->motion.frames(), s->frameCount());
         QVERIFY(back->motion.data() == s->motion().data());
-        QVERIFY(back->provenanceJson.find("\"pins\":[4,5]") != std::string::npos);
+        const std::string pins =
+            "\"pins\":[" + std::to_string(pin) + "," + std::to_string(taken) + "]";
+        QVERIFY2(back->provenanceJson.find(pins) != std::string::npos, pins.c_str());
     }
 
     // The Codebook dock fills from the model in the background; selecting a code highlights its
@@ -342,6 +368,33 @@ private Q_SLOTS:
         press(&w, Qt::Key_R);
         w.waitUntilIdle();
         QCOMPARE(plots->cueCounter(widgets::SynchronyPlots::Nod), expected());
+    }
+
+    // The transport's guidance box shows the model's guidance and sets it for the selected
+    // windows, as one undoable edit.
+    void guidanceBoxSetsTheSelectedWindowsGuidance() {
+        QTemporaryDir dir;
+        MainWindow w;
+        QVERIFY(w.openClip(generatedClip(dir, 6), true));
+        w.waitUntilIdle();
+        QVERIFY2(w.document()->hasSession(), qPrintable(w.lastError()));
+        Session* s = w.document()->session();
+        auto* box = w.findChild<QDoubleSpinBox*>("guidance");
+        QVERIFY(box);
+        const double modelGuidance = s->bundle().config().sampling.guidance;
+        QVERIFY(s->bundle().config().predictor.hasNullSpeaker());
+        QVERIFY(box->isEnabled());
+        QCOMPARE(box->value(), modelGuidance);
+        w.selectWindows({2, 3});
+        box->setValue(1.0);
+        w.waitUntilIdle();
+        QCOMPARE(s->sampling(2).guidance, 1.0);
+        QCOMPARE(s->sampling(3).guidance, 1.0);
+        QCOMPARE(s->sampling(0).guidance, modelGuidance);
+        QCOMPARE(s->sampling(4).guidance, modelGuidance);
+        w.document()->undoStack()->undo();
+        w.waitUntilIdle();
+        QCOMPARE(s->sampling(2).guidance, modelGuidance);
     }
 
     void audioAloneUsesTheAudioOnlyModel() {

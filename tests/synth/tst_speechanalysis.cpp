@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "core/base/fileio.h"
+#include "core/base/rng.h"
 #include "core/synth/corpus.h"
 #include "core/synth/speechanalysis.h"
 #include "tests/testutil.h"
@@ -137,4 +138,61 @@ TEST(SpeechConversation, WritesTheConversationFiles) {
     auto bad = writeSpeechConversation(config, empty, "empty.wav", 3, dir + "/bad");
     ASSERT_FALSE(bad.ok());
     EXPECT_NE(bad.error().message.find("empty.wav"), std::string::npos);
+}
+
+namespace {
+
+// The known recording as if spoken in a room: a reverberant tail (an exponentially decaying
+// noise impulse response of ~0.3 s) and steady background noise about 15 dB below the speech.
+AudioBuffer inARoom(const AudioBuffer& dry, uint64_t seed) {
+    Rng rng(seed);
+    const int rate = dry.sampleRate;
+    std::vector<float> impulse(size_t(0.3 * rate));
+    impulse[0] = 1.0f;
+    for (size_t k = 1; k < impulse.size(); ++k)
+        impulse[k] = float(0.08 * rng.normal() * std::exp(-double(k) / (0.06 * rate)));
+    AudioBuffer wet;
+    wet.sampleRate = rate;
+    wet.samples.assign(dry.samples.size(), 0.0f);
+    double speechPower = 0;
+    int loud = 0;
+    for (size_t n = 0; n < dry.samples.size(); ++n) {
+        if (dry.samples[n] == 0.0f)
+            continue;
+        for (size_t k = 0; k < impulse.size() && n + k < wet.samples.size(); k += 2)
+            wet.samples[n + k] += dry.samples[n] * impulse[k];
+    }
+    for (float s : wet.samples)
+        if (std::abs(s) > 0.02f) {
+            speechPower += double(s) * s;
+            ++loud;
+        }
+    const double noiseRms = std::sqrt(speechPower / std::max(1, loud)) * std::pow(10.0, -15 / 20.0);
+    double low = 0;  // a one-pole low-pass: noise that is darker than white, like a room's
+    for (float& s : wet.samples) {
+        low = 0.9 * low + 0.1 * rng.normal();
+        s += float(noiseRms * low / 0.23);
+    }
+    return wet;
+}
+
+}  // namespace
+
+TEST(SpeechAnalysis, FindsThePausesOfARecordingInANoisyRoom) {
+    const Conversation& conv = knownConversation();
+    const AudioBuffer room = inARoom(conv.speakerAudio, 11);
+    const SpeechAnalysis a = analyseSpeech(room);
+    std::vector<double> truePauses, foundPauses;
+    int laughs = 0;
+    for (const SpeechSegment& s : conv.segments) {
+        if (s.kind == "pause" && s.start > 0.0 && s.end - s.start >= 0.5)
+            truePauses.push_back(s.start);
+        laughs += s.kind == "laugh";
+    }
+    for (const auto& p : a.pauses)
+        foundPauses.push_back(p.first);
+    ASSERT_GE(truePauses.size(), 6u);
+    // The reverberant tail delays the onset a little; the noise must not fill the pauses.
+    EXPECT_GE(matched(truePauses, foundPauses, 0.25), int(0.8 * truePauses.size()));
+    EXPECT_LE(foundPauses.size(), truePauses.size() * 2 + 3 + size_t(laughs));
 }

@@ -703,5 +703,72 @@ TEST(Corpus, ReplacesAnEarlierCorpusAndKeepsOtherFiles) {
     EXPECT_EQ(onFile.error().code, ErrorCode::InvalidArgument);
 }
 
+TEST(Corpus, RecordingsSpeakForAShareOfTheTrainConversations) {
+    CorpusRecordings none;
+    EXPECT_EQ(none.recordingFor(0), -1);
+    SynthConfig c = tinyConfig();
+    c.trainConversations = 4;
+    c.conversationSeconds = 10.0;
+    // Two "recordings": a synthetic voice's first 8 s, and 14 s of another (cut to 10 s).
+    const auto voice = [&](uint64_t seed, double seconds) {
+        SynthConfig longer = c;
+        longer.conversationSeconds = 20.0;
+        AudioBuffer a = generateConversation(longer, seed).speakerAudio;
+        a.samples.resize(size_t(seconds * a.sampleRate));
+        return a;
+    };
+    CorpusRecordings r;
+    r.names = {"short.wav", "long.wav"};
+    r.audio = {voice(41, 8.0), voice(42, 14.0)};
+    r.share = 0.5;
+    EXPECT_EQ(r.recordingFor(0), -1);
+    EXPECT_EQ(r.recordingFor(1), 0);
+    EXPECT_EQ(r.recordingFor(2), -1);
+    EXPECT_EQ(r.recordingFor(3), 1);
+
+    const std::string dir = tempDir("recordings");
+    ASSERT_TRUE(writeCorpus(c, 3, dir, nullProgress(), r).ok());
+    auto split = readL2LSplit(dir, "train");
+    ASSERT_TRUE(split.ok()) << split.error().describe();
+    std::map<std::string, std::map<std::string, int>> windows;  // conversation -> source -> n
+    for (int w = 0; w < split->count; ++w)
+        ++windows[split->files[size_t(w) * 64 * 3]][split->files[size_t(w) * 64 * 3 + 1]];
+    const int full = c.windowsPerConversation();
+    EXPECT_EQ(windows["train/conv_000"]["synthetic"], full);
+    EXPECT_EQ(windows["train/conv_001"]["short.wav"], (240 - 64) / 32 + 1);
+    EXPECT_EQ(windows["train/conv_002"]["synthetic"], full);
+    EXPECT_EQ(windows["train/conv_003"]["long.wav"], full);
+    // The spoken conversation's audio is the recording; its listener answers its pauses.
+    auto events = readJsonFile(dir + "/conversations/train/conv_001/events.json");
+    ASSERT_TRUE(events.ok());
+    EXPECT_EQ((*events)["recording"], "short.wav");
+    int pauses = 0;
+    for (const Json& e : (*events)["events"])
+        pauses += e["type"] == "pause_onset";
+    EXPECT_GT(pauses, 0);
+    auto all = readJsonFile(dir + "/events.json");
+    ASSERT_TRUE(all.ok());
+    ASSERT_EQ((*all)["recordings"].size(), 2u);
+    EXPECT_EQ((*all)["recordings"][1]["conversation"], "train/conv_003");
+    auto config = readJsonFile(dir + "/synth_config.json");
+    ASSERT_TRUE(config.ok());
+    EXPECT_EQ((*config)["recordings"]["names"][0], "short.wav");
+    // The test split stays synthetic, identical to a corpus made without recordings.
+    const std::string plain = tempDir("recordings_plain");
+    ASSERT_TRUE(writeCorpus(c, 3, plain).ok());
+    EXPECT_TRUE(bytesOf(dir + "/test/p0_list_faces_clean_deca.npy") ==
+                bytesOf(plain + "/test/p0_list_faces_clean_deca.npy"));
+
+    // A recording shorter than one window, and a share outside [0, 1], are refused by name.
+    CorpusRecordings tooShort = r;
+    tooShort.audio[0].samples.resize(16000);
+    auto shortStatus = writeCorpus(c, 3, tempDir("recordings_short"), nullProgress(), tooShort);
+    ASSERT_FALSE(shortStatus.ok());
+    EXPECT_NE(shortStatus.error().message.find("short.wav"), std::string::npos);
+    CorpusRecordings badShare = r;
+    badShare.share = 1.5;
+    EXPECT_FALSE(writeCorpus(c, 3, tempDir("recordings_share"), nullProgress(), badShare).ok());
+}
+
 }  // namespace
 }  // namespace ls

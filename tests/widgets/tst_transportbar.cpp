@@ -98,6 +98,26 @@ private Q_SLOTS:
         QCOMPARE(bar.topP(), 1.0);
     }
 
+    void guidanceIsASettingThatAModelWithoutANullSpeakerDisables() {
+        TransportBar bar;
+        QSignalSpy guidance(&bar, &TransportBar::guidanceChanged);
+        bar.setGuidance(2.5);
+        QCOMPARE(guidance.count(), 0);
+        QCOMPARE(bar.guidance(), 2.5);
+        auto* g = bar.findChild<QDoubleSpinBox*>("guidance");
+        QVERIFY(g);
+        QVERIFY(g->isEnabled());
+        g->stepUp();
+        QCOMPARE(guidance.count(), 1);
+        QCOMPARE(guidance.last().at(0).toDouble(), 2.75);
+        bar.setGuidanceAvailable(false);
+        QVERIFY(!bar.guidanceAvailable());
+        QVERIFY(!g->isEnabled());
+        QVERIFY(g->toolTip().contains("null speaker"));
+        bar.setGuidanceAvailable(true);
+        QVERIFY(g->toolTip().contains("answers"));
+    }
+
     void showsTimeAndSeed() {
         TransportBar bar;
         bar.setFps(30);

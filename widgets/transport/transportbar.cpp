@@ -156,8 +156,13 @@ TransportBar::TransportBar(QWidget* parent) : QWidget(parent) {
         spin(tr("top-p"), 0.05, 1.0, 0.05, 0.9,
              tr("Nucleus size for resampling (smallest set of codes with this much probability)"));
     m_topP->setObjectName(QStringLiteral("topP"));
+    m_guidance = spin(tr("guide"), 0.0, 10.0, 0.25, 1.0, QString());
+    m_guidance->setObjectName(QStringLiteral("guidance"));
+    setGuidanceAvailable(true);
     connect(m_temperature, &QDoubleSpinBox::valueChanged, this,
             [this](double v) { Q_EMIT temperatureChanged(v); });
+    connect(m_guidance, &QDoubleSpinBox::valueChanged, this,
+            [this](double v) { Q_EMIT guidanceChanged(v); });
     connect(m_topP, &QDoubleSpinBox::valueChanged, this,
             [this](double v) { Q_EMIT topPChanged(v); });
     m_seedLabel = new QLabel(this);
@@ -243,6 +248,28 @@ void TransportBar::setTopP(double topP) {
 
 double TransportBar::topP() const {
     return m_topP->value();
+}
+
+void TransportBar::setGuidance(double guidance) {
+    const QSignalBlocker block(m_guidance);
+    m_guidance->setValue(guidance);
+}
+
+double TransportBar::guidance() const {
+    return m_guidance->value();
+}
+
+void TransportBar::setGuidanceAvailable(bool available) {
+    m_guidance->setEnabled(available);
+    m_guidance->setToolTip(
+        available ? tr("Guidance over the speaker for resampling: how strongly the listener "
+                       "answers the speaker (1: plain sampling; above 1: answers more clearly)")
+                  : tr("Guidance needs a model trained with a null speaker "
+                       "(predictor.speaker_dropout); this model samples plainly"));
+}
+
+bool TransportBar::guidanceAvailable() const {
+    return m_guidance->isEnabled();
 }
 
 void TransportBar::setSeed(uint64_t seed) {

@@ -11,8 +11,8 @@ class QToolButton;
 namespace ls::widgets {
 
 // The transport row (STUDIO.md): |<  <<  <  play  >  >>  >|, the time "mm:ss.cc / mm:ss.cc"
-// and frame number, a loop toggle, the sampling settings (temperature, top-p) and the project
-// seed. It holds display state only; every user action is an intent signal, and the setters
+// and frame number, a loop toggle, the sampling settings (temperature, top-p, guidance) and the
+// project seed. It holds display state only; every user action is an intent signal, and the setters
 // (called by the app to reflect its state) never emit them.
 class TransportBar final : public QWidget {
     Q_OBJECT
@@ -32,6 +32,12 @@ public:
     double temperature() const;
     void setTopP(double topP);  // 0.05..1.00
     double topP() const;
+    void setGuidance(double guidance);  // 0.00..10.00
+    double guidance() const;
+    // Whether the model can use guidance (it was trained with a null speaker); when it cannot,
+    // the box is disabled and its tooltip says why.
+    void setGuidanceAvailable(bool available);
+    bool guidanceAvailable() const;
     void setSeed(uint64_t seed);
     uint64_t seed() const { return m_seed; }
 
@@ -49,6 +55,7 @@ Q_SIGNALS:
     void loopToggled(bool enabled);
     void temperatureChanged(double temperature);
     void topPChanged(double topP);
+    void guidanceChanged(double guidance);
 
 protected:
     // Redraws the glyphs in the new text colour (the style may be applied after construction).
@@ -65,6 +72,7 @@ private:
     QLabel* m_frame = nullptr;
     QDoubleSpinBox* m_temperature = nullptr;
     QDoubleSpinBox* m_topP = nullptr;
+    QDoubleSpinBox* m_guidance = nullptr;
     QLabel* m_seedLabel = nullptr;
     bool m_playing = false;
     int m_frameCount = 0;

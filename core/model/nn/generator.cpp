@@ -11,6 +11,7 @@
 
 #include "core/base/rng.h"
 #include "core/model/nn/modelstate.h"
+#include "core/model/tokenpick.h"
 
 namespace ls {
 
@@ -53,9 +54,8 @@ struct Generator::Impl {
     MotionSequence motion;
     bool motionDirty = true;
 
-    double uniformFor(const TokenEntry& e) const {
-        return Rng(mixSeed(projectSeed, e.seed)).uniform();
-    }
+    // The seed of window `e`'s draw (pickToken's per-code noise).
+    uint64_t drawSeed(const TokenEntry& e) const { return mixSeed(projectSeed, e.seed); }
 
     // Logits for window k from the current tokens ([K] codes, or NoVQ window motion); with
     // `withNull` (token models only) [2, K]: the clip's speaker, then the null speaker the
@@ -129,34 +129,6 @@ struct Generator::Impl {
         return std::vector<float>(p.data_ptr<float>(), p.data_ptr<float>() + p.numel());
     }
 
-    // Nucleus + inverse CDF in code-id order, so that a slightly moved distribution keeps the code.
-    static int pick(const std::vector<float>& p, double topP, double u) {
-        std::vector<int> order(p.size());
-        for (size_t i = 0; i < p.size(); ++i)
-            order[i] = int(i);
-        std::stable_sort(order.begin(), order.end(),
-                         [&](int a, int b) { return p[size_t(a)] > p[size_t(b)]; });
-        std::vector<char> inNucleus(p.size(), 0);
-        double mass = 0;
-        for (int c : order) {
-            inNucleus[size_t(c)] = 1;
-            mass += p[size_t(c)];
-            if (mass >= topP)
-                break;
-        }
-        double cumulative = 0;
-        int last = order.front();
-        for (size_t c = 0; c < p.size(); ++c) {
-            if (!inNucleus[c])
-                continue;
-            cumulative += p[c] / mass;
-            last = int(c);
-            if (u < cumulative)
-                return int(c);
-        }
-        return last;
-    }
-
     void markDirty(int k) {
         motionDirty = true;
         for (size_t s = 0; s < spanStarts.size(); ++s)
@@ -192,7 +164,7 @@ struct Generator::Impl {
             const int old = e.code;
             if (!e.pinned || e.code < 0 ||
                 e.code >= codes)  // a pin without a valid code is sampled
-                e.code = pick(p, params[size_t(k)].topP, uniformFor(e));
+                e.code = pickToken(p.data(), codes, params[size_t(k)].topP, drawSeed(e));
             e.probability = p[size_t(e.code)];
             if (e.code != old) {
                 changed.push_back(k);
@@ -574,7 +546,8 @@ std::vector<Take> Generator::takes(int k, int n, uint64_t salt) const {
         t.seed = mixSeed(m_impl->entries[size_t(k)].seed, mixSeed(salt, uint64_t(i) + 1));
         TokenEntry probe;
         probe.seed = t.seed;
-        t.code = Impl::pick(p, m_impl->params[size_t(k)].topP, m_impl->uniformFor(probe));
+        t.code = pickToken(p.data(), m_impl->codes, m_impl->params[size_t(k)].topP,
+                           m_impl->drawSeed(probe));
         t.probability = p[size_t(t.code)];
         out.push_back(t);
     }

@@ -203,8 +203,9 @@ Batch makeBatch(const Data& data, const torch::Tensor& tokens, const PredictorCo
             target.push_back(tokens[seq[i]][k[i]]);
         }
     }
-    Batch b{
-        torch::stack(audio), torch::stack(motion), torch::stack(past), {}, torch::stack(target)};
+    Batch b{torch::stack(audio),  torch::stack(motion),
+            torch::stack(past),   {},
+            torch::stack(target), {}};
     // The reference's masking: 0 = no past, 1..P-1 = only the last m windows, >= P = all.
     torch::Tensor visible = torch::zeros({int64_t(seq.size()), p}, torch::kBool);
     for (int64_t j = 0; j < p; ++j)
