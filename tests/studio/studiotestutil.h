@@ -24,12 +24,14 @@ inline ClipSources writeTestClip(const QString& dir, double seconds,
     }
     ClipSources s;
     s.audio = (dir + "/" + wavName).toStdString();
-    writeWav(s.audio, audio);
+    if (auto written = writeWav(s.audio, audio); !written.ok())
+        qFatal("writeTestClip: %s", written.error().describe().c_str());
     MotionSequence motion(int(std::lround(seconds * kDefaultFps)));
     for (int t = 0; t < motion.frames(); ++t)
         motion.data()(t, kRotationOffset) = float(0.1 * std::sin(t * 0.2));
     s.speakerMotion = (dir + "/speaker.json").toStdString();
-    writeFlameJson(s.speakerMotion, FlameSequence{motion, "{}"});
+    if (auto written = writeFlameJson(s.speakerMotion, FlameSequence{motion, "{}"}); !written.ok())
+        qFatal("writeTestClip: %s", written.error().describe().c_str());
     return s;
 }
 
