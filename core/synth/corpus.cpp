@@ -164,7 +164,7 @@ void appendWindows(const Conversation& conv, const Eigen::MatrixXf& mel, const s
                    const std::string& source, const SynthConfig& config, L2LSplit& split) {
     const int T = config.windowFrames;
     const int audioRows = T * kAudioPerMotionFrame;
-    const int windows = (conv.listener.frames() - T) / config.windowStride + 1;
+    const int windows = config.windowsIn(conv.listener.frames());
     for (int w = 0; w < windows; ++w) {
         const int start = w * config.windowStride;
         const float* listener = conv.listener.data().data() + size_t(start) * kMotionDims;

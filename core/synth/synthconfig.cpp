@@ -335,11 +335,14 @@ int SynthConfig::conversationSamples() const {
     return static_cast<int>(std::lround(conversationFrames() / fps * sampleRate));
 }
 
-int SynthConfig::windowsPerConversation() const {
-    const int frames = conversationFrames();
+int SynthConfig::windowsIn(int frames) const {
     if (frames < windowFrames || windowStride <= 0)
         return 0;
     return (frames - windowFrames) / windowStride + 1;
+}
+
+int SynthConfig::windowsPerConversation() const {
+    return windowsIn(conversationFrames());
 }
 
 Result<SynthConfig> loadSynthConfig(const std::string& path, uint64_t* seed) {

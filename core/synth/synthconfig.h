@@ -122,6 +122,8 @@ struct SynthConfig {
     int conversationSamples() const;  // samples spanning exactly conversationFrames()
     // Windows cut from one conversation: (frames - windowFrames) / windowStride + 1.
     int windowsPerConversation() const;
+    // Windows cut from `frames` frames (a recording's conversation may be shorter).
+    int windowsIn(int frames) const;
 };
 
 // Reads a config file: a bare config object, or a synth_config.json written by writeCorpus

@@ -54,8 +54,8 @@ struct Generator::Impl {
     MotionSequence motion;
     bool motionDirty = true;
 
-    // The seed of window `e`'s draw (pickToken's per-code noise).
-    uint64_t drawSeed(const TokenEntry& e) const { return mixSeed(projectSeed, e.seed); }
+    // The seed of a draw for a window with seed `windowSeed` (pickToken's per-code noise).
+    uint64_t drawSeed(uint64_t windowSeed) const { return mixSeed(projectSeed, windowSeed); }
 
     // Logits for window k from the current tokens ([K] codes, or NoVQ window motion); with
     // `withNull` (token models only) [2, K]: the clip's speaker, then the null speaker the
@@ -164,7 +164,7 @@ struct Generator::Impl {
             const int old = e.code;
             if (!e.pinned || e.code < 0 ||
                 e.code >= codes)  // a pin without a valid code is sampled
-                e.code = pickToken(p.data(), codes, params[size_t(k)].topP, drawSeed(e));
+                e.code = pickToken(p.data(), codes, params[size_t(k)].topP, drawSeed(e.seed));
             e.probability = p[size_t(e.code)];
             if (e.code != old) {
                 changed.push_back(k);
@@ -544,10 +544,8 @@ std::vector<Take> Generator::takes(int k, int n, uint64_t salt) const {
     for (int i = 0; i < n; ++i) {
         Take t;
         t.seed = mixSeed(m_impl->entries[size_t(k)].seed, mixSeed(salt, uint64_t(i) + 1));
-        TokenEntry probe;
-        probe.seed = t.seed;
         t.code = pickToken(p.data(), m_impl->codes, m_impl->params[size_t(k)].topP,
-                           m_impl->drawSeed(probe));
+                           m_impl->drawSeed(t.seed));
         t.probability = p[size_t(t.code)];
         out.push_back(t);
     }
