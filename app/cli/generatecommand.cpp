@@ -81,9 +81,18 @@ int runGenerate(const GenerateOptions& o) {
     auto audio = decodeAudio(o.audio, (*bundle)->config().audio.sampleRate, progress);
     if (!audio.ok())
         return fail(audio.error().message);
+    const int frames = int(std::lround(audio->durationSeconds() * kDefaultFps));
+    if (frames < 1)
+        return fail(o.audio + ": audio is shorter than one motion frame");
+    const SpeakerInput input = (*bundle)->config().predictor.speakerInput;
+    if (input != SpeakerInput::Audio && o.speakerMotion.empty())
+        return fail(o.model + ": model " + (*bundle)->id() + " (speaker input '" +
+                    speakerInputName(input) +
+                    "') needs the speaker's motion: give --speaker-motion, or use an audio-only "
+                    "model (models/studio-audio.lsm)");
     std::unique_ptr<MotionSequence> speaker;
     if (!o.speakerMotion.empty()) {
-        auto m = readMotionFile(o.speakerMotion);
+        auto m = readMotionTrack(o.speakerMotion, "speaker motion", frames);
         if (!m.ok())
             return fail(m.error().message);
         speaker = std::make_unique<MotionSequence>(std::move(*m));
@@ -94,9 +103,6 @@ int runGenerate(const GenerateOptions& o) {
         if (ec)
             return fail(parent.string() + ": cannot create folder (" + ec.message() + ")");
     }
-    const int frames = int(std::lround(audio->durationSeconds() * kDefaultFps));
-    if (frames < 1)
-        return fail(o.audio + ": audio is shorter than one motion frame");
     const Eigen::MatrixXf mel =
         MelSpectrogram((*bundle)->config().audio).computeForMotion(*audio, frames);
     for (int take = 1; take <= o.samples; ++take) {

@@ -134,9 +134,9 @@ Result<std::string> describeBundle(const std::string& path) {
            (c.sampling.guidance != 1.0 ? ", guidance " + fmt(c.sampling.guidance) : "") + "\n";
     out += "  provenance: " + b->provenance().dump() + "\n";
     const Json& training = b->trainingState();
-    if (training.value("stage", "done") != "done")
-        out += "  checkpoint: stage " + training.value("stage", "") + ", step " +
-               std::to_string(training.value("step", 0)) +
+    if (stringOr(training, "stage", "done") != "done")
+        out += "  checkpoint: stage " + stringOr(training, "stage", "") + ", step " +
+               std::to_string(integerOr(training, "step", 0)) +
                " (continue with listener-cli train --resume)\n";
     return out;
 }

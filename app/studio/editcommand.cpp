@@ -14,8 +14,7 @@ bool sameTrack(const TrackState& a, const TrackState& b) {
         if (x.code != y.code || x.probability != y.probability || x.pinned != y.pinned ||
             x.seed != y.seed || x.origin != y.origin)
             return false;
-        if (a.sampling[k].temperature != b.sampling[k].temperature ||
-            a.sampling[k].topP != b.sampling[k].topP)
+        if (!(a.sampling[k] == b.sampling[k]))
             return false;
     }
     return true;

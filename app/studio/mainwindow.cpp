@@ -153,7 +153,9 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
                          .arg(QApplication::applicationPid())
                          .arg(QString::fromLatin1(kProjectExtension));
     m_autosaveTimer = new QTimer(this);
-    m_autosaveTimer->setInterval(30000);
+    // LS_AUTOSAVE_MS shortens the interval (the crash-recovery test kills a studio mid-edit).
+    const int autosaveMs = qEnvironmentVariableIntValue("LS_AUTOSAVE_MS");
+    m_autosaveTimer->setInterval(autosaveMs > 0 ? autosaveMs : 30000);
     connect(m_autosaveTimer, &QTimer::timeout, this, &MainWindow::autosave);
     m_autosaveTimer->start();
 
@@ -400,6 +402,7 @@ void MainWindow::buildMenus() {
 
 void MainWindow::connectWidgets() {
     connect(m_doc, &StudioDocument::sessionReplaced, this, &MainWindow::onSessionReplaced);
+    connect(m_doc, &StudioDocument::faceChanged, this, &MainWindow::onFaceChanged);
     connect(m_doc, &StudioDocument::tokensChanged, this, &MainWindow::onTokensChanged);
     connect(m_doc, &StudioDocument::modifiedChanged, this, [this]() { updateTitle(); });
     connect(m_doc, &StudioDocument::busyChanged, this, [this](bool busy) {
@@ -633,11 +636,13 @@ bool MainWindow::openClip(const QString& path, bool quiet) {
         if (!confirmDiscard())
             return false;
         m_doc->openProject(path, [this, path, quiet](const Status& s) {
-            if (!s.ok())
+            if (!s.ok()) {
                 showError(tr("Cannot open project"), QString::fromStdString(s.error().message),
                           quiet);
-            else
+            } else {
                 addRecent(path);
+                reportFaceProblem(quiet);
+            }
         });
         return true;
     }
@@ -814,6 +819,8 @@ void MainWindow::setModelPath(const QString& path) {
 }
 
 void MainWindow::onSessionReplaced() {
+    // A project brings its own face.
+    showFace(m_doc->face());
     Session* s = m_doc->session();
     const Clip& clip = s->clip();
     m_playback->setClip(clip.audio.samples, clip.audio.sampleRate, s->frameCount(), kDefaultFps);
@@ -865,6 +872,22 @@ void MainWindow::onSessionReplaced() {
     m_timeline->waveform()->setCueMarkers(cueMarkers(m_cues, kDefaultFps));
     m_plots->setGroundTruth(m_truthLip, m_truthNod);
     stopCodePreview();
+    rebuildAtlas();
+    // refreshMotion re-poses only frames that differ from m_lastMotion: none here.
+    m_listenerLip = v.listenerLip;
+    m_lastMotion = s->motion().data();
+    refreshTokenRow({}, true);
+    refreshMotion();
+    onFrame(0);
+    m_mesh->frameHead();
+    updateActions();
+    updateTitle();
+    statusBar()->showMessage(tr("Opened %1").arg(clipDescription()), 5000);
+}
+
+void MainWindow::rebuildAtlas() {
+    const Session* s = m_doc->session();
+    const Clip& clip = s->clip();
     // The atlas follows the model and face (built once, off the GUI thread); a new clip only
     // re-encodes its ground truth for the dock's encoded usage.
     m_atlasModel = QString::fromStdString(s->modelPath());
@@ -877,16 +900,25 @@ void MainWindow::onSessionReplaced() {
         clip.groundTruth ? std::make_shared<const MotionSequence>(*clip.groundTruth) : nullptr,
         m_atlas);
     updateCodebookUsage();
-    // refreshMotion re-poses only frames that differ from m_lastMotion: none here.
-    m_listenerLip = v.listenerLip;
-    m_lastMotion = s->motion().data();
-    refreshTokenRow({}, true);
+}
+
+void MainWindow::refreshForFace() {
+    const Session* s = m_doc->session();
+    const Clip& clip = s->clip();
+    // Lip curvature is measured on the face's landmarks; the nod series does not depend on it.
+    auto lipOf = [this](const MotionSequence& m) {
+        auto lip = lipCurvatureSeries(*m_face, m);
+        return lip.ok() ? *lip : std::vector<double>(size_t(m.frames()), 0.0);
+    };
+    m_speakerLip = clip.speakerMotion ? lipOf(*clip.speakerMotion) : std::vector<double>{};
+    m_truthLip = clip.groundTruth ? lipOf(*clip.groundTruth) : std::vector<double>{};
+    m_plots->setGroundTruth(m_truthLip, m_truthNod);
+    stopCodePreview();
+    rebuildAtlas();
+    m_listenerLip.clear();
     refreshMotion();
-    onFrame(0);
+    onFrame(m_playback->frame());
     m_mesh->frameHead();
-    updateActions();
-    updateTitle();
-    statusBar()->showMessage(tr("Opened %1").arg(clipDescription()), 5000);
 }
 
 void MainWindow::onTokensChanged(const std::vector<int>& windows) {
@@ -1415,19 +1447,62 @@ void MainWindow::chooseFace() {
     const QString path = QFileDialog::getOpenFileName(
         this, tr("Choose face"), QString(),
         tr("FLAME model converted by scripts/flame_to_npz.py (*.npz);;All files (*)"));
-    if (path.isEmpty())
-        return;
-    auto flame = FlameModel::load(path.toStdString());
-    if (!flame.ok()) {
-        showError(tr("Cannot use face"), QString::fromStdString(flame.error().message));
-        return;
+    if (!path.isEmpty())
+        useFace(path);
+}
+
+bool MainWindow::useFace(const QString& path, bool quiet) {
+    showFace(path);
+    if (!m_faceProblem.isEmpty()) {
+        showError(tr("Cannot use face"), m_faceProblem, quiet);
+        return false;
     }
-    m_face = std::move(*flame);
+    // The document records it; its faceChanged finds this face already shown.
+    m_doc->setFace(m_faceName);
+    return true;
+}
+
+void MainWindow::showFace(const QString& face) {
+    m_faceProblem.clear();
+    if (face == m_faceName)
+        return;
+    std::shared_ptr<FaceModel> model;
+    if (face == QLatin1String("proxy")) {
+        model = std::make_shared<ProxyHead>();
+    } else {
+        auto flame = FlameModel::load(face.toStdString());
+        if (flame.ok()) {
+            model = std::move(*flame);
+        } else {
+            m_faceProblem = QString::fromStdString(flame.error().message);
+            if (m_faceName == QLatin1String("proxy"))
+                return;
+            model = std::make_shared<ProxyHead>();
+        }
+    }
+    m_face = std::move(model);
+    m_faceName = m_faceProblem.isEmpty() ? face : QStringLiteral("proxy");
     m_doc->setViewFace(m_face);
-    m_faceName = path;
     m_mesh->setMesh(m_face->triangles(), m_face->vertexColors(), m_face->neutral());
-    if (m_doc->hasSession())
-        onSessionReplaced();
+}
+
+void MainWindow::onFaceChanged(const QString& face) {
+    const QString shown = m_faceName;
+    showFace(face);
+    if (!m_faceProblem.isEmpty())
+        showError(tr("Cannot use face"), m_faceProblem, true);
+    if (m_faceName != shown && m_doc->hasSession())
+        refreshForFace();
+}
+
+void MainWindow::reportFaceProblem(bool quiet) {
+    if (m_faceProblem.isEmpty())
+        return;
+    showError(tr("Face not found"),
+              tr("%1\nThe performance is shown on the proxy head; the project still names its "
+                 "face, so saving keeps it. Choose File > Choose Face to replace it.")
+                  .arg(m_faceProblem),
+              quiet);
 }
 
 void MainWindow::addRecent(const QString& path) {
@@ -1459,6 +1534,20 @@ void MainWindow::autosave() {
             tr("Autosave failed: %1").arg(QString::fromStdString(s.error().message)), 8000);
 }
 
+void MainWindow::recoverUnsavedWork(const QString& path, bool quiet) {
+    m_doc->openProject(
+        path,
+        [this, path, quiet](const Status& s) {
+            if (s.ok()) {
+                QFile::remove(path);
+                reportFaceProblem(quiet);
+            } else {
+                showError(tr("Cannot recover"), QString::fromStdString(s.error().message), quiet);
+            }
+        },
+        true);
+}
+
 void MainWindow::checkRecovery() {
     const auto files = recoveryFiles();
     for (const std::string& f : files) {
@@ -1474,15 +1563,7 @@ void MainWindow::checkRecovery() {
                 .arg(QFileInfo(path).lastModified().toString()),
             QMessageBox::Yes | QMessageBox::Discard | QMessageBox::Ignore, QMessageBox::Yes);
         if (answer == QMessageBox::Yes) {
-            m_doc->openProject(
-                path,
-                [this, path](const Status& s) {
-                    if (s.ok())
-                        QFile::remove(path);
-                    else
-                        showError(tr("Cannot recover"), QString::fromStdString(s.error().message));
-                },
-                true);
+            recoverUnsavedWork(path);
             return;
         }
         if (answer == QMessageBox::Discard)

@@ -82,7 +82,16 @@ public:
     QString lastError() const { return m_lastError; }
     QString clipDescription() const;
     QString modelPath() const { return m_modelPath; }
+    // Shows the performance on a FLAME face (.npz) or "proxy", and records it in the document
+    // (an undoable edit with a session open; saved with the project). False, with a dialog
+    // unless `quiet`, when the file cannot be loaded: the face shown stays.
+    bool useFace(const QString& path, bool quiet = false);
+    // The face shown: "proxy" or the FLAME file's path.
+    QString faceName() const { return m_faceName; }
     void setModelPath(const QString& path);
+    // Opens an autosave left by a studio that did not close cleanly (what "Recover" does): the
+    // performance comes back marked unsaved, and the autosave is removed once it opened.
+    void recoverUnsavedWork(const QString& autosavePath, bool quiet = false);
     // Blocks until background work finished (tests).
     void waitUntilIdle();
     // The window as on screen. QWidget::grab leaves out the 3D view (a native child window):
@@ -140,6 +149,15 @@ private:
     void openProjectDialog();
     void chooseModel();
     void chooseFace();
+    // Makes `face` the one shown (no-op when it is); on a load failure shows the proxy head and
+    // keeps the problem in m_faceProblem for reportFaceProblem.
+    void showFace(const QString& face);
+    void onFaceChanged(const QString& face);
+    // Re-measures what depends on the face (lip curves, the codebook atlas) and redraws.
+    void refreshForFace();
+    void rebuildAtlas();
+    // After a project opened: says (dialog unless quiet) when its face could not be loaded.
+    void reportFaceProblem(bool quiet);
     void addRecent(const QString& path);
     void rebuildRecentMenu();
     void autosave();
@@ -186,6 +204,7 @@ private:
 
     std::shared_ptr<FaceModel> m_face;  // shared with worker jobs (video export)
     QString m_faceName = QStringLiteral("proxy");
+    QString m_faceProblem;
     QString m_modelPath;
     QString m_audioModelPath;
     std::optional<VideoReader> m_videoReader;

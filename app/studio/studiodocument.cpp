@@ -14,6 +14,27 @@
 
 namespace ls::studio {
 
+namespace {
+
+// Choosing another face: undo and redo swap the document's face path.
+class FaceCommand final : public QUndoCommand {
+public:
+    FaceCommand(StudioDocument& document, QString before, QString after)
+        : m_document(document), m_before(std::move(before)), m_after(std::move(after)) {
+        setText(
+            QObject::tr("Choose face %1")
+                .arg(m_after == QLatin1String("proxy") ? m_after : QFileInfo(m_after).fileName()));
+    }
+    void redo() override { m_document.applyFace(m_after); }
+    void undo() override { m_document.applyFace(m_before); }
+
+private:
+    StudioDocument& m_document;
+    QString m_before, m_after;
+};
+
+}  // namespace
+
 void lowerCurrentThreadPriority() {
     // Linux: a nice value per thread. Worker threads (and the torch/OpenMP threads they start,
     // which inherit it) yield the CPU to the GUI thread on this 2-core machine, so playback and
@@ -149,9 +170,9 @@ void StudioDocument::openProject(const QString& path, std::function<void(const S
             if (status.ok()) {
                 m_session = std::move(*result);
                 m_views = *views;
-                m_face = QString::fromStdString(*face);
                 m_projectPath = asRecovery ? QString() : path;
                 m_undo.clear();
+                m_face = QString::fromStdString(*face);
                 // A recovered session has unsaved work: keep it marked modified.
                 if (asRecovery)
                     m_undo.resetClean();
@@ -244,6 +265,21 @@ Status StudioDocument::exportNpy(const QString& path) {
     if (!m_session)
         return makeError(ErrorCode::InvalidArgument, "nothing to export: open a clip first");
     return ls::exportL2LNpy(*m_session, path.toStdString());
+}
+
+void StudioDocument::setFace(const QString& face) {
+    const QString chosen = face.isEmpty() ? QStringLiteral("proxy") : face;
+    if (chosen == m_face)
+        return;
+    if (m_session && !m_worker)
+        m_undo.push(new FaceCommand(*this, m_face, chosen));
+    else
+        applyFace(chosen);
+}
+
+void StudioDocument::applyFace(const QString& face) {
+    m_face = face;
+    Q_EMIT faceChanged(m_face);
 }
 
 void StudioDocument::notifyTokensChanged(const std::vector<int>& windows) {

@@ -40,7 +40,12 @@ public:
     QUndoStack* undoStack() { return &m_undo; }
     bool isBusy() const { return m_worker != nullptr; }
     QString projectPath() const { return m_projectPath; }
+    // The face the performance is shown and exported on: "proxy" or a FLAME .npz path. It is
+    // saved in the project (relative to it when possible) and restored by openProject.
     QString face() const { return m_face; }
+    // Chooses the face: with a session an undoable edit (the project is then modified), without
+    // one it is kept for the next clip. Emits faceChanged.
+    void setFace(const QString& face);
     bool isModified() const { return hasSession() && !m_undo.isClean(); }
     // The face the worker measures lip curvature with when it opens a session (views()).
     void setViewFace(std::shared_ptr<const FaceModel> face) { m_viewFace = std::move(face); }
@@ -78,6 +83,7 @@ public:
 
     // Called by the undo commands.
     void notifyTokensChanged(const std::vector<int>& windows);
+    void applyFace(const QString& face);
 
 Q_SIGNALS:
     void sessionReplaced();
@@ -87,6 +93,9 @@ Q_SIGNALS:
     void busyChanged(bool busy);
     void progressChanged(int percent, const QString& stage);
     void modifiedChanged(bool modified);
+    // setFace, or its undo/redo, changed the face: the view loads it. (A project that opens
+    // with its own face only emits sessionReplaced: the view compares face() then.)
+    void faceChanged(const QString& face);
 
 private:
     void runWorker(const QString& label, std::function<Status(Progress&)> work,

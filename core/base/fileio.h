@@ -11,9 +11,19 @@ namespace ls {
 // Reads a whole file; Io error naming the path when it cannot be opened or read.
 Result<std::vector<uint8_t>> readFileBytes(const std::string& path);
 Result<std::string> readFileText(const std::string& path);
-// Writes to "<path>.tmp-<pid>" and renames over `path`, so a crash never leaves a half file.
+// Writes to "<path>.tmp-<pid>", flushes it to disk and renames it over `path` (then flushes the
+// folder), so a crash or a kill never leaves a half file: `path` is the old file or the new
+// one. Temporary files that a killed writer left beside `path` are removed after a successful
+// write (tests/session/tst_crashsafe kills writers to prove both).
 Status writeFileAtomic(const std::string& path, const void* data, size_t size);
 Status writeFileAtomic(const std::string& path, const std::string& text);
+// The pieces of writeFileAtomic, for writers that produce the temporary file themselves (npz):
+// the temporary name for `path` in this process; flushing a written file (and its folder) to
+// disk; removing "<path>.tmp-<pid>*" files whose process is gone.
+std::string atomicTempPath(const std::string& path);
+Status syncFile(const std::string& path);
+Status commitAtomic(const std::string& tmp, const std::string& path);
+void removeStaleTemps(const std::string& path);
 // Creates the directory and its parents; Io error when that fails.
 Status makeDirectories(const std::string& path);
 

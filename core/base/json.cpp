@@ -18,7 +18,31 @@ Result<Json> parseJson(const std::string& text, const std::string& name) {
     } catch (const Json::parse_error& e) {
         return makeError(ErrorCode::Format,
                          name + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
+    } catch (const Json::out_of_range&) {
+        // A number literal beyond the range of a double (1e999).
+        return makeError(ErrorCode::Format, name + ": not valid JSON (a number out of range)");
     }
+}
+
+std::string stringOr(const Json& object, const char* key, const std::string& fallback) {
+    if (!object.is_object())
+        return fallback;
+    auto it = object.find(key);
+    return it != object.end() && it->is_string() ? it->get<std::string>() : fallback;
+}
+
+int64_t integerOr(const Json& object, const char* key, int64_t fallback) {
+    if (!object.is_object())
+        return fallback;
+    auto it = object.find(key);
+    return it != object.end() && it->is_number_integer() ? it->get<int64_t>() : fallback;
+}
+
+double numberOr(const Json& object, const char* key, double fallback) {
+    if (!object.is_object())
+        return fallback;
+    auto it = object.find(key);
+    return it != object.end() && it->is_number() ? it->get<double>() : fallback;
 }
 
 Result<Json> readJsonFile(const std::string& path) {

@@ -28,6 +28,13 @@ Result<std::string> requireString(const Json& object, const std::string& key,
 Result<std::vector<float>> requireMatrix(const Json& object, const std::string& key, size_t cols,
                                          const std::string& where, size_t* rows);
 
+// Lenient reads of optional members: the member `key` of `object` when `object` is an object
+// holding `key` with a value of the fallback's type, else `fallback`. They never throw, whatever
+// a (possibly hostile) file holds; nlohmann's value() throws on a wrong type.
+std::string stringOr(const Json& object, const char* key, const std::string& fallback);
+int64_t integerOr(const Json& object, const char* key, int64_t fallback);
+double numberOr(const Json& object, const char* key, double fallback);
+
 // "number", "string", "array", ...
 std::string jsonTypeName(const Json& value);
 

@@ -1,11 +1,11 @@
 #include "core/base/npz.h"
 
-#include <unistd.h>
-
 #include <cstdio>
 #include <memory>
 
 #include <zip.h>
+
+#include "core/base/fileio.h"
 
 namespace ls {
 
@@ -114,7 +114,7 @@ Result<NpzArchive> parseNpz(const uint8_t* data, size_t size, const std::string&
 }
 
 Status writeNpz(const std::string& path, const NpzArchive& arrays) {
-    const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
+    const std::string tmp = atomicTempPath(path);
     int code = 0;
     zip_t* archive = zip_open(tmp.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &code);
     if (!archive)
@@ -146,11 +146,7 @@ Status writeNpz(const std::string& path, const NpzArchive& arrays) {
         std::remove(tmp.c_str());
         return makeError(ErrorCode::Io, path + ": cannot write archive (" + why + ")");
     }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        return makeError(ErrorCode::Io, path + ": cannot replace file");
-    }
-    return {};
+    return commitAtomic(tmp, path);
 }
 
 }  // namespace ls

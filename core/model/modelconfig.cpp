@@ -42,6 +42,15 @@ Status positive(int v, const std::string& what) {
                      what + ": expected a positive integer, found " + std::to_string(v));
 }
 
+// A size: positive and at most `max` (a config, or a bundle's stored config, must not ask for
+// absurd allocations).
+Status sized(int v, int max, const std::string& what) {
+    if (v > 0 && v <= max)
+        return {};
+    return makeError(ErrorCode::Value, what + ": expected an integer in [1, " +
+                                           std::to_string(max) + "], found " + std::to_string(v));
+}
+
 Status divisible(int a, int b, const std::string& what) {
     if (b > 0 && a % b == 0)
         return {};
@@ -273,27 +282,45 @@ Status ModelConfig::checkGuidance(double g, const std::string& where) const {
                          name + "' has none); use 1");
 }
 
+int64_t ModelConfig::approximateParameters() const {
+    // Attention (4 h^2) and feed-forward (2 h f) weights per transformer layer; the speaker
+    // encoder's cross-attention layers count twice.
+    auto layer = [](int64_t h, int64_t f) { return 4 * h * h + 2 * h * f; };
+    const int64_t vqParams =
+        2 * int64_t(vq.layers) * layer(vq.hidden, vq.ffn) + int64_t(vq.codebookSize) * vq.codeDim;
+    const int64_t speaker =
+        2 * int64_t(predictor.speakerLayers) * layer(predictor.speakerHidden, predictor.speakerFfn);
+    const int64_t fusion =
+        int64_t(predictor.fusionLayers) * layer(predictor.fusionHidden, predictor.fusionFfn);
+    return vqParams + speaker + fusion;
+}
+
 Status ModelConfig::validate(const std::string& where) const {
-    LS_TRY(positive(vq.hidden, where + ".vq.hidden"));
-    LS_TRY(positive(vq.layers, where + ".vq.layers"));
-    LS_TRY(positive(vq.heads, where + ".vq.heads"));
+    LS_TRY(sized(vq.hidden, 4096, where + ".vq.hidden"));
+    LS_TRY(sized(vq.layers, 64, where + ".vq.layers"));
+    LS_TRY(sized(vq.heads, 64, where + ".vq.heads"));
     LS_TRY(divisible(vq.hidden, vq.heads, where + ".vq.hidden/heads"));
-    LS_TRY(positive(vq.ffn, where + ".vq.ffn"));
-    LS_TRY(positive(vq.codebookSize, where + ".vq.codebook_size"));
-    LS_TRY(positive(vq.codeDim, where + ".vq.code_dim"));
-    LS_TRY(positive(vq.spanFrames, where + ".vq.span_frames"));
+    LS_TRY(sized(vq.ffn, 16384, where + ".vq.ffn"));
+    LS_TRY(sized(vq.codebookSize, 65536, where + ".vq.codebook_size"));
+    LS_TRY(sized(vq.codeDim, 4096, where + ".vq.code_dim"));
+    LS_TRY(sized(vq.spanFrames, 4096, where + ".vq.span_frames"));
     LS_TRY(divisible(vq.spanFrames, kWindowFrames, where + ".vq.span_frames"));
-    LS_TRY(positive(predictor.pastTokens, where + ".predictor.past_tokens"));
-    LS_TRY(positive(predictor.speakerHidden, where + ".predictor.speaker_hidden"));
-    LS_TRY(positive(predictor.speakerLayers, where + ".predictor.speaker_layers"));
+    LS_TRY(sized(predictor.pastTokens, 256, where + ".predictor.past_tokens"));
+    LS_TRY(sized(predictor.speakerHidden, 4096, where + ".predictor.speaker_hidden"));
+    LS_TRY(sized(predictor.speakerLayers, 64, where + ".predictor.speaker_layers"));
     LS_TRY(divisible(predictor.speakerHidden, predictor.speakerHeads,
                      where + ".predictor.speaker_hidden/heads"));
-    LS_TRY(positive(predictor.speakerFfn, where + ".predictor.speaker_ffn"));
-    LS_TRY(positive(predictor.fusionHidden, where + ".predictor.fusion_hidden"));
-    LS_TRY(positive(predictor.fusionLayers, where + ".predictor.fusion_layers"));
+    LS_TRY(sized(predictor.speakerFfn, 16384, where + ".predictor.speaker_ffn"));
+    LS_TRY(sized(predictor.fusionHidden, 4096, where + ".predictor.fusion_hidden"));
+    LS_TRY(sized(predictor.fusionLayers, 64, where + ".predictor.fusion_layers"));
     LS_TRY(divisible(predictor.fusionHidden, predictor.fusionHeads,
                      where + ".predictor.fusion_hidden/heads"));
-    LS_TRY(positive(predictor.fusionFfn, where + ".predictor.fusion_ffn"));
+    if (const int64_t n = approximateParameters(); n > kMaxParameters)
+        return makeError(ErrorCode::Value,
+                         where + ": the sizes describe a model of about " +
+                             std::to_string(n / 1000000) + " M parameters (at most " +
+                             std::to_string(kMaxParameters / 1000000) + " M are allowed)");
+    LS_TRY(sized(predictor.fusionFfn, 16384, where + ".predictor.fusion_ffn"));
     if (!(predictor.dropout >= 0 && predictor.dropout < 1))
         return makeError(ErrorCode::Value,
                          where + ".predictor.dropout: expected a value in [0, 1)");
@@ -310,10 +337,10 @@ Status ModelConfig::validate(const std::string& where) const {
     if (!(vq.rotationWeight > 0) || !std::isfinite(vq.rotationWeight))
         return makeError(ErrorCode::Value,
                          where + ".vq.rotation_weight: expected a finite value > 0");
-    LS_TRY(positive(train.batchSize, where + ".train.batch_size"));
+    LS_TRY(sized(train.batchSize, 4096, where + ".train.batch_size"));
     LS_TRY(positive(train.validateEvery, where + ".train.validate_every"));
     LS_TRY(positive(train.checkpointEvery, where + ".train.checkpoint_every"));
-    LS_TRY(positive(train.threads, where + ".train.threads"));
+    LS_TRY(sized(train.threads, 256, where + ".train.threads"));
     if (train.vqSteps < 0 || train.predictorSteps < 0)
         return makeError(ErrorCode::Value, where + ".train: step counts must be >= 0");
     if (!(train.vqPeakLr > 0) || !(train.predictorPeakLr > 0))

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "core/audio/melspectrogram.h"
@@ -132,7 +133,12 @@ struct ModelConfig {
     // Missing keys keep the defaults of the named base config ("base": "studio"|"reference");
     // unknown keys and bad values are errors naming the key.
     static Result<ModelConfig> fromJson(const Json& json, const std::string& where);
+    // Ranges, divisibility and a size limit (kMaxParameters) so that no config, nor a bundle's
+    // stored one, asks for an absurd model.
     Status validate(const std::string& where) const;
+    // The transformer weights the sizes describe (an estimate within a few percent).
+    int64_t approximateParameters() const;
+    static constexpr int64_t kMaxParameters = 200'000'000;
     // The architecture part only (what must match between a bundle and its config).
     Json architectureJson() const;
 };

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 
@@ -167,6 +168,23 @@ Result<MotionSequence> readMotionFile(const std::string& path, double fps) {
         for (int c = 0; c < kMotionDims; ++c)
             motion.data()(Eigen::Index(r), c) = values[r * shape[1] + size_t(c)];
     LS_TRY(motion.checkFinite(path));
+    return motion;
+}
+
+Result<MotionSequence> readMotionTrack(const std::string& path, const std::string& what,
+                                       int frames) {
+    LS_ASSIGN_OR_RETURN(MotionSequence read, readMotionFile(path));
+    LS_TRY(read.checkFinite(path));
+    MotionSequence motion = read.resampled(kDefaultFps);
+    const double audioSeconds = frames / kDefaultFps;
+    if (std::abs(motion.durationSeconds() - audioSeconds) > 1.0) {
+        char text[160];
+        std::snprintf(text, sizeof text,
+                      " track is %.2f s (%d frames at %g fps) but the audio is %.2f s; they must "
+                      "agree within one second",
+                      read.durationSeconds(), read.frames(), read.fps(), audioSeconds);
+        return makeError(ErrorCode::Mismatch, path + ": the " + what + text);
+    }
     return motion;
 }
 

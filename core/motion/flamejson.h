@@ -31,4 +31,12 @@ Result<FlameSequence> readFlameJson(const std::string& path);
 // file, chosen by extension.
 Result<MotionSequence> readMotionFile(const std::string& path, double fps = kDefaultFps);
 
+// A motion track that goes with `frames` frames of audio at kDefaultFps (a speaker motion, a
+// ground-truth listener): read with readMotionFile, checked finite, resampled to kDefaultFps
+// (tracks of a 25 or 60 fps video come at its rate), and refused (Mismatch naming the file)
+// unless its duration agrees with the audio's within one second. `what` names the track in
+// messages ("speaker motion").
+Result<MotionSequence> readMotionTrack(const std::string& path, const std::string& what,
+                                       int frames);
+
 }  // namespace ls

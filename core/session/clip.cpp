@@ -8,25 +8,6 @@
 
 namespace ls {
 
-namespace {
-
-Result<MotionSequence> loadTrack(const std::string& path, const char* what, int frames) {
-    LS_ASSIGN_OR_RETURN(MotionSequence read, readMotionFile(path));
-    LS_TRY(read.checkFinite(path));
-    // Tracks of a 25 or 60 fps video come at its rate; the session works at kDefaultFps.
-    MotionSequence motion = read.resampled(kDefaultFps);
-    const double audioSeconds = frames / kDefaultFps;
-    if (std::abs(motion.durationSeconds() - audioSeconds) > 1.0)
-        return makeError(ErrorCode::Mismatch,
-                         path + ": the " + what + " track is " + std::to_string(motion.frames()) +
-                             " frames (" + std::to_string(motion.durationSeconds()) +
-                             " s) but the clip's audio is " + std::to_string(audioSeconds) +
-                             " s; they must agree within one second");
-    return motion;
-}
-
-}  // namespace
-
 Result<Clip> Clip::load(const ClipSources& sources, Progress& progress) {
     if (sources.audio.empty() && sources.video.empty())
         return makeError(ErrorCode::InvalidArgument,
@@ -50,12 +31,13 @@ Result<Clip> Clip::load(const ClipSources& sources, Progress& progress) {
         return makeError(ErrorCode::Value, audioPath + ": the audio is shorter than one frame");
     if (!sources.speakerMotion.empty()) {
         LS_ASSIGN_OR_RETURN(MotionSequence m,
-                            loadTrack(sources.speakerMotion, "speaker motion", clip.frames));
+                            readMotionTrack(sources.speakerMotion, "speaker motion", clip.frames));
         clip.speakerMotion = std::move(m);
     }
     if (!sources.groundTruth.empty()) {
-        LS_ASSIGN_OR_RETURN(MotionSequence m,
-                            loadTrack(sources.groundTruth, "ground-truth listener", clip.frames));
+        LS_ASSIGN_OR_RETURN(
+            MotionSequence m,
+            readMotionTrack(sources.groundTruth, "ground-truth listener", clip.frames));
         clip.groundTruth = std::move(m);
     }
     return clip;

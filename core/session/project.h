@@ -49,7 +49,7 @@ Result<std::unique_ptr<Session>> openProject(const Project& project,
 // Crash recovery. Autosaves live in `recoveryDirectory()` ($XDG_STATE_HOME or
 // ~/.local/state, then listener-studio/recovery; LS_RECOVERY_DIR overrides it), one file per
 // running studio; a clean exit deletes its file, so any file left there on start is a session
-// that did not end cleanly.
+// that did not end cleanly. recoveryFiles leaves out the autosaves of studios still running.
 std::string recoveryDirectory();
 std::vector<std::string> recoveryFiles(const std::string& directory = recoveryDirectory());
 

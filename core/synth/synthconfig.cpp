@@ -345,22 +345,26 @@ int SynthConfig::windowsPerConversation() const {
     return windowsIn(conversationFrames());
 }
 
-Result<SynthConfig> loadSynthConfig(const std::string& path, uint64_t* seed) {
-    LS_ASSIGN_OR_RETURN(Json json, readJsonFile(path));
-    if (json.is_object() && json.value("format", "") == "ls-synth-config") {
+Result<SynthConfig> parseSynthConfig(const Json& json, const std::string& where, uint64_t* seed) {
+    if (json.is_object() && json.value("format", Json()) == Json("ls-synth-config")) {
         auto config = json.find("config");
         if (config == json.end())
-            return makeError(ErrorCode::NotFound, path + ": field 'config': missing");
+            return makeError(ErrorCode::NotFound, where + ": field 'config': missing");
         if (seed) {
             auto s = json.find("seed");
             if (s == json.end() || !s->is_number_unsigned())
                 return makeError(ErrorCode::Value,
-                                 path + ": field 'seed': expected unsigned integer");
+                                 where + ": field 'seed': expected unsigned integer");
             *seed = s->get<uint64_t>();
         }
-        return SynthConfig::fromJson(*config, path + ": config");
+        return SynthConfig::fromJson(*config, where + ": config");
     }
-    return SynthConfig::fromJson(json, path);
+    return SynthConfig::fromJson(json, where);
+}
+
+Result<SynthConfig> loadSynthConfig(const std::string& path, uint64_t* seed) {
+    LS_ASSIGN_OR_RETURN(Json json, readJsonFile(path));
+    return parseSynthConfig(json, path, seed);
 }
 
 }  // namespace ls

@@ -130,5 +130,8 @@ struct SynthConfig {
 // (format "ls-synth-config": its "config" member is used and its seed stored in `*seed` when
 // `seed` is non-null). Errors name the file.
 Result<SynthConfig> loadSynthConfig(const std::string& path, uint64_t* seed = nullptr);
+// The same from parsed JSON; `where` names the source in messages.
+Result<SynthConfig> parseSynthConfig(const Json& json, const std::string& where,
+                                     uint64_t* seed = nullptr);
 
 }  // namespace ls

@@ -1,9 +1,12 @@
 #include <gtest/gtest.h>
 
 #include <malloc.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <set>
 
 #include "core/base/fileio.h"
@@ -101,6 +104,17 @@ TEST(Json, TypedFieldsNameTheProblem) {
     auto bad = parseJson("{\"a\": ", "b.json");
     ASSERT_FALSE(bad.ok());
     EXPECT_NE(bad.error().message.find("b.json"), std::string::npos);
+    // Found by the fuzzers (tests/fuzz/seeds/*/crash-number-overflow*): a number beyond a
+    // double's range threw out_of_range through every JSON reader.
+    auto overflow = parseJson("{\"fps\": 2e666}", "c.json");
+    ASSERT_FALSE(overflow.ok());
+    EXPECT_NE(overflow.error().message.find("c.json"), std::string::npos);
+    // Lenient optional reads never throw on a wrong type.
+    const Json odd = Json::parse(R"({"stage": 5, "step": "x", "loss": "y"})");
+    EXPECT_EQ(stringOr(odd, "stage", "done"), "done");
+    EXPECT_EQ(integerOr(odd, "step", 3), 3);
+    EXPECT_EQ(numberOr(odd, "loss", 0.5), 0.5);
+    EXPECT_EQ(stringOr(Json::array(), "stage", "done"), "done");
 }
 
 TEST(FileIo, AtomicWriteReplacesAndLeavesNoTemporaries) {
@@ -113,6 +127,17 @@ TEST(FileIo, AtomicWriteReplacesAndLeavesNoTemporaries) {
         files += e.is_regular_file();
     EXPECT_EQ(files, 1);
     EXPECT_FALSE(writeFileAtomic(dir + "/no/such/dir/f.txt", std::string("x")).ok());
+    // What a killed writer left is removed by the next write; a live writer's file is not.
+    const std::string dead = dir + "/f.txt.tmp-999999999",
+                      deadZip = dir + "/f.txt.tmp-999999998.Ab3x";
+    const std::string live = dir + "/f.txt.tmp-" + std::to_string(::getppid());
+    for (const std::string& f : {dead, deadZip, live})
+        std::ofstream(f) << "partial";
+    ASSERT_TRUE(writeFileAtomic(dir + "/f.txt", std::string("three")).ok());
+    EXPECT_FALSE(std::filesystem::exists(dead));
+    EXPECT_FALSE(std::filesystem::exists(deadZip));
+    EXPECT_TRUE(std::filesystem::exists(live));
+    std::filesystem::remove(live);
     EXPECT_FALSE(readFileBytes(dir).ok());
 }
 

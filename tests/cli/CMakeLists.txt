@@ -48,3 +48,8 @@ add_test(NAME cli_recorded_speech
           -DSCRIPT=${PROJECT_SOURCE_DIR}/scripts/make-speech
           -DWORK=${PROJECT_BINARY_DIR}/test-tmp/cli-speech -P ${CMAKE_CURRENT_SOURCE_DIR}/speech.cmake)
 set_tests_properties(cli_recorded_speech PROPERTIES LABELS cli TIMEOUT 600)
+
+# The catalogue of malformed inputs: one ctest entry per case (issue 17).
+ls_add_gtest(tst_malformed SOURCES tst_malformed.cpp LIBS ls_motion ls_audio ls_base LABEL cli)
+target_compile_definitions(tst_malformed PRIVATE LS_CLI="$<TARGET_FILE:listener-cli>")
+add_dependencies(tst_malformed listener-cli)

@@ -16,11 +16,16 @@ ExternalProject_Add(ls_fuzzers
   INSTALL_COMMAND "")
 
 set(LS_FUZZ_SECONDS 30 CACHE STRING "Seconds each fuzzer runs under ctest")
-foreach(target fuzz_npy fuzz_npz)
+# target:seed folder under seeds/ (committed; tests/fuzz/README.md says how each was made).
+foreach(pair fuzz_npy:npy fuzz_npz:npy fuzz_flame_json:flame_json fuzz_project:project
+             fuzz_wav:wav fuzz_synth_config:synth_config fuzz_model_config:model_config)
+  string(REPLACE ":" ";" parts ${pair})
+  list(GET parts 0 target)
+  list(GET parts 1 seeds)
   # libFuzzer writes new inputs into its first corpus folder: a scratch one in the build tree;
   # the committed seeds are only read.
   set(corpus ${CMAKE_CURRENT_BINARY_DIR}/corpus-${target})
   add_test(NAME ${target}
-    COMMAND sh -c "mkdir -p '${corpus}' && exec '${LS_FUZZ_BIN}/${target}' -max_total_time=${LS_FUZZ_SECONDS} -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 '${corpus}' '${CMAKE_CURRENT_SOURCE_DIR}/seeds'")
+    COMMAND sh -c "mkdir -p '${corpus}' && exec '${LS_FUZZ_BIN}/${target}' -max_total_time=${LS_FUZZ_SECONDS} -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 '${corpus}' '${CMAKE_CURRENT_SOURCE_DIR}/seeds/${seeds}'")
   set_tests_properties(${target} PROPERTIES LABELS fuzz TIMEOUT 600)
 endforeach()

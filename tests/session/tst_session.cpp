@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
 
@@ -241,6 +243,10 @@ TEST(Project, BadFilesGiveNamedErrors) {
         {"\"version\": 1", "\"version\": 9", ErrorCode::Unsupported, "version 9"},
         {"\"pinned\": false", "\"pinned\": 3", ErrorCode::Format, "windows[0]"},
         {"\"origin\": \"sampled\"", "\"origin\": \"magic\"", ErrorCode::Format, "magic"},
+        // Found by fuzz_project (tests/fuzz/seeds/project/crash-*): these threw.
+        {"\"origin\": \"sampled\"", "\"origin\": true", ErrorCode::Format, "origin"},
+        {"\"format\": \"listener-studio/project\"", "\"format\": 7", ErrorCode::Format, "format"},
+        {"\"version\": 1", "\"version\": 1e999", ErrorCode::Format, "not valid JSON"},
         {"\"top_p\": 0.9", "\"top_p\": 7.0", ErrorCode::Value, "sampling[0]"},
         {guidance, "\"guidance\": 20.0", ErrorCode::Value, "sampling[0]"},
     };
@@ -301,6 +307,13 @@ TEST(Recovery, FilesInTheRecoveryDirectory) {
     ASSERT_TRUE(writeFileAtomic(dir + "/a.lsproj", std::string("{}")).ok());
     ASSERT_TRUE(writeFileAtomic(dir + "/b.txt", std::string("x")).ok());
     EXPECT_EQ(recoveryFiles(dir), std::vector<std::string>{dir + "/a.lsproj"});
+    // The autosave of a studio still running (this process stands for one) is not offered; one
+    // whose process is gone is.
+    const std::string live = dir + "/studio-" + std::to_string(::getppid()) + ".lsproj";
+    const std::string dead = dir + "/studio-999999999.lsproj";
+    ASSERT_TRUE(writeFileAtomic(live, std::string("{}")).ok());
+    ASSERT_TRUE(writeFileAtomic(dead, std::string("{}")).ok());
+    EXPECT_EQ(recoveryFiles(dir), (std::vector<std::string>{dir + "/a.lsproj", dead}));
     setenv("LS_RECOVERY_DIR", dir.c_str(), 1);
     EXPECT_EQ(recoveryDirectory(), dir);
     unsetenv("LS_RECOVERY_DIR");

@@ -1,15 +1,19 @@
 // The studio window end to end: open a clip, play, edit with the keys, undo/redo, export.
 #include <QAction>
+#include <QDir>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
 #include <QDropEvent>
 #include <QMenuBar>
 #include <QMimeData>
+#include <QProcess>
 #include <QScatterSeries>
 #include <QSignalSpy>
 #include <QStatusBar>
 #include <QTemporaryDir>
 #include <QTest>
+
+#include <signal.h>
 
 #include <cmath>
 #include <filesystem>
@@ -22,12 +26,16 @@
 #include "app/studio/studiostyle.h"
 #include "app/studio/takespanel.h"
 #include "core/audio/audiobuffer.h"
+#include "core/base/json.h"
+#include "core/base/npz.h"
 #include "core/eval/cuemarks.h"
 #include "core/face/proxyhead.h"
 #include "core/media/mediainfo.h"
 #include "core/metrics/synchrony.h"
 #include "core/motion/flamejson.h"
 #include "core/render/performancevideo.h"
+#include "core/session/project.h"
+#include "tests/flametestutil.h"
 #include "tests/studio/studiotestutil.h"
 #include "widgets/codebook/codebookdock.h"
 #include "widgets/codebook/codebookentry.h"
@@ -77,7 +85,9 @@ private Q_SLOTS:
     void initTestCase() {
         qputenv("LS_NO_RECOVERY_PROMPT", "1");
         ls::studio::applyStudioStyle(*qApp);
-        qputenv("LS_RECOVERY_DIR", qgetenv("LS_TEST_TMP") + "/recovery-mainwindow");
+        // (The crash child autosaves where its parent test looks.)
+        if (!qEnvironmentVariableIsSet("LS_CRASH_CHILD_DIR"))
+            qputenv("LS_RECOVERY_DIR", qgetenv("LS_TEST_TMP") + "/recovery-mainwindow");
     }
 
     void hasTheMenus() {
@@ -410,6 +420,160 @@ private Q_SLOTS:
         QVERIFY(!w.document()->session()->clip().speakerMotion.has_value());
         QVERIFY2(w.statusBar()->currentMessage().contains("audio-only"),
                  qPrintable(w.statusBar()->currentMessage()));
+    }
+
+    void theChosenFaceIsSavedAndRestoredWithTheProject() {
+        QTemporaryDir dir;
+        const QString faces = dir.path() + "/faces";
+        QDir().mkpath(faces);
+        const QString facePath = faces + "/tiny.npz";
+        QVERIFY(writeNpz(facePath.toStdString(), test::tinyFlame()).ok());
+        const QString project = dir.path() + "/take.lsproj";
+        const int proxyVertices = ProxyHead().vertexCount();
+        {
+            MainWindow w;
+            QVERIFY(w.openClip(generatedClip(dir, 6), true));
+            w.waitUntilIdle();
+            QVERIFY2(w.document()->hasSession(), qPrintable(w.lastError()));
+            QVERIFY(!w.document()->isModified());
+            // A file that is not a face is refused, naming it; the face shown stays.
+            QVERIFY(!w.useFace(dir.path() + "/take.lsproj", true));
+            QVERIFY2(w.lastError().contains("take.lsproj"), qPrintable(w.lastError()));
+            QCOMPARE(w.faceName(), QStringLiteral("proxy"));
+            // Choosing a face is an undoable edit of the project.
+            QVERIFY2(w.useFace(facePath, true), qPrintable(w.lastError()));
+            QCOMPARE(w.faceName(), facePath);
+            QCOMPARE(w.document()->face(), facePath);
+            QCOMPARE(w.meshView()->vertexCount(), test::kV);
+            QVERIFY(w.document()->isModified());
+            w.document()->undoStack()->undo();
+            QCOMPARE(w.faceName(), QStringLiteral("proxy"));
+            QCOMPARE(w.meshView()->vertexCount(), proxyVertices);
+            QVERIFY(!w.document()->isModified());
+            w.document()->undoStack()->redo();
+            QCOMPARE(w.faceName(), facePath);
+            QVERIFY(w.document()->save(project).ok());
+        }
+        // The project names the face relative to itself.
+        auto stored = [&]() {
+            auto json = readJsonFile(project.toStdString());
+            return json.ok() ? json->value("face", std::string()) : std::string("unreadable");
+        };
+        QCOMPARE(QString::fromStdString(stored()), QStringLiteral("faces/tiny.npz"));
+        {
+            MainWindow w;
+            QVERIFY(w.openClip(project, true));
+            w.waitUntilIdle();
+            QVERIFY2(w.document()->hasSession(), qPrintable(w.lastError()));
+            QCOMPARE(w.faceName(), facePath);
+            QCOMPARE(w.meshView()->vertexCount(), test::kV);
+            QVERIFY(w.lastError().isEmpty());
+            QVERIFY(!w.document()->isModified());
+        }
+        // The face file is gone: the project still opens, on the proxy head, and says so; saving
+        // keeps the face it names.
+        QVERIFY(QFile::remove(facePath));
+        {
+            MainWindow w;
+            QVERIFY(w.openClip(project, true));
+            w.waitUntilIdle();
+            QVERIFY2(w.document()->hasSession(), qPrintable(w.lastError()));
+            QCOMPARE(w.faceName(), QStringLiteral("proxy"));
+            QCOMPARE(w.meshView()->vertexCount(), proxyVertices);
+            QVERIFY2(w.lastError().contains("tiny.npz") && w.lastError().contains("proxy head"),
+                     qPrintable(w.lastError()));
+            QCOMPARE(w.document()->face(), facePath);
+            QVERIFY(w.document()->save(project).ok());
+        }
+        QCOMPARE(QString::fromStdString(stored()), QStringLiteral("faces/tiny.npz"));
+    }
+
+    // The child half of unsavedEditsSurviveAKilledStudio (skipped in a normal run): a studio
+    // with unsaved edits that, once its autosave holds them, waits to be killed.
+    void crashChildEditsAndWaits() {
+        const QString dir = qEnvironmentVariable("LS_CRASH_CHILD_DIR");
+        if (dir.isEmpty())
+            QSKIP("runs only as the child of unsavedEditsSurviveAKilledStudio");
+        MainWindow w;
+        QVERIFY(w.openClip(QString::fromStdString(test::writeTestClip(dir, 8).audio), true));
+        w.waitUntilIdle();
+        ls::studio::StudioDocument* doc = w.document();
+        QVERIFY2(doc->hasSession(), qPrintable(w.lastError()));
+        QVERIFY(doc->setToken(2, 9));
+        QVERIFY(doc->setPinned({4}, true));
+        QVERIFY(doc->resample({6, 7}));
+        QString track;
+        for (const TokenEntry& e : doc->session()->tokens())
+            track += QStringLiteral("%1%2 ").arg(e.code).arg(e.pinned ? "p" : "");
+        // The autosave timer (LS_AUTOSAVE_MS) writes studio-<pid>.lsproj; wait until it holds
+        // these edits.
+        const QString autosave = qEnvironmentVariable("LS_RECOVERY_DIR") +
+                                 QStringLiteral("/studio-%1.lsproj").arg(qApp->applicationPid());
+        auto saved = [&]() {
+            auto p = readProject(autosave.toStdString());
+            if (!p.ok() || p->track.tokens.size() != doc->session()->tokens().size())
+                return false;
+            for (size_t k = 0; k < p->track.tokens.size(); ++k)
+                if (p->track.tokens[k].code != doc->session()->tokens()[k].code ||
+                    p->track.tokens[k].pinned != doc->session()->tokens()[k].pinned)
+                    return false;
+            return true;
+        };
+        QTRY_VERIFY_WITH_TIMEOUT(saved(), 20000);
+        std::ofstream(dir.toStdString() + "/expected.txt") << track.toStdString();
+        std::printf("ready-for-kill\n");
+        std::fflush(stdout);
+        QTest::qWait(300000);
+        QFAIL("not killed");
+    }
+
+    // Kill a studio that has unsaved edits (SIGKILL: no close event, no cleanup), start a new
+    // one, recover: the same token track comes back, marked unsaved.
+    void unsavedEditsSurviveAKilledStudio() {
+        QTemporaryDir dir;
+        const QString recovery = dir.path() + "/recovery";
+        QProcess child;
+        QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+        env.insert("LS_CRASH_CHILD_DIR", dir.path());
+        env.insert("LS_RECOVERY_DIR", recovery);
+        env.insert("LS_AUTOSAVE_MS", "300");
+        child.setProcessEnvironment(env);
+        child.setProcessChannelMode(QProcess::MergedChannels);
+        child.start(QCoreApplication::applicationFilePath(), {"crashChildEditsAndWaits"});
+        QVERIFY(child.waitForStarted());
+        QByteArray output;
+        QTRY_VERIFY_WITH_TIMEOUT((output += child.readAll()).contains("ready-for-kill") ||
+                                     child.state() == QProcess::NotRunning,
+                                 180000);
+        QVERIFY2(output.contains("ready-for-kill"), output.constData());
+        const qint64 pid = child.processId();
+        ::kill(pid_t(pid), SIGKILL);
+        QVERIFY(child.waitForFinished(10000));
+        QCOMPARE(child.exitStatus(), QProcess::CrashExit);
+
+        const auto left = recoveryFiles(recovery.toStdString());
+        QCOMPARE(int(left.size()), 1);
+        const QString autosave = QString::fromStdString(left.front());
+        QVERIFY2(autosave.endsWith(QStringLiteral("studio-%1.lsproj").arg(pid)),
+                 qPrintable(autosave));
+        qputenv("LS_RECOVERY_DIR", recovery.toLocal8Bit());
+        {
+            MainWindow next;
+            next.recoverUnsavedWork(autosave, true);
+            next.waitUntilIdle();
+            ls::studio::StudioDocument* doc = next.document();
+            QVERIFY2(doc->hasSession(), qPrintable(next.lastError()));
+            QString track;
+            for (const TokenEntry& e : doc->session()->tokens())
+                track += QStringLiteral("%1%2 ").arg(e.code).arg(e.pinned ? "p" : "");
+            std::ifstream in(dir.path().toStdString() + "/expected.txt");
+            const std::string expected((std::istreambuf_iterator<char>(in)),
+                                       std::istreambuf_iterator<char>());
+            QCOMPARE(track, QString::fromStdString(expected));
+            QVERIFY(doc->isModified());
+            QVERIFY(!QFileInfo::exists(autosave));
+        }
+        qputenv("LS_RECOVERY_DIR", qgetenv("LS_TEST_TMP") + "/recovery-mainwindow");
     }
 
     void crashRecoveryOffersTheAutosave() {

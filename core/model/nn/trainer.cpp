@@ -286,8 +286,8 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
                                  ": was trained with another architecture than config '" +
                                  config.name + "'; pass the config it was trained with");
         const Json& training = bundle->state().training;
-        stage = training.value("stage", "done");
-        startStep = training.value("step", 0);
+        stage = stringOr(training, "stage", "done");
+        startStep = int(integerOr(training, "step", 0));
         if (stage != "vq" && stage != "predictor")
             return makeError(ErrorCode::InvalidArgument,
                              options.resumePath +
@@ -310,7 +310,7 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
     const bool reuseVq = options.resumePath.empty() && !options.vqFromPath.empty();
     if (reuseVq) {
         LS_ASSIGN_OR_RETURN(auto source, ModelBundle::load(options.vqFromPath));
-        if (source->trainingState().value("stage", "done") != "done")
+        if (stringOr(source->trainingState(), "stage", "done") != "done")
             return makeError(
                 ErrorCode::InvalidArgument,
                 options.vqFromPath + ": is a checkpoint; --vq-from needs a finished bundle");
@@ -334,7 +334,7 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
         state.listenerStats = source->listenerStats();
         vqSource = {{"path", options.vqFromPath},
                     {"id", source->id()},
-                    {"vq_steps", source->provenance().value("vq_steps", 0)}};
+                    {"vq_steps", integerOr(source->provenance(), "vq_steps", 0)}};
         stage = "predictor";
     }
     LS_ASSIGN_OR_RETURN(Data data, loadData(options.dataDir, state, config.train,
@@ -361,11 +361,11 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
     }
     if (!options.resumePath.empty()) {
         const Json progress = state.training.value("summary", Json::object());
-        summary.vqSteps = progress.value("vq_steps", 0);
-        summary.vqValidationLoss = progress.value("vq_validation_l1", 0.0);
-        summary.codesUsed = progress.value("codes_used", 0);
-        previousWall = progress.value("wall_seconds", 0.0);
-        bestValidation = state.training.value("best_validation", bestValidation);
+        summary.vqSteps = int(integerOr(progress, "vq_steps", 0));
+        summary.vqValidationLoss = numberOr(progress, "vq_validation_l1", 0.0);
+        summary.codesUsed = int(integerOr(progress, "codes_used", 0));
+        previousWall = numberOr(progress, "wall_seconds", 0.0);
+        bestValidation = numberOr(state.training, "best_validation", bestValidation);
         if (auto it = state.blobs.find("predictor_best"); it != state.blobs.end())
             bestBlob = it->second;
     }
