@@ -1,9 +1,12 @@
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 
 #include "core/base/json.h"
+#include "core/base/npz.h"
 #include "core/base/result.h"
 #include "core/model/modelconfig.h"
 #include "core/motion/normstats.h"
@@ -32,6 +35,9 @@ public:
     // config (Shape), weights that do not hash to the stored value (Format: corrupted), or a
     // predictor trained against another VQ-VAE (Mismatch).
     static Result<std::shared_ptr<ModelBundle>> load(const std::string& path);
+    // The same from the bytes of a bundle file (the fuzzer); `name` stands for the file.
+    static Result<std::shared_ptr<ModelBundle>> parse(const uint8_t* data, size_t size,
+                                                      const std::string& name);
     Status save(const std::string& path) const;
 
     const ModelConfig& config() const;
@@ -56,6 +62,8 @@ public:
 
 private:
     explicit ModelBundle(std::unique_ptr<nn::ModelState> state);
+    static Result<std::shared_ptr<ModelBundle>> fromArchive(const Result<NpzArchive>& archive,
+                                                            const std::string& path);
     std::unique_ptr<nn::ModelState> m_state;
 };
 

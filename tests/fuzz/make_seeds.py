@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Writes the fuzzers' seed corpora into tests/fuzz/seeds/<reader>/: tiny .npy and .npz files
+"""Writes the fuzzers' seed corpora into tests/fuzz/seeds/<reader>/ (all but the bundle seed, which
+fuzz_bundle writes itself: tests/fuzz/README.md): tiny .npy and .npz files
 (npy), FLAME sequence JSON and a tracker-written speaker track (flame_json), projects (project),
 WAV files (wav), synth configs (synth_config) and model configs (model_config).
 

@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
     std::printf("ready\n");
     std::fflush(stdout);
     for (int n = 0;; ++n) {
-        if (const Status s = write(n % 2); !s.ok()) {
+        if (const Status s = write(1 - n % 2); !s.ok()) {  // the new version first
             std::fprintf(stderr, "%s\n", s.error().message.c_str());
             return 1;
         }

@@ -132,7 +132,7 @@ TEST(CrashSafe, AKilledFlameJsonExportLeavesTheOldOrTheNewFile) {
 }
 
 TEST(CrashSafe, AKilledBundleWriteLeavesTheOldOrTheNewModel) {
-    killDuringSaves("bundle", "model.lsm", 20, 600);
+    killDuringSaves("bundle", "model.lsm", 20, 1200);
 }
 
 }  // namespace

@@ -174,7 +174,16 @@ Status ModelBundle::save(const std::string& path) const {
 }
 
 Result<std::shared_ptr<ModelBundle>> ModelBundle::load(const std::string& path) {
-    auto read = readNpz(path);
+    return fromArchive(readNpz(path), path);
+}
+
+Result<std::shared_ptr<ModelBundle>> ModelBundle::parse(const uint8_t* data, size_t size,
+                                                        const std::string& name) {
+    return fromArchive(parseNpz(data, size, name), name);
+}
+
+Result<std::shared_ptr<ModelBundle>> ModelBundle::fromArchive(const Result<NpzArchive>& read,
+                                                              const std::string& path) {
     if (!read.ok())
         return Error{
             read.error().code,

@@ -28,3 +28,20 @@ foreach(target fuzz_npy fuzz_npz fuzz_flame_json fuzz_project fuzz_wav fuzz_synt
   target_link_options(${target} PRIVATE ${SAN})
   target_link_libraries(${target} PRIVATE ls_fuzz_core)
 endforeach()
+
+# The model bundle reader needs the model itself (libtorch): its sources compiled here with the
+# same instrumentation (torch itself is not instrumented).
+find_package(Torch REQUIRED)
+find_path(DNNL_INCLUDE_DIR oneapi/dnnl/dnnl.h REQUIRED)
+find_library(DNNL_LIBRARY dnnl REQUIRED)
+add_library(ls_fuzz_model STATIC
+  ${SRC}/model/nn/modelbundle.cpp ${SRC}/model/nn/vqvae.cpp ${SRC}/model/nn/predictor.cpp
+  ${SRC}/model/nn/layers.cpp)
+target_include_directories(ls_fuzz_model PRIVATE ${DNNL_INCLUDE_DIR})
+target_compile_options(ls_fuzz_model PRIVATE ${SAN_LIB} -g)
+# layers.cpp asks OpenMP for its thread count: libtorch's own runtime (GNU libgomp).
+target_link_libraries(ls_fuzz_model PUBLIC ls_fuzz_core torch ${DNNL_LIBRARY} gomp)
+add_executable(fuzz_bundle ${CMAKE_CURRENT_SOURCE_DIR}/../fuzz_bundle.cpp)
+target_compile_options(fuzz_bundle PRIVATE ${SAN} -g)
+target_link_options(fuzz_bundle PRIVATE ${SAN})
+target_link_libraries(fuzz_bundle PRIVATE ls_fuzz_model)
