@@ -1451,11 +1451,25 @@ void MainWindow::chooseFace() {
         useFace(path);
 }
 
+namespace {
+
+Result<std::shared_ptr<FaceModel>> loadFace(const QString& face) {
+    if (face == QLatin1String("proxy"))
+        return std::shared_ptr<FaceModel>(std::make_shared<ProxyHead>());
+    LS_ASSIGN_OR_RETURN(auto flame, FlameModel::load(face.toStdString()));
+    return std::shared_ptr<FaceModel>(std::move(flame));
+}
+
+}  // namespace
+
 bool MainWindow::useFace(const QString& path, bool quiet) {
-    showFace(path);
-    if (!m_faceProblem.isEmpty()) {
-        showError(tr("Cannot use face"), m_faceProblem, quiet);
-        return false;
+    if (path != m_faceName) {
+        auto face = loadFace(path);
+        if (!face.ok()) {
+            showError(tr("Cannot use face"), QString::fromStdString(face.error().message), quiet);
+            return false;
+        }
+        installFace(*face, path);
     }
     // The document records it; its faceChanged finds this face already shown.
     m_doc->setFace(m_faceName);
@@ -1466,22 +1480,19 @@ void MainWindow::showFace(const QString& face) {
     m_faceProblem.clear();
     if (face == m_faceName)
         return;
-    std::shared_ptr<FaceModel> model;
-    if (face == QLatin1String("proxy")) {
-        model = std::make_shared<ProxyHead>();
-    } else {
-        auto flame = FlameModel::load(face.toStdString());
-        if (flame.ok()) {
-            model = std::move(*flame);
-        } else {
-            m_faceProblem = QString::fromStdString(flame.error().message);
-            if (m_faceName == QLatin1String("proxy"))
-                return;
-            model = std::make_shared<ProxyHead>();
-        }
+    auto loaded = loadFace(face);
+    if (loaded.ok()) {
+        installFace(*loaded, face);
+        return;
     }
-    m_face = std::move(model);
-    m_faceName = m_faceProblem.isEmpty() ? face : QStringLiteral("proxy");
+    m_faceProblem = QString::fromStdString(loaded.error().message);
+    if (m_faceName != QLatin1String("proxy"))
+        installFace(std::make_shared<ProxyHead>(), QStringLiteral("proxy"));
+}
+
+void MainWindow::installFace(std::shared_ptr<FaceModel> face, const QString& name) {
+    m_face = std::move(face);
+    m_faceName = name;
     m_doc->setViewFace(m_face);
     m_mesh->setMesh(m_face->triangles(), m_face->vertexColors(), m_face->neutral());
 }

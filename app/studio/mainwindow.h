@@ -152,6 +152,7 @@ private:
     // Makes `face` the one shown (no-op when it is); on a load failure shows the proxy head and
     // keeps the problem in m_faceProblem for reportFaceProblem.
     void showFace(const QString& face);
+    void installFace(std::shared_ptr<FaceModel> face, const QString& name);
     void onFaceChanged(const QString& face);
     // Re-measures what depends on the face (lip curves, the codebook atlas) and redraws.
     void refreshForFace();

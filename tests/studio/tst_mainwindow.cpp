@@ -452,6 +452,10 @@ private Q_SLOTS:
             QVERIFY(!w.document()->isModified());
             w.document()->undoStack()->redo();
             QCOMPARE(w.faceName(), facePath);
+            // A refused face leaves the FLAME face shown and recorded.
+            QVERIFY(!w.useFace(dir.path() + "/missing.npz", true));
+            QCOMPARE(w.faceName(), facePath);
+            QCOMPARE(w.document()->face(), facePath);
             QVERIFY(w.document()->save(project).ok());
         }
         // The project names the face relative to itself.
