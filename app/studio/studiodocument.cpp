@@ -160,7 +160,10 @@ void StudioDocument::openProject(const QString& path, std::function<void(const S
         [file, result, face, views, viewFace = m_viewFace](Progress& progress) -> Status {
             LS_ASSIGN_OR_RETURN(Project project, ls::readProject(file));
             *face = project.face;
-            LS_ASSIGN_OR_RETURN(*result, ls::openProject(project, progress));
+            auto opened = ls::openProject(project, progress);
+            if (!opened.ok())  // name the project, then what in it could not be used
+                return Error{opened.error().code, file + ": " + opened.error().message};
+            *result = std::move(*opened);
             if (viewFace)
                 *views =
                     std::make_shared<const SessionViews>(computeSessionViews(**result, *viewFace));

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include "app/studio/codebookatlas.h"
 #include "app/studio/mainwindow.h"
@@ -26,6 +27,7 @@
 #include "app/studio/studiostyle.h"
 #include "app/studio/takespanel.h"
 #include "core/audio/audiobuffer.h"
+#include "core/base/fileio.h"
 #include "core/base/json.h"
 #include "core/base/npz.h"
 #include "core/eval/cuemarks.h"
@@ -578,6 +580,65 @@ private Q_SLOTS:
             QVERIFY(!QFileInfo::exists(autosave));
         }
         qputenv("LS_RECOVERY_DIR", qgetenv("LS_TEST_TMP") + "/recovery-mainwindow");
+    }
+
+    // The studio side of the malformed-input catalogue: broken projects open no session and
+    // give a dialog (here its text, lastError) naming the file and the problem.
+    void malformedProjectsGiveADialogNamingTheFile() {
+        QTemporaryDir dir;
+        const QString good = dir.path() + "/good.lsproj";
+        {
+            MainWindow w;
+            QVERIFY(w.openClip(generatedClip(dir, 6), true));
+            w.waitUntilIdle();
+            QVERIFY2(w.document()->hasSession(), qPrintable(w.lastError()));
+            QVERIFY(w.document()->save(good).ok());
+        }
+        auto text = readFileText(good.toStdString());
+        QVERIFY(text.ok());
+        auto json = parseJson(*text, "good");
+        QVERIFY(json.ok());
+        struct Case {
+            const char* name;
+            std::function<std::string()> make;  // the project's text
+            const char* mentions;               // besides the file
+            bool namesProject = true;           // or the clip file it points at
+        };
+        auto edited = [&](std::function<void(Json&)> edit) {
+            return [&json, edit]() {
+                Json j = *json;
+                edit(j);
+                return j.dump(1);
+            };
+        };
+        const std::vector<Case> cases = {
+            {"truncated", [&]() { return text->substr(0, text->size() / 2); }, "not valid JSON"},
+            {"version", edited([](Json& j) { j["version"] = 9; }), "version 9"},
+            {"not-a-project", []() { return std::string("[1, 2]"); }, "not a Listener Studio"},
+            {"model-id", edited([](Json& j) { j["model"]["id"] = "studio-00000000"; }),
+             "studio-00000000"},
+            {"code-range", edited([](Json& j) { j["windows"][1]["code"] = 9999; }), "9999"},
+            {"window-count", edited([](Json& j) {
+                 j["windows"].erase(0);
+                 j["sampling"][0]["end"] = j["windows"].size();
+             }),
+             "windows"},
+            {"sampling-type", edited([](Json& j) { j["sampling"][0]["top_p"] = "high"; }),
+             "sampling[0]"},
+            {"clip-moved", edited([](Json& j) { j["clip"]["audio"] = "moved/clip.wav"; }),
+             "clip.wav", false},
+        };
+        for (const Case& c : cases) {
+            const QString path = dir.path() + "/" + c.name + ".lsproj";
+            std::ofstream(path.toStdString()) << c.make();
+            MainWindow w;
+            QVERIFY(w.openClip(path, true));
+            w.waitUntilIdle();
+            QVERIFY2(!w.document()->hasSession(), c.name);
+            const QString file = c.namesProject ? QString(c.name) + ".lsproj" : "clip.wav";
+            QVERIFY2(w.lastError().contains(file) && w.lastError().contains(c.mentions),
+                     qPrintable(QString(c.name) + ": " + w.lastError()));
+        }
     }
 
     void crashRecoveryOffersTheAutosave() {
