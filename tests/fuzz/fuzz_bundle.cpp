@@ -6,8 +6,6 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include <torch/torch.h>
-
 #include "core/model/modelbundle.h"
 
 namespace {
@@ -34,7 +32,6 @@ ls::ModelConfig tinyConfig() {
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-    torch::set_num_threads(1);
     if (const char* seed = std::getenv("LS_WRITE_BUNDLE_SEED")) {
         const ls::Status s = ls::ModelBundle::create(tinyConfig(), 1)->save(seed);
         std::fprintf(stderr, "%s: %s\n", seed, s.ok() ? "written" : s.error().message.c_str());
