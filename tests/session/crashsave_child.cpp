@@ -4,6 +4,7 @@
 //   crashsave_child <kind> <path> <0|1>                         (writes that version once)
 // A bundle is what `train` writes at the end of training and at each checkpoint
 // (ModelBundle::save); a project is also what the studio's autosave writes.
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -80,7 +81,15 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "%s\n", s.error().message.c_str());
         return s.ok() ? 0 : 1;
     }
-    std::printf("ready\n");
+    // One timed save (a complete one: the file is then the new version) tells the parent how
+    // long a save takes in this build (a sanitizer build is several times slower), so that its
+    // kills land inside saves.
+    const auto start = std::chrono::steady_clock::now();
+    (void)write(1);
+    std::printf("ready %lld\n",
+                static_cast<long long>(std::chrono::duration_cast<std::chrono::microseconds>(
+                                           std::chrono::steady_clock::now() - start)
+                                           .count()));
     std::fflush(stdout);
     for (int n = 0;; ++n) {
         if (const Status s = write(1 - n % 2); !s.ok()) {  // the new version first

@@ -10,8 +10,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -80,7 +82,7 @@ std::vector<std::string> tempsBeside(const std::string& path) {
     return temps;
 }
 
-void killDuringSaves(const std::string& kind, const std::string& file, int kills, int maxDelayMs) {
+void killDuringSaves(const std::string& kind, const std::string& file, int kills) {
     const std::string dir = test::scratchDir("crashsafe_" + kind);
     const std::string target = dir + "/" + file;
     writeOnce(kind, dir + "/v0", 0);
@@ -91,12 +93,19 @@ void killDuringSaves(const std::string& kind, const std::string& file, int kills
     fs::copy_file(dir + "/v0", target);
 
     std::mt19937 rng(1234);
-    std::uniform_int_distribution<int> delayUs(0, maxDelayMs * 1000);
     int midWrite = 0, asOld = 0, asNew = 0;
-    for (int k = 0; k < kills; ++k) {
+    // At least `kills` kills, and more (up to 200) until three have landed inside a save.
+    int k = 0;
+    for (; k < kills || (midWrite < 3 && k < 200); ++k) {
         Child c = spawnWriter(kind, target, "forever");
-        char ready[6] = {};
-        ASSERT_EQ(::read(c.out, ready, 6), 6) << "the writer did not start";
+        // "ready <microseconds one save took>": kill within three saves' time.
+        std::string line;
+        char ch = 0;
+        while (::read(c.out, &ch, 1) == 1 && ch != '\n')
+            line += ch;
+        ASSERT_EQ(line.rfind("ready ", 0), 0u) << "the writer did not start: " << line;
+        const long saveUs = std::max(1L, std::atol(line.c_str() + 6));
+        std::uniform_int_distribution<long> delayUs(0, 3 * saveUs);
         std::this_thread::sleep_for(std::chrono::microseconds(delayUs(rng)));
         ::kill(c.pid, SIGKILL);
         const int status = waitFor(c);
@@ -114,7 +123,7 @@ void killDuringSaves(const std::string& kind, const std::string& file, int kills
             }
     }
     std::printf("%s: %d kills, %d mid-write (a temporary file left), file old %d / new %d\n",
-                kind.c_str(), kills, midWrite, asOld, asNew);
+                kind.c_str(), k, midWrite, asOld, asNew);
     // Random moments over many writes: some kills must have landed inside a write.
     EXPECT_GT(midWrite, 0);
     // The next save completes and removes what the killed writers left.
@@ -124,15 +133,15 @@ void killDuringSaves(const std::string& kind, const std::string& file, int kills
 }
 
 TEST(CrashSafe, AKilledProjectSaveLeavesTheOldOrTheNewProject) {
-    killDuringSaves("project", "take.lsproj", 30, 60);
+    killDuringSaves("project", "take.lsproj", 30);
 }
 
 TEST(CrashSafe, AKilledFlameJsonExportLeavesTheOldOrTheNewFile) {
-    killDuringSaves("flame-json", "take.json", 30, 150);
+    killDuringSaves("flame-json", "take.json", 30);
 }
 
 TEST(CrashSafe, AKilledBundleWriteLeavesTheOldOrTheNewModel) {
-    killDuringSaves("bundle", "model.lsm", 20, 1200);
+    killDuringSaves("bundle", "model.lsm", 20);
 }
 
 }  // namespace
