@@ -37,9 +37,7 @@ Result<std::string> readFileText(const std::string& path) {
     return std::string(bytes.begin(), bytes.end());
 }
 
-std::string atomicTempPath(const std::string& path) {
-    return path + ".tmp-" + std::to_string(::getpid());
-}
+namespace {
 
 Status syncFile(const std::string& path) {
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
@@ -51,28 +49,6 @@ Status syncFile(const std::string& path) {
     if (!ok)
         return makeError(ErrorCode::Io,
                          path + ": cannot flush to disk (" + std::strerror(errno) + ")");
-    return {};
-}
-
-Status commitAtomic(const std::string& tmp, const std::string& path) {
-    if (Status s = syncFile(tmp); !s.ok()) {
-        std::remove(tmp.c_str());
-        return s;
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        const std::string why = std::strerror(errno);
-        std::remove(tmp.c_str());
-        return makeError(ErrorCode::Io, path + ": cannot replace file (" + why + ")");
-    }
-    // The rename itself is durable once the folder is flushed (best effort: some file systems
-    // refuse to open or flush a folder).
-    const std::filesystem::path dir = std::filesystem::path(path).parent_path();
-    const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (fd >= 0) {
-        (void)::fsync(fd);
-        ::close(fd);
-    }
-    removeStaleTemps(path);
     return {};
 }
 
@@ -99,6 +75,34 @@ void removeStaleTemps(const std::string& path) {
         std::error_code removeError;
         fs::remove(it->path(), removeError);
     }
+}
+
+}  // namespace
+
+std::string atomicTempPath(const std::string& path) {
+    return path + ".tmp-" + std::to_string(::getpid());
+}
+
+Status commitAtomic(const std::string& tmp, const std::string& path) {
+    if (Status s = syncFile(tmp); !s.ok()) {
+        std::remove(tmp.c_str());
+        return s;
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        const std::string why = std::strerror(errno);
+        std::remove(tmp.c_str());
+        return makeError(ErrorCode::Io, path + ": cannot replace file (" + why + ")");
+    }
+    // The rename itself is durable once the folder is flushed (best effort: some file systems
+    // refuse to open or flush a folder).
+    const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+    const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd >= 0) {
+        (void)::fsync(fd);
+        ::close(fd);
+    }
+    removeStaleTemps(path);
+    return {};
 }
 
 Status writeFileAtomic(const std::string& path, const void* data, size_t size) {

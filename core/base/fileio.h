@@ -17,13 +17,12 @@ Result<std::string> readFileText(const std::string& path);
 // write (tests/session/tst_crashsafe kills writers to prove both).
 Status writeFileAtomic(const std::string& path, const void* data, size_t size);
 Status writeFileAtomic(const std::string& path, const std::string& text);
-// The pieces of writeFileAtomic, for writers that produce the temporary file themselves (npz):
-// the temporary name for `path` in this process; flushing a written file (and its folder) to
-// disk; removing "<path>.tmp-<pid>*" files whose process is gone.
+// The two ends of writeFileAtomic, for writers that produce the temporary file themselves
+// (npz): the temporary name for `path` in this process, and the commit (flush, rename over
+// `path`, flush the folder, remove what killed writers left); the temporary file is removed
+// when the commit fails.
 std::string atomicTempPath(const std::string& path);
-Status syncFile(const std::string& path);
 Status commitAtomic(const std::string& tmp, const std::string& path);
-void removeStaleTemps(const std::string& path);
 // Creates the directory and its parents; Io error when that fails.
 Status makeDirectories(const std::string& path);
 
