@@ -78,7 +78,8 @@ int runGenerate(const GenerateOptions& o) {
         if (auto s = (*bundle)->config().checkGuidance(o.guidance, o.model); !s.ok())
             return fail(s.error().message);
     CliProgress progress;
-    auto audio = decodeAudio(o.audio, (*bundle)->config().audio.sampleRate, progress);
+    auto audio =
+        decodeAudio(o.audio, (*bundle)->config().audio.sampleRate, progress, kMaxClipSeconds);
     if (!audio.ok())
         return fail(audio.error().message);
     const int frames = int(std::lround(audio->durationSeconds() * kDefaultFps));

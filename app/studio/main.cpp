@@ -1,5 +1,8 @@
 // listener-studio: the desktop studio.
 #include <cstdio>
+#include <functional>
+#include <memory>
+#include <utility>
 
 #include <QApplication>
 #include <QCommandLineParser>
@@ -16,55 +19,116 @@
 
 namespace {
 
-// --benchmark: time to playable, 3D view fps while playing, longest GUI stall while a whole
-// clip generates on the worker. Prints one line per figure and quits.
+// Resident and peak resident memory of this process, MB (Linux).
+std::pair<long, long> residentMb() {
+    long rss = 0, hwm = 0;
+    if (FILE* f = std::fopen("/proc/self/status", "r")) {
+        char line[256];
+        while (std::fgets(line, sizeof line, f)) {
+            std::sscanf(line, "VmRSS: %ld", &rss);
+            std::sscanf(line, "VmHWM: %ld", &hwm);
+        }
+        std::fclose(f);
+    }
+    return {rss / 1024, hwm / 1024};
+}
+
+// Runs `next` once the whole clip is generated (a long clip's rest generates after it opens).
+void whenGenerated(ls::studio::StudioDocument* doc, QObject* context, std::function<void()> next) {
+    if (!doc->generationPending() && !doc->isBusy()) {
+        next();
+        return;
+    }
+    auto connection = std::make_shared<QMetaObject::Connection>();
+    *connection = QObject::connect(doc, &ls::studio::StudioDocument::generationPendingChanged,
+                                   context, [connection, next](bool pending) {
+                                       if (pending)
+                                           return;
+                                       QObject::disconnect(*connection);
+                                       next();
+                                   });
+}
+
+// --benchmark: time to playable, the 3D view's frame rate while a long clip's rest generates
+// and afterwards, memory, and the longest GUI stall while the whole clip generates again.
+// Prints one line per figure and quits (non-zero when opening or generating fails).
 void runBenchmark(ls::studio::MainWindow& window, const QElapsedTimer& launch) {
     auto* doc = window.document();
-    auto report = std::make_shared<QString>();
+    auto first = std::make_shared<bool>(true);
+    auto measureFps = [&window](int ms, std::function<void()> next) {
+        QTimer::singleShot(ms, &window, [&window, next]() {
+            const QSize size = window.meshView()->size();
+            std::printf("%.1f fps at %dx%d", window.meshView()->measuredFps(), size.width(),
+                        size.height());
+            next();
+        });
+    };
     QObject::connect(
-        doc, &ls::studio::StudioDocument::sessionReplaced, &window, [&window, doc, &launch]() {
-            static bool first = true;
-            if (!first)
+        doc, &ls::studio::StudioDocument::sessionReplaced, &window, [=, &window, &launch]() {
+            if (!*first)
                 return;
-            first = false;
-            std::printf("launch to playable: %.2f s\n", launch.nsecsElapsed() * 1e-9);
-            // Steady state: the Codebook atlas (built in the background after opening) done.
-            window.atlasBuilder()->wait();
-            std::printf("codebook atlas ready: %.2f s after launch\n",
-                        launch.nsecsElapsed() * 1e-9);
+            *first = false;
+            const auto [rss, peak] = residentMb();
+            std::printf("launch to playable: %.2f s (%d frames; resident %ld MB, peak %ld MB)\n",
+                        launch.nsecsElapsed() * 1e-9, doc->session()->frameCount(), rss, peak);
             std::fflush(stdout);
             window.playback()->play();
-            QTimer::singleShot(4000, &window, [&window, doc]() {
-                const QSize size = window.meshView()->size();
-                std::printf("3D view while playing: %.1f fps at %dx%d (default layout)\n",
-                            window.meshView()->measuredFps(), size.width(), size.height());
+            const bool pending = doc->generationPending();
+            auto afterRest = [=, &window, &launch]() {
+                if (pending) {
+                    const auto [rss2, peak2] = residentMb();
+                    std::printf(
+                        "whole clip generated: %.2f s after launch (resident %ld MB, peak %ld "
+                        "MB)\n",
+                        launch.nsecsElapsed() * 1e-9, rss2, peak2);
+                }
+                // Steady state: the Codebook atlas (built in the background after opening) done.
+                window.atlasBuilder()->wait();
+                std::printf("codebook atlas ready: %.2f s after launch\n",
+                            launch.nsecsElapsed() * 1e-9);
+                std::printf("3D view while playing: ");
+                measureFps(4000, [=, &window]() {
+                    std::printf(" (default layout)\n3D view while playing: ");
+                    // The reference size: the 3D view at 800 x 600.
+                    window.meshView()->setFixedSize(800, 600);
+                    measureFps(4000, [=, &window]() {
+                        std::printf("\n");
+                        std::fflush(stdout);
+                        window.meshView()->setMinimumSize(320, 240);
+                        window.meshView()->setMaximumSize(QWIDGETSIZE_MAX, QWIDGETSIZE_MAX);
+                        window.playback()->pause();
+                        // After the layout settled: generate the whole clip again on the worker.
+                        QTimer::singleShot(500, &window, [=, &window]() {
+                            window.resetStallMeter();
+                            auto gen = std::make_shared<QElapsedTimer>();
+                            gen->start();
+                            doc->regenerate(
+                                doc->session()->seed() + 1, [=, &window](const ls::Status& s) {
+                                    whenGenerated(doc, &window, [=, &window]() {
+                                        const auto [rss3, peak3] = residentMb();
+                                        std::printf(
+                                            "whole-clip generation: %.2f s (%s), longest "
+                                            "GUI-thread stall %.0f ms; resident %ld MB, peak "
+                                            "%ld MB\n",
+                                            gen->nsecsElapsed() * 1e-9, s.ok() ? "ok" : "failed",
+                                            window.longestStallMs(), rss3, peak3);
+                                        std::fflush(stdout);
+                                        QApplication::exit(s.ok() ? 0 : 1);
+                                    });
+                                });
+                        });
+                    });
+                });
+            };
+            if (!pending) {
+                afterRest();
+                return;
+            }
+            std::printf("3D view while the rest generates: ");
+            measureFps(2000, [=, &window]() {
+                std::printf("\n");
                 std::fflush(stdout);
-                // The reference size: the 3D view at 800 x 600.
-                window.meshView()->setFixedSize(800, 600);
-            });
-            QTimer::singleShot(8000, &window, [&window, doc]() {
-                const QSize size = window.meshView()->size();
-                std::printf("3D view while playing: %.1f fps at %dx%d\n",
-                            window.meshView()->measuredFps(), size.width(), size.height());
-                window.meshView()->setMinimumSize(320, 240);
-                window.meshView()->setMaximumSize(QWIDGETSIZE_MAX, QWIDGETSIZE_MAX);
-                window.playback()->pause();
-            });
-            // After the layout settled: generate the whole clip again on the worker.
-            QTimer::singleShot(8500, &window, [&window, doc]() {
-                window.resetStallMeter();
-                QElapsedTimer gen;
-                gen.start();
-                doc->open(doc->session()->clip().sources, window.modelPath(),
-                          doc->session()->seed() + 1, [&window, gen](const ls::Status& s) {
-                              std::printf(
-                                  "whole-clip generation: %.2f s (%s), longest GUI-thread "
-                                  "stall %.0f ms\n",
-                                  gen.nsecsElapsed() * 1e-9, s.ok() ? "ok" : "failed",
-                                  window.longestStallMs());
-                              std::fflush(stdout);
-                              QApplication::exit(s.ok() ? 0 : 1);
-                          });
+                whenGenerated(doc, &window, afterRest);
             });
         });
 }

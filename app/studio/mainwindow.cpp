@@ -367,13 +367,15 @@ void MainWindow::buildMenus() {
             this, tr("New seed"), tr("Generate the whole clip again from seed:"),
             int(m_doc->session()->seed() + 1), 0, 1 << 30, 1, &ok);
         if (ok && confirmDiscard())
-            m_doc->open(m_doc->session()->clip().sources, m_modelPath, uint64_t(seed),
-                        [this](const Status& s) {
-                            if (!s.ok())
-                                showError(tr("Cannot generate"),
-                                          QString::fromStdString(s.error().message));
-                        });
+            m_doc->regenerate(uint64_t(seed), [this](const Status& s) {
+                if (!s.ok())
+                    showError(tr("Cannot generate"), QString::fromStdString(s.error().message));
+            });
     });
+    m_generateRestAction =
+        generate->addAction(tr("Generate the &Rest"), m_doc, &StudioDocument::continueGeneration);
+    m_generateRestAction->setToolTip(
+        tr("Generate the part of a long clip whose background generation was cancelled"));
 
     QMenu* view = menuBar()->addMenu(tr("&View"));
     QAction* heatmap = view->addAction(tr("Probability &Heatmap"));
@@ -404,6 +406,21 @@ void MainWindow::connectWidgets() {
     connect(m_doc, &StudioDocument::sessionReplaced, this, &MainWindow::onSessionReplaced);
     connect(m_doc, &StudioDocument::faceChanged, this, &MainWindow::onFaceChanged);
     connect(m_doc, &StudioDocument::tokensChanged, this, &MainWindow::onTokensChanged);
+    connect(m_doc, &StudioDocument::cuesFound, this, [this]() {
+        m_cues = m_doc->views()->cues;
+        m_timeline->waveform()->setCueMarkers(cueMarkers(m_cues, kDefaultFps));
+        refreshMotion();
+    });
+    connect(m_doc, &StudioDocument::generationPendingChanged, this, [this](bool pending) {
+        updateActions();
+        if (pending && m_doc->hasSession())
+            statusBar()->showMessage(
+                tr("Windows %1-%2 are not generated yet (shown at rest): Generate > Generate the "
+                   "Rest")
+                    .arg(m_doc->session()->readyWindows())
+                    .arg(m_doc->session()->windowCount() - 1),
+                15000);
+    });
     connect(m_doc, &StudioDocument::modifiedChanged, this, [this]() { updateTitle(); });
     connect(m_doc, &StudioDocument::busyChanged, this, [this](bool busy) {
         m_progressBar->setVisible(busy);
@@ -1202,6 +1219,7 @@ void MainWindow::updateActions() {
     const bool ready = m_doc->hasSession() && !m_doc->isBusy();
     for (QAction* a : m_sessionActions)
         a->setEnabled(ready);
+    m_generateRestAction->setEnabled(ready && m_doc->generationPending());
 }
 
 bool MainWindow::confirmDiscard() {
@@ -1294,6 +1312,11 @@ void MainWindow::exportVideo() {
 bool MainWindow::exportVideoTo(const QString& path, bool quiet) {
     if (!m_doc->hasSession() || m_doc->isBusy())
         return false;
+    if (const Status whole = m_doc->checkWholeClip(); !whole.ok()) {
+        if (!quiet)
+            showError(tr("Cannot export"), QString::fromStdString(whole.error().message));
+        return false;
+    }
     const Clip& clip = m_doc->session()->clip();
     PerformanceVideoSettings settings;
     settings.speakerVideo = clip.sources.video;

@@ -201,6 +201,7 @@ private:
     QAction* m_setTokenAction = nullptr;
     QAction* m_saveAction = nullptr;
     QAction* m_saveAsAction = nullptr;
+    QAction* m_generateRestAction = nullptr;
     QList<QAction*> m_sessionActions;
 
     std::shared_ptr<FaceModel> m_face;  // shared with worker jobs (video export)

@@ -5,11 +5,18 @@
 
 namespace ls::studio {
 
-SessionViews computeSessionViews(Session& session, const FaceModel& face) {
+std::vector<SpeechCue> findCues(const Clip& clip) {
+    return speechCues(analyseSpeech(clip.audio), kDefaultFps);
+}
+
+SessionViews computeSessionViews(Session& session, const FaceModel& face, bool withCues) {
     SessionViews v;
     v.face = &face;
     const Clip& clip = session.clip();
-    v.waveform = std::make_shared<const WaveformPyramid>(clip.audio);
+    // Shares the clip's samples (the pyramid keeps the clip alive).
+    const std::shared_ptr<const Clip> shared = session.sharedClip();
+    v.waveform = std::make_shared<const WaveformPyramid>(
+        std::shared_ptr<const AudioBuffer>(shared, &shared->audio));
     auto lipOf = [&face](const MotionSequence& m) {
         auto lip = lipCurvatureSeries(face, m);
         return lip.ok() ? *lip : std::vector<double>(size_t(m.frames()), 0.0);
@@ -23,8 +30,10 @@ SessionViews computeSessionViews(Session& session, const FaceModel& face) {
         v.truthNod = nodSeries(*clip.groundTruth);
     }
     v.listenerLip = lipOf(session.motion());
-    v.cues = speechCues(analyseSpeech(clip.audio),
-                        session.motion().fps() > 0 ? session.motion().fps() : kDefaultFps);
+    if (withCues) {
+        v.cues = findCues(clip);
+        v.cuesFound = true;
+    }
     return v;
 }
 

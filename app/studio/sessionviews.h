@@ -18,9 +18,14 @@ struct SessionViews {
     std::shared_ptr<const WaveformPyramid> waveform;
     std::vector<double> speakerLip, speakerNod, truthLip, truthNod, listenerLip;
     std::vector<SpeechCue> cues;  // found in the clip's audio (analyseSpeech)
+    bool cuesFound = false;       // false: left for later (a long clip's background job)
 };
 
-// Decodes the motion if needed (hence not const).
-SessionViews computeSessionViews(Session& session, const FaceModel& face);
+// Decodes the motion if needed (hence not const). Without `withCues` the cues are left empty
+// (findCues later).
+SessionViews computeSessionViews(Session& session, const FaceModel& face, bool withCues = true);
+
+// The speech cues (pauses, laughs) of a clip's audio.
+std::vector<SpeechCue> findCues(const Clip& clip);
 
 }  // namespace ls::studio

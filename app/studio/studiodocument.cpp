@@ -9,12 +9,16 @@
 #include <QThread>
 
 #include "app/studio/editcommand.h"
+#include "core/base/memorytuning.h"
 #include "core/base/progress.h"
 #include "core/session/sessionexport.h"
 
 namespace ls::studio {
 
 namespace {
+
+// Windows a clip opens with before the rest generates in the background (about 68 s).
+constexpr int kHeadWindows = 256;
 
 // Choosing another face: undo and redo swap the document's face path.
 class FaceCommand final : public QUndoCommand {
@@ -115,23 +119,54 @@ void StudioDocument::cancel() {
 
 void StudioDocument::open(const ClipSources& sources, const QString& modelPath, uint64_t seed,
                           std::function<void(const Status&)> done) {
+    openSession(sources, nullptr, nullptr, modelPath, seed, std::move(done));
+}
+
+void StudioDocument::regenerate(uint64_t seed, std::function<void(const Status&)> done) {
+    if (!m_session) {
+        if (done)
+            done(makeError(ErrorCode::InvalidArgument, "nothing to generate: open a clip first"));
+        return;
+    }
+    // The same clip and model: reuse them rather than decode and load them again (and hold two
+    // copies of a long clip while the new performance generates).
+    openSession(m_session->clip().sources, m_session->sharedClip(), m_session->sharedBundle(),
+                QString::fromStdString(m_session->modelPath()), seed, std::move(done));
+}
+
+void StudioDocument::openSession(const ClipSources& sources, std::shared_ptr<const Clip> loaded,
+                                 std::shared_ptr<const ModelBundle> loadedBundle,
+                                 const QString& modelPath, uint64_t seed,
+                                 std::function<void(const Status&)> done) {
     auto result = std::make_shared<std::unique_ptr<Session>>();
     auto views = std::make_shared<std::shared_ptr<const SessionViews>>();
     const std::string model = modelPath.toStdString();
     runWorker(
         tr("Opening clip"),
-        [sources, model, seed, result, views, face = m_viewFace](Progress& progress) -> Status {
+        [sources, loaded, loadedBundle, model, seed, result, views,
+         face = m_viewFace](Progress& progress) -> Status {
             SubProgress loadProgress(progress, 0, 30, 100);
-            LS_ASSIGN_OR_RETURN(auto bundle, ModelBundle::load(model));
-            LS_ASSIGN_OR_RETURN(Clip clip, Clip::load(sources, loadProgress));
+            std::shared_ptr<const ModelBundle> bundle = loadedBundle;
+            if (!bundle) {
+                LS_ASSIGN_OR_RETURN(bundle, ModelBundle::load(model));
+            }
+            std::shared_ptr<const Clip> clip = loaded;
+            if (!clip) {
+                LS_ASSIGN_OR_RETURN(Clip c, Clip::load(sources, loadProgress));
+                clip = std::make_shared<const Clip>(std::move(c));
+                releaseFreeMemory();  // the decoder's and a large JSON track's scratch
+            }
             SubProgress createProgress(progress, 30, 10, 100);
-            LS_ASSIGN_OR_RETURN(
-                auto session, Session::create(std::make_shared<const Clip>(std::move(clip)), bundle,
-                                              model, seed, createProgress));
+            // A long clip opens with its first windows; the rest follows in the background
+            // (continueGeneration) while the user already plays and scrubs.
+            LS_ASSIGN_OR_RETURN(auto session, Session::create(clip, bundle, model, seed,
+                                                              createProgress, kHeadWindows));
+            releaseFreeMemory();  // the audio features' scratch
             SubProgress generateProgress(progress, 40, 60, 100);
             LS_TRY(session->generate(generateProgress));
             if (face)
-                *views = std::make_shared<const SessionViews>(computeSessionViews(*session, *face));
+                *views = std::make_shared<const SessionViews>(computeSessionViews(
+                    *session, *face, session->readyWindows() == session->windowCount()));
             *result = std::move(session);
             return {};
         },
@@ -146,6 +181,49 @@ void StudioDocument::open(const ClipSources& sources, const QString& modelPath, 
             }
             if (done)
                 done(status);
+            if (status.ok())
+                continueGeneration();
+        });
+}
+
+bool StudioDocument::generationPending() const {
+    return m_session && m_session->readyWindows() < m_session->windowCount();
+}
+
+void StudioDocument::continueGeneration() {
+    if (!generationPending() || m_worker)
+        return;
+    std::shared_ptr<GeneratorTail> tail(m_session->takeTail().release());
+    auto clip = m_session->sharedClip();
+    auto cues = std::make_shared<std::vector<SpeechCue>>();
+    const bool needCues = m_views && !m_views->cuesFound;
+    const Session* session = m_session.get();
+    runWorker(
+        tr("Generating the rest of the clip"),
+        [tail, clip, cues, needCues](Progress& progress) -> Status {
+            SubProgress generate(progress, 0, needCues ? 85 : 100, 100);
+            LS_TRY(tail->run(generate));
+            if (needCues)
+                *cues = findCues(*clip);
+            releaseFreeMemory();  // the encoder's batches
+            return {};
+        },
+        [this, tail, cues, needCues, session](const Status& status) {
+            if (m_session.get() != session)
+                return;
+            const std::vector<int> changed = m_session->finishTail(std::move(*tail));
+            releaseFreeMemory();  // the pending speaker input, now encoded
+            if (status.ok() && needCues && m_views) {
+                auto views = std::make_shared<SessionViews>(*m_views);
+                views->cues = std::move(*cues);
+                views->cuesFound = true;
+                m_views = std::move(views);
+            }
+            if (!changed.empty())
+                Q_EMIT tokensChanged(changed);
+            if (status.ok() && needCues)
+                Q_EMIT cuesFound();
+            Q_EMIT generationPendingChanged(generationPending());
         });
 }
 
@@ -258,15 +336,26 @@ Status StudioDocument::writeAutosave(const QString& path) const {
     return writeProject(path.toStdString(), projectFromSession(*m_session, m_face.toStdString()));
 }
 
-Status StudioDocument::exportFlameJson(const QString& path) {
+Status StudioDocument::checkWholeClip() const {
     if (!m_session)
         return makeError(ErrorCode::InvalidArgument, "nothing to export: open a clip first");
+    if (generationPending())
+        return makeError(ErrorCode::InvalidArgument,
+                         "windows " + std::to_string(m_session->readyWindows()) + "-" +
+                             std::to_string(m_session->windowCount() - 1) +
+                             " of the clip are not generated yet" +
+                             (m_worker ? ": wait for the background generation to finish"
+                                       : ": use Generate > Generate the Rest first"));
+    return {};
+}
+
+Status StudioDocument::exportFlameJson(const QString& path) {
+    LS_TRY(checkWholeClip());
     return ls::exportFlameJson(*m_session, path.toStdString(), m_face.toStdString());
 }
 
 Status StudioDocument::exportNpy(const QString& path) {
-    if (!m_session)
-        return makeError(ErrorCode::InvalidArgument, "nothing to export: open a clip first");
+    LS_TRY(checkWholeClip());
     return ls::exportL2LNpy(*m_session, path.toStdString());
 }
 

@@ -53,9 +53,17 @@ public:
     std::shared_ptr<const SessionViews> views() const { return m_views; }
 
     // Loads clip + model and generates every window, on a worker thread. `done` runs on the GUI
-    // thread with the result (the previous session stays if it fails).
+    // thread with the result (the previous session stays if it fails). A long clip is usable
+    // (sessionReplaced, `done`) once its first minute is generated; the rest then generates as
+    // a background job (continueGeneration), during which edits are refused.
     void open(const ClipSources& sources, const QString& modelPath, uint64_t seed,
               std::function<void(const Status&)> done = {});
+    // The open clip again, with another seed, reusing its loaded audio and model.
+    void regenerate(uint64_t seed, std::function<void(const Status&)> done = {});
+    // Whether part of the clip is not generated yet (its background job runs, or was cancelled).
+    bool generationPending() const;
+    // Generates what is pending, on the worker (after a cancelled background job).
+    void continueGeneration();
     // Opens a project file (or an autosave) the same way.
     void openProject(const QString& path, std::function<void(const Status&)> done = {},
                      bool asRecovery = false);
@@ -74,6 +82,8 @@ public:
 
     Status save(const QString& path);
     Status writeAutosave(const QString& path) const;
+    // Exports need every window: an error naming the pending ones otherwise.
+    Status checkWholeClip() const;
     Status exportFlameJson(const QString& path);
     Status exportNpy(const QString& path);
     // Runs `work` on the worker thread (progress, Cancel; edits are refused meanwhile) for jobs
@@ -93,6 +103,11 @@ Q_SIGNALS:
     void busyChanged(bool busy);
     void progressChanged(int percent, const QString& stage);
     void modifiedChanged(bool modified);
+    // The background job of a long clip ended: the whole clip is generated, or (cancelled) part
+    // of it is still pending.
+    void generationPendingChanged(bool pending);
+    // The speech cues of the clip were found (views()->cues), after the session was shown.
+    void cuesFound();
     // setFace, or its undo/redo, changed the face: the view loads it. (A project that opens
     // with its own face only emits sessionReplaced: the view compares face() then.)
     void faceChanged(const QString& face);
@@ -101,6 +116,9 @@ private:
     void runWorker(const QString& label, std::function<Status(Progress&)> work,
                    std::function<void(const Status&)> finished);
     bool push(const QString& text, std::function<std::vector<int>(Session&)> op);
+    void openSession(const ClipSources& sources, std::shared_ptr<const Clip> loaded,
+                     std::shared_ptr<const ModelBundle> loadedBundle, const QString& modelPath,
+                     uint64_t seed, std::function<void(const Status&)> done);
 
     std::unique_ptr<Session> m_session;
     QUndoStack m_undo;

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <memory>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include <kiss_fftr.h>
@@ -203,7 +205,14 @@ Eigen::MatrixXf MelSpectrogram::compute(const AudioBuffer& audio) const {
         return compute(resampleAudio(audio, c.sampleRate));
     }
     const int64_t n = int64_t(audio.samples.size());
-    const int64_t frames = 1 + n / c.hopLength;
+    return melRows(audio.samples.data(), n, n);
+}
+
+MelSpectrogram::RowMatrix MelSpectrogram::melRows(const float* x, int64_t n, int64_t length) const {
+    const MelConfig& c = m_config;
+    // The signal is x[0, n) followed by silence up to `length` (>= n).
+    length = std::max(length, n);
+    const int64_t frames = 1 + length / c.hopLength;
     const int nFft = c.nFft;
     const int bins = nFft / 2 + 1;
     const int pad = nFft / 2;
@@ -230,46 +239,67 @@ Eigen::MatrixXf MelSpectrogram::compute(const AudioBuffer& audio) const {
             band.weights.push_back(m_filters(m, k));
     }
 
-    std::unique_ptr<kiss_fftr_state, KissFftrDeleter> fft(
-        kiss_fftr_alloc(nFft, 0, nullptr, nullptr));
-    if (!fft)
-        throw std::runtime_error("kiss_fftr_alloc failed for n_fft " + std::to_string(nFft));
-    std::vector<float> frame(size_t(nFft), 0.0f);
-    std::vector<kiss_fft_cpx> spectrum(static_cast<size_t>(bins));
-    std::vector<float> power(static_cast<size_t>(bins));
-    // Row-major scratch (frames x nMels) so each frame writes contiguously.
-    Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> mel(frames, c.nMels);
-    const float* x = audio.samples.data();
-
-    for (int64_t t = 0; t < frames; ++t) {
-        // Sample index of frame[winOffset + i] in the unpadded signal.
-        const int64_t start = t * c.hopLength - pad + winOffset;
-        const bool inside = start >= 0 && start + c.winLength <= n;
-        for (int i = 0; i < c.winLength; ++i) {
-            float s;
-            if (inside) {
-                s = x[start + i];
-            } else if (n == 0) {
-                s = 0.0f;
-            } else {
-                s = x[reflectIndex(start + i, n)];
+    // Row-major (frames x nMels) so each frame writes contiguously.
+    RowMatrix mel(frames, c.nMels);
+    const auto sample = [x, n](int64_t i) { return i < n ? x[i] : 0.0f; };
+    // Frames [t0, t1), with this thread's own FFT plan and buffers.
+    const auto computeFrames = [&](int64_t t0, int64_t t1) {
+        std::unique_ptr<kiss_fftr_state, KissFftrDeleter> fft(
+            kiss_fftr_alloc(nFft, 0, nullptr, nullptr));
+        if (!fft)
+            throw std::runtime_error("kiss_fftr_alloc failed for n_fft " + std::to_string(nFft));
+        std::vector<float> frame(size_t(nFft), 0.0f);
+        std::vector<kiss_fft_cpx> spectrum(static_cast<size_t>(bins));
+        std::vector<float> power(static_cast<size_t>(bins));
+        for (int64_t t = t0; t < t1; ++t) {
+            // Sample index of frame[winOffset + i] in the unpadded signal.
+            const int64_t start = t * c.hopLength - pad + winOffset;
+            const bool inside = start >= 0 && start + c.winLength <= n;
+            for (int i = 0; i < c.winLength; ++i) {
+                float s;
+                if (inside) {
+                    s = x[start + i];
+                } else if (length == 0) {
+                    s = 0.0f;
+                } else {
+                    s = sample(reflectIndex(start + i, length));
+                }
+                frame[size_t(winOffset + i)] = s * window[size_t(i)];
             }
-            frame[size_t(winOffset + i)] = s * window[size_t(i)];
+            kiss_fftr(fft.get(), frame.data(), spectrum.data());
+            for (int k = 0; k < bins; ++k) {
+                const float re = spectrum[size_t(k)].r, im = spectrum[size_t(k)].i;
+                power[size_t(k)] = re * re + im * im;
+            }
+            float* row = mel.data() + t * c.nMels;
+            for (int m = 0; m < c.nMels; ++m) {
+                const SparseBand& band = bands[size_t(m)];
+                const float* p = power.data() + band.first;
+                float acc = 0.0f;
+                for (size_t k = 0; k < band.weights.size(); ++k)
+                    acc += band.weights[k] * p[k];
+                row[m] = acc;
+            }
         }
-        kiss_fftr(fft.get(), frame.data(), spectrum.data());
-        for (int k = 0; k < bins; ++k) {
-            const float re = spectrum[size_t(k)].r, im = spectrum[size_t(k)].i;
-            power[size_t(k)] = re * re + im * im;
-        }
-        float* row = mel.data() + t * c.nMels;
-        for (int m = 0; m < c.nMels; ++m) {
-            const SparseBand& band = bands[size_t(m)];
-            const float* p = power.data() + band.first;
-            float acc = 0.0f;
-            for (size_t k = 0; k < band.weights.size(); ++k)
-                acc += band.weights[k] * p[k];
-            row[m] = acc;
-        }
+    };
+    // Frames are independent: a long input splits over two threads (the same values).
+    constexpr int64_t kFramesPerThread = 20000;  // ~3 minutes at a 10 ms hop
+    if (frames >= 2 * kFramesPerThread && std::thread::hardware_concurrency() > 1) {
+        const int64_t half = frames / 2;
+        std::exception_ptr failure;
+        std::thread second([&]() {
+            try {
+                computeFrames(half, frames);
+            } catch (...) {
+                failure = std::current_exception();
+            }
+        });
+        computeFrames(0, half);
+        second.join();
+        if (failure)
+            std::rethrow_exception(failure);
+    } else {
+        computeFrames(0, frames);
     }
 
     if (c.scale == "log") {
@@ -290,17 +320,18 @@ Eigen::MatrixXf MelSpectrogram::compute(const AudioBuffer& audio) const {
 Eigen::MatrixXf MelSpectrogram::computeForMotion(const AudioBuffer& audio, int motionFrames) const {
     const MelConfig& c = m_config;
     const int rows = std::max(0, motionFrames) * c.framesPerMotionFrame;
-    AudioBuffer padded = audio.sampleRate == c.sampleRate || audio.sampleRate <= 0
-                             ? audio
-                             : resampleAudio(audio, c.sampleRate);
-    padded.sampleRate = c.sampleRate;
+    // Audio at another rate is resampled; at the model's rate it is read in place (a long
+    // clip's samples are not copied).
+    AudioBuffer resampled;
+    const bool convert = audio.sampleRate != c.sampleRate && audio.sampleRate > 0;
+    if (convert)
+        resampled = resampleAudio(audio, c.sampleRate);
+    const std::vector<float>& samples = convert ? resampled.samples : audio.samples;
     // Silence after audio shorter than the motion, so that every motion frame has features of
     // its own (the last row, at (rows - 1) / rate seconds, then lies within the STFT frames).
     const int64_t needed = int64_t(std::ceil(double(motionFrames) / c.motionFps * c.sampleRate));
-    if (int64_t(padded.samples.size()) < needed)
-        padded.samples.resize(size_t(needed), 0.0f);
-
-    const Eigen::MatrixXf stft = compute(padded);
+    const int64_t n = int64_t(samples.size());
+    const RowMatrix stft = melRows(samples.data(), n, std::max(n, needed));
     Eigen::MatrixXf out(rows, c.nMels);
     if (rows == 0)
         return out;

@@ -53,6 +53,11 @@ public:
     Eigen::MatrixXf computeForMotion(const AudioBuffer& audio, int motionFrames) const;
 
 private:
+    using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    // STFT-rate features of x[0, n) followed by silence up to `length` samples, at the config's
+    // rate.
+    RowMatrix melRows(const float* x, int64_t n, int64_t length) const;
+
     MelConfig m_config;
     Eigen::MatrixXf m_filters;  // nMels x (nFft/2 + 1)
 };

@@ -16,18 +16,22 @@ void merge(MinMax& acc, const MinMax& v) {
 }  // namespace
 
 WaveformPyramid::WaveformPyramid(const AudioBuffer& audio, int baseBucket)
-    : m_sampleRate(audio.sampleRate),
-      m_sampleCount(int64_t(audio.samples.size())),
+    : WaveformPyramid(std::make_shared<const AudioBuffer>(audio), baseBucket) {}
+
+WaveformPyramid::WaveformPyramid(std::shared_ptr<const AudioBuffer> audio, int baseBucket)
+    : m_sampleRate(audio ? audio->sampleRate : 0),
+      m_sampleCount(audio ? int64_t(audio->samples.size()) : 0),
       m_baseBucket(std::max(1, baseBucket)),
-      m_samples(audio.samples) {
+      m_audio(std::move(audio)) {
     if (m_sampleCount == 0)
         return;
+    const std::vector<float>& samples = m_audio->samples;
     const int64_t base = m_baseBucket;
     std::vector<MinMax> level(size_t((m_sampleCount + base - 1) / base));
     for (size_t b = 0; b < level.size(); ++b) {
         const int64_t begin = int64_t(b) * base;
         const int64_t end = std::min(m_sampleCount, begin + base);
-        auto [lo, hi] = std::minmax_element(m_samples.begin() + begin, m_samples.begin() + end);
+        auto [lo, hi] = std::minmax_element(samples.begin() + begin, samples.begin() + end);
         level[b] = {*lo, *hi};
     }
     m_levels.push_back(std::move(level));
@@ -46,16 +50,16 @@ WaveformPyramid::WaveformPyramid(const AudioBuffer& audio, int baseBucket)
 std::pair<float, float> WaveformPyramid::rangeMinMax(int64_t begin, int64_t end) const {
     // Raw samples up to the first and back to the last base-bucket boundary, then climb the
     // levels taking the odd bucket at each edge: O(baseBucket + log n) per range.
-    MinMax acc{m_samples[size_t(begin)], m_samples[size_t(begin)]};
+    MinMax acc{m_audio->samples[size_t(begin)], m_audio->samples[size_t(begin)]};
     const int64_t base = m_baseBucket;
     int64_t lo = begin, hi = end;
     while (lo < hi && lo % base != 0) {
-        merge(acc, {m_samples[size_t(lo)], m_samples[size_t(lo)]});
+        merge(acc, {m_audio->samples[size_t(lo)], m_audio->samples[size_t(lo)]});
         ++lo;
     }
     while (hi > lo && hi % base != 0) {
         --hi;
-        merge(acc, {m_samples[size_t(hi)], m_samples[size_t(hi)]});
+        merge(acc, {m_audio->samples[size_t(hi)], m_audio->samples[size_t(hi)]});
     }
     int64_t i = lo / base, j = hi / base;  // buckets [i, j) of level 0
     for (size_t k = 0; k < m_levels.size() && i < j; ++k) {

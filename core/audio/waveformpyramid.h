@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -13,7 +14,10 @@ namespace ls {
 class WaveformPyramid final {
 public:
     WaveformPyramid() = default;
+    // Copies the samples.
     explicit WaveformPyramid(const AudioBuffer& audio, int baseBucket = 32);
+    // Shares them (a long clip's audio is ~115 MB per half hour).
+    explicit WaveformPyramid(std::shared_ptr<const AudioBuffer> audio, int baseBucket = 32);
 
     int sampleRate() const { return m_sampleRate; }
     int64_t sampleCount() const { return m_sampleCount; }
@@ -32,7 +36,7 @@ private:
     int m_sampleRate = 0;
     int64_t m_sampleCount = 0;
     int m_baseBucket = 32;
-    std::vector<float> m_samples;
+    std::shared_ptr<const AudioBuffer> m_audio;
     std::vector<std::vector<std::pair<float, float>>> m_levels;
 };
 

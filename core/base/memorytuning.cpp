@@ -21,4 +21,8 @@ bool tuneAllocator() {
     return tuned;
 }
 
+void releaseFreeMemory() {
+    (void)malloc_trim(0);
+}
+
 }  // namespace ls

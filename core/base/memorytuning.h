@@ -15,3 +15,12 @@ namespace ls {
 bool tuneAllocator();
 
 }  // namespace ls
+
+namespace ls {
+
+// Returns the free pages of the heap to the kernel now (malloc_trim): after a one-off peak
+// (decoding a long clip, parsing a large JSON track) whose memory tuneAllocator would otherwise
+// keep mapped. Cheap; call between phases, not in loops.
+void releaseFreeMemory();
+
+}  // namespace ls

@@ -131,7 +131,27 @@ private:
 
 }  // namespace
 
-Result<AudioBuffer> decodeAudio(const std::string& path, int sampleRate, Progress& progress) {
+namespace {
+
+std::string clock(double s) {
+    const int64_t t = int64_t(s);
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%lld:%02lld:%02lld", (long long)(t / 3600),
+                  (long long)(t / 60 % 60), (long long)(t % 60));
+    return buf;
+}
+
+Error tooLong(const std::string& path, const std::string& length, double maxSeconds) {
+    return makeError(ErrorCode::Unsupported,
+                     path + ": the audio is " + length + " long; clips up to " + clock(maxSeconds) +
+                         " are supported (memory grows with the clip): cut it into parts, e.g. "
+                         "ffmpeg -i in.wav -ss 0 -t 3600 part1.wav");
+}
+
+}  // namespace
+
+Result<AudioBuffer> decodeAudio(const std::string& path, int sampleRate, Progress& progress,
+                                double maxSeconds) {
     if (sampleRate <= 0) {
         return makeError(
             ErrorCode::InvalidArgument,
@@ -165,6 +185,8 @@ Result<AudioBuffer> decodeAudio(const std::string& path, int sampleRate, Progres
             ? declaredSeconds
             : (format->duration > 0 ? double(format->duration) / AV_TIME_BASE : 0.0);
     const int64_t progressTotal = int64_t(progressSeconds * 1000.0);
+    if (maxSeconds > 0 && progressSeconds > maxSeconds + 1.0)
+        return tooLong(path, clock(progressSeconds), maxSeconds);
 
     AudioBuffer out;
     out.sampleRate = sampleRate;
@@ -222,6 +244,8 @@ Result<AudioBuffer> decodeAudio(const std::string& path, int sampleRate, Progres
                 firstDecodeError = ffmpeg::errorString(ret);
         }
         LS_TRY(drain());
+        if (maxSeconds > 0 && out.durationSeconds() > maxSeconds + 1.0)
+            return tooLong(path, "over " + clock(maxSeconds), maxSeconds);
         if (packets % 64 == 0) {
             if (progress.isCancelled()) {
                 return makeError(ErrorCode::Cancelled, path + ": audio decoding cancelled");

@@ -61,6 +61,8 @@ struct GeneratorProfile {
     int64_t spansDecoded = 0;    // token spans decoded
 };
 
+class GeneratorTail;
+
 // The generation engine the studio and CLI drive (ARCHITECTURE.md, "Generation semantics").
 // Left to right over windows; window k is sampled from p(s_k | speaker context, previous
 // tokens) with guidance, temperature + top-p, by pickToken (core/model/tokenpick.h: Gumbel-max
@@ -75,11 +77,26 @@ public:
     // `mel`: (4 * frames) x 128 features from MelSpectrogram::computeForMotion with the
     // bundle's config().audio; `speakerMotion` may be null for audio-only models (others fail
     // with NotFound). Motion longer/shorter than the audio by over a second: Mismatch.
+    // `headWindows` >= 0 (token models): encode the speaker context of the first windows only
+    // (rounded up to the encoder's batch); the rest comes from takeTail() / finishTail(), so a
+    // long clip is usable before all of it is encoded. The result is the same bit for bit.
     static Result<Generator> create(std::shared_ptr<const ModelBundle> bundle,
                                     const Eigen::MatrixXf& mel, const MotionSequence* speakerMotion,
-                                    uint64_t projectSeed, Progress& progress = nullProgress());
+                                    uint64_t projectSeed, Progress& progress = nullProgress(),
+                                    int headWindows = -1);
 
     int windowCount() const;
+    // Windows whose speaker context is encoded: every window, except while a tail is pending.
+    // Windows from here on stay underived (code -1, rest pose in motion()) and edits, takes and
+    // distributions there do nothing until finishTail.
+    int readyWindows() const;
+    // The work left after create(..., headWindows): null when every window is ready. The tail
+    // shares the generator's read-only inputs and runs on any thread while this generator stays
+    // in use on its own thread (it must not be edited meanwhile, or finishTail re-derives).
+    std::unique_ptr<GeneratorTail> takeTail();
+    // Installs a tail's result (all of it, or the part done before it was cancelled: the rest
+    // stays pending for another takeTail). Returns the windows whose token changed.
+    std::vector<int> finishTail(GeneratorTail&& tail);
     int frameCount() const;
     uint64_t projectSeed() const;
     const std::vector<TokenEntry>& tokens() const;
@@ -119,8 +136,26 @@ public:
     void resetProfile();
 
 private:
+    friend class GeneratorTail;
     struct Impl;
     explicit Generator(std::unique_ptr<Impl> impl);
+    std::unique_ptr<Impl> m_impl;
+};
+
+// The rest of a clip: its speaker context encoded, its windows derived and decoded, on a copy
+// of the generator's small state (Generator::takeTail).
+class GeneratorTail final {
+public:
+    ~GeneratorTail();
+    GeneratorTail(GeneratorTail&&) noexcept;
+    // Cancellable between encoder batches; what was done until then is kept.
+    Status run(Progress& progress = nullProgress());
+    int firstWindow() const;
+
+private:
+    friend class Generator;
+    GeneratorTail();
+    struct Impl;
     std::unique_ptr<Impl> m_impl;
 };
 

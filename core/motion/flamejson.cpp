@@ -174,6 +174,11 @@ Result<MotionSequence> readMotionFile(const std::string& path, double fps) {
 Result<MotionSequence> readMotionTrack(const std::string& path, const std::string& what,
                                        int frames) {
     LS_ASSIGN_OR_RETURN(MotionSequence read, readMotionFile(path));
+    return fitMotionTrack(read, path, what, frames);
+}
+
+Result<MotionSequence> fitMotionTrack(const MotionSequence& read, const std::string& path,
+                                      const std::string& what, int frames) {
     LS_TRY(read.checkFinite(path));
     MotionSequence motion = read.resampled(kDefaultFps);
     const double audioSeconds = frames / kDefaultFps;

@@ -38,5 +38,9 @@ Result<MotionSequence> readMotionFile(const std::string& path, double fps = kDef
 // messages ("speaker motion").
 Result<MotionSequence> readMotionTrack(const std::string& path, const std::string& what,
                                        int frames);
+// The same checks on a track already read from `path` (readMotionFile), so that reading can run
+// beside decoding the audio that gives `frames`.
+Result<MotionSequence> fitMotionTrack(const MotionSequence& read, const std::string& path,
+                                      const std::string& what, int frames);
 
 }  // namespace ls

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <future>
 
 #include "core/media/audiodecoder.h"
 #include "core/motion/flamejson.h"
@@ -25,19 +26,31 @@ Result<Clip> Clip::load(const ClipSources& sources, Progress& progress) {
         clip.video = std::move(info);
     }
     const std::string audioPath = sources.audio.empty() ? sources.video : sources.audio;
-    LS_ASSIGN_OR_RETURN(clip.audio, decodeAudio(audioPath, kModelSampleRate, progress));
+    // The motion tracks are parsed while the audio decodes (a long clip's JSON track takes as
+    // long as its audio); their length is checked against the audio afterwards.
+    const auto readTrack = [](const std::string& path) {
+        return std::async(std::launch::async, [path]() { return readMotionFile(path); });
+    };
+    std::future<Result<MotionSequence>> speaker, truth;
+    if (!sources.speakerMotion.empty())
+        speaker = readTrack(sources.speakerMotion);
+    if (!sources.groundTruth.empty())
+        truth = readTrack(sources.groundTruth);
+    LS_ASSIGN_OR_RETURN(clip.audio,
+                        decodeAudio(audioPath, kModelSampleRate, progress, kMaxClipSeconds));
     clip.frames = int(std::lround(clip.audio.durationSeconds() * kDefaultFps));
     if (clip.frames < 1)
         return makeError(ErrorCode::Value, audioPath + ": the audio is shorter than one frame");
-    if (!sources.speakerMotion.empty()) {
-        LS_ASSIGN_OR_RETURN(MotionSequence m,
-                            readMotionTrack(sources.speakerMotion, "speaker motion", clip.frames));
+    if (speaker.valid()) {
+        LS_ASSIGN_OR_RETURN(MotionSequence read, speaker.get());
+        LS_ASSIGN_OR_RETURN(MotionSequence m, fitMotionTrack(read, sources.speakerMotion,
+                                                             "speaker motion", clip.frames));
         clip.speakerMotion = std::move(m);
     }
-    if (!sources.groundTruth.empty()) {
-        LS_ASSIGN_OR_RETURN(
-            MotionSequence m,
-            readMotionTrack(sources.groundTruth, "ground-truth listener", clip.frames));
+    if (truth.valid()) {
+        LS_ASSIGN_OR_RETURN(MotionSequence read, truth.get());
+        LS_ASSIGN_OR_RETURN(MotionSequence m, fitMotionTrack(read, sources.groundTruth,
+                                                             "ground-truth listener", clip.frames));
         clip.groundTruth = std::move(m);
     }
     return clip;

@@ -48,7 +48,7 @@ Session::~Session() = default;
 Result<std::unique_ptr<Session>> Session::create(std::shared_ptr<const Clip> clip,
                                                  std::shared_ptr<const ModelBundle> bundle,
                                                  std::string modelPath, uint64_t seed,
-                                                 Progress& progress) {
+                                                 Progress& progress, int headWindows) {
     if (!clip || !bundle)
         return makeError(ErrorCode::InvalidArgument, "a session needs a clip and a model");
     const SpeakerInput input = bundle->config().predictor.speakerInput;
@@ -68,7 +68,7 @@ Result<std::unique_ptr<Session>> Session::create(std::shared_ptr<const Clip> cli
     const MotionSequence* motion = input == SpeakerInput::Audio ? nullptr : speaker;
     SubProgress genProgress(progress, 0, 100, 100);
     LS_ASSIGN_OR_RETURN(Generator generator,
-                        Generator::create(bundle, mel, motion, seed, genProgress));
+                        Generator::create(bundle, mel, motion, seed, genProgress, headWindows));
     std::unique_ptr<Session> session(new Session());
     session->m_impl->clip = std::move(clip);
     session->m_impl->bundle = std::move(bundle);
@@ -98,6 +98,15 @@ uint64_t Session::seed() const {
 }
 int Session::windowCount() const {
     return m_impl->generator->windowCount();
+}
+int Session::readyWindows() const {
+    return m_impl->generator->readyWindows();
+}
+std::unique_ptr<GeneratorTail> Session::takeTail() {
+    return m_impl->generator->takeTail();
+}
+std::vector<int> Session::finishTail(GeneratorTail&& tail) {
+    return m_impl->generator->finishTail(std::move(tail));
 }
 int Session::frameCount() const {
     return m_impl->generator->frameCount();
@@ -134,7 +143,7 @@ std::vector<int> Session::resample(const std::vector<int>& windows) {
 std::vector<int> Session::resampleAllUnpinned() {
     const auto before = tokens();
     Generator& g = *m_impl->generator;
-    for (int k = 0; k < g.windowCount(); ++k) {
+    for (int k = 0; k < g.readyWindows(); ++k) {
         TokenEntry e = g.tokens()[size_t(k)];
         if (e.pinned)
             continue;

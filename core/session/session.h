@@ -28,11 +28,13 @@ public:
     // Builds the audio features for the bundle and the generator. The bundle must suit the clip:
     // a model that needs speaker motion on a clip without a motion track gives NotFound ("model
     // X uses speaker audio and motion; the clip has no speaker motion track: ..."). Nothing is
-    // generated yet (tokens are -1) until generate().
+    // generated yet (tokens are -1) until generate(). `headWindows` >= 0: only the first
+    // windows become ready (Generator::create); the rest comes from takeTail() / finishTail().
     static Result<std::unique_ptr<Session>> create(std::shared_ptr<const Clip> clip,
                                                    std::shared_ptr<const ModelBundle> bundle,
                                                    std::string modelPath, uint64_t seed,
-                                                   Progress& progress = nullProgress());
+                                                   Progress& progress = nullProgress(),
+                                                   int headWindows = -1);
     ~Session();
 
     const Clip& clip() const;
@@ -42,6 +44,13 @@ public:
     const std::string& modelPath() const;
     uint64_t seed() const;
     int windowCount() const;
+    // Windows that can be derived and edited now (all, unless a tail is pending).
+    int readyWindows() const;
+    // The rest of a session created with a head (Generator::takeTail): run it on any thread, then
+    // install it here with finishTail (which returns the windows whose token changed). Do not
+    // edit the session in between, or finishTail derives the tail again on this thread.
+    std::unique_ptr<GeneratorTail> takeTail();
+    std::vector<int> finishTail(GeneratorTail&& tail);
     int frameCount() const;
     bool generated() const;
 

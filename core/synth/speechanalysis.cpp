@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
+
+#include "core/audio/autocorrelation.h"
 
 namespace ls {
 
@@ -40,7 +43,14 @@ Frames analyseFrames(const AudioBuffer& audio) {
     f.f0.assign(size_t(count), 0.0);
     f.active.assign(size_t(count), false);
     const int minLag = std::max(1, rate / 400), maxLag = std::max(minLag + 1, rate / 60);
+    // Lags searched: the voice's range, and short of the window (at least one product).
+    const int lastLag = std::min(maxLag, win / 2 * 2 - 2);
     std::vector<double> seg(static_cast<size_t>(win));
+    std::vector<double> prefix(static_cast<size_t>(win) + 1);  // running sums of seg^2
+    std::vector<double> corr;
+    std::unique_ptr<Autocorrelator> autocorr;
+    if (lastLag >= minLag)
+        autocorr = std::make_unique<Autocorrelator>(win, lastLag);
     for (int i = 0; i < count; ++i) {
         const long center = long(i) * hop + hop / 2;
         double energy = 0;
@@ -48,22 +58,21 @@ Frames analyseFrames(const AudioBuffer& audio) {
             const long k = center - win / 2 + j;
             seg[size_t(j)] = (k >= 0 && k < long(x.size())) ? x[size_t(k)] : 0.0;
             energy += seg[size_t(j)] * seg[size_t(j)];
+            prefix[size_t(j) + 1] = energy;
         }
         f.db[size_t(i)] = 10.0 * std::log10(energy / win + 1e-12);
-        if (energy <= 1e-9)
+        if (energy <= 1e-9 || !autocorr)
             continue;
         // Normalised autocorrelation over the voice's lag range: a periodic (voiced) frame
-        // correlates with itself one period later.
+        // correlates with itself one period later. The products come from one FFT per frame;
+        // the energies of the two overlapping parts from the running sums.
+        autocorr->compute(seg.data(), corr);
         double best = 0;
         int bestLag = 0;
-        for (int lag = minLag; lag <= maxLag && lag < win / 2 * 2 - 1; ++lag) {
-            double num = 0, e0 = 0, e1 = 0;
-            for (int j = 0; j + lag < win; ++j) {
-                num += seg[size_t(j)] * seg[size_t(j + lag)];
-                e0 += seg[size_t(j)] * seg[size_t(j)];
-                e1 += seg[size_t(j + lag)] * seg[size_t(j + lag)];
-            }
-            const double r = num / std::sqrt(e0 * e1 + 1e-18);
+        for (int lag = minLag; lag <= lastLag; ++lag) {
+            const double e0 = prefix[size_t(win - lag)];
+            const double e1 = energy - prefix[size_t(lag)];
+            const double r = corr[size_t(lag)] / std::sqrt(e0 * e1 + 1e-18);
             if (r > best) {
                 best = r;
                 bestLag = lag;

@@ -272,6 +272,13 @@ std::vector<Case> catalogue() {
     c.push_back(audioCase("WavHugeDeclaredData", "speech.wav", "speech.wav", [](auto p) {
         writeBytes(p, wavBytes(1, 1, 16000, 16, std::string(64, '\1'), 0xFFFFFFF0u));
     }));
+    // A 10-hour recording (a sparse file: 1.1 GB of silence that takes no disk): refused up
+    // front, never decoded.
+    c.push_back(audioCase("TenHourAudio", "speech.wav", "clips up to 3:00:00", [](auto p) {
+        const std::string head = wavBytes(1, 1, 16000, 16, "", 36000u * 32000u);
+        writeBytes(p, head);
+        std::filesystem::resize_file(p, head.size() + 36000ull * 32000ull);
+    }));
     c.push_back(audioCase("WavUnknownEncoding", "speech.wav", "speech.wav", [](auto p) {
         writeBytes(p, wavBytes(0x1234, 1, 16000, 16, std::string(3200, '\1'), 3200));
     }));

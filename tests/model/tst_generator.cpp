@@ -356,3 +356,69 @@ TEST(Generator, GuidanceNeedsAPredictorTrainedWithTheNullSpeaker) {
     EXPECT_FALSE(
         ModelConfig::fromJson(Json{{"predictor", {{"speaker_dropout", 1.0}}}}, "g.json").ok());
 }
+
+// A long clip opened with a head: the first windows are usable at once, the rest comes from a
+// tail run elsewhere, and the result is the clip generated in one go, bit for bit.
+TEST(Generator, AHeadAndItsTailGiveTheWholeClipBitForBit) {
+    const Clip c = clip(2600, 4);  // 325 windows: three encoder batches
+    Generator whole = make(c, 5);
+    auto g = Generator::create(testModel(), c.mel, &c.speaker, 5, nullProgress(), 1);
+    ASSERT_TRUE(g.ok()) << g.error().message;
+    EXPECT_EQ(g->readyWindows(), 128);  // the head rounds up to one encoder batch
+    ASSERT_TRUE(g->generate().ok());
+    const std::vector<int> all = codes(whole);
+    std::vector<int> got = codes(*g);
+    EXPECT_TRUE(std::equal(all.begin(), all.begin() + 128, got.begin()));
+    EXPECT_TRUE(std::all_of(got.begin() + 128, got.end(), [](int code) { return code == -1; }));
+    // Beyond the head: the rest pose, and nothing to edit yet.
+    EXPECT_EQ(g->motion().frames(), 2600);
+    const MotionMatrix rest = g->motion().data().bottomRows(1000);
+    EXPECT_TRUE((rest.rowwise() - rest.row(0)).isZero(0)) << "the tail's frames are not at rest";
+    EXPECT_TRUE(g->distribution(200).empty());
+    EXPECT_TRUE(g->takes(200, 3).empty());
+    EXPECT_TRUE(g->resample(200).empty());
+    EXPECT_TRUE(g->setToken(200, 3).empty());
+
+    std::unique_ptr<GeneratorTail> tail = g->takeTail();
+    ASSERT_NE(tail, nullptr);
+    EXPECT_EQ(tail->firstWindow(), 128);
+    // Cancelled after its first batch: what it did is installed, the rest stays pending.
+    test::CancelAfter cancel(1);
+    EXPECT_EQ(tail->run(cancel).error().code, ErrorCode::Cancelled);
+    std::vector<int> changed = g->finishTail(std::move(*tail));
+    EXPECT_EQ(g->readyWindows(), 256);
+    EXPECT_EQ(changed.size(), 128u);
+    tail = g->takeTail();
+    ASSERT_NE(tail, nullptr);
+    EXPECT_EQ(tail->firstWindow(), 256);
+    ASSERT_TRUE(tail->run().ok());
+    changed = g->finishTail(std::move(*tail));
+    EXPECT_EQ(changed.size(), size_t(325 - 256));
+    EXPECT_EQ(g->readyWindows(), g->windowCount());
+    EXPECT_EQ(g->takeTail(), nullptr);
+    EXPECT_EQ(codes(*g), all);
+    EXPECT_TRUE(g->motion().data() == whole.motion().data());
+    EXPECT_EQ(g->distribution(300), whole.distribution(300));
+    // And it edits as the whole clip does.
+    EXPECT_EQ(g->resample(250), whole.resample(250));
+    EXPECT_EQ(codes(*g), codes(whole));
+    EXPECT_TRUE(g->motion().data() == whole.motion().data());
+}
+
+TEST(Generator, ATailWhoseContextWasEditedMeanwhileIsDerivedAgain) {
+    const Clip c = clip(1400, 6);  // 175 windows
+    Generator whole = make(c, 9);
+    auto g = Generator::create(testModel(), c.mel, &c.speaker, 9, nullProgress(), 100);
+    ASSERT_TRUE(g.ok());
+    ASSERT_TRUE(g->generate().ok());
+    std::unique_ptr<GeneratorTail> tail = g->takeTail();
+    ASSERT_NE(tail, nullptr);
+    // An edit at the head's end while the tail runs: the tail saw the old context.
+    const int code = (whole.tokens()[127].code + 1) % testModel()->config().vq.codebookSize;
+    g->setToken(127, code);
+    whole.setToken(127, code);
+    ASSERT_TRUE(tail->run().ok());
+    g->finishTail(std::move(*tail));
+    EXPECT_EQ(codes(*g), codes(whole));
+    EXPECT_TRUE(g->motion().data() == whole.motion().data());
+}

@@ -81,6 +81,37 @@ TEST(Modules, PredictorShapesForEveryVariant) {
     }
 }
 
+TEST(Modules, PredictorStepperBlocksGiveTheSameBitsHoweverTheyArrive) {
+    const ModelConfig c = ModelConfig::studio();
+    nn::Predictor predictor(c.predictor, c.vq.codebookSize);
+    predictor->eval();
+    torch::NoGradGuard noGrad;
+    const int64_t p = c.predictor.pastTokens;
+    const torch::Tensor first = torch::randn({3, p + 1, c.predictor.fusionHidden});
+    const torch::Tensor second = torch::randn({4, p + 1, c.predictor.fusionHidden});
+    nn::PredictorStepper whole(*predictor);
+    whole.appendSpeaker(first);
+    whole.appendSpeaker(second);
+    // The second block encoded by a stepper of its own (the rest of a clip), then handed over.
+    nn::PredictorStepper head(*predictor), rest(*predictor, 3);
+    head.setSpeaker(first);
+    rest.appendSpeaker(second);
+    EXPECT_EQ(rest.firstWindow(), 3);
+    EXPECT_EQ(rest.windows(), 7);
+    const int64_t past[4] = {-1, 2, 9, 40};
+    EXPECT_TRUE(torch::equal(rest.logits(5, past), whole.logits(5, past)));
+    EXPECT_THROW(rest.logits(1, past), c10::Error);
+    head.appendBlocksOf(std::move(rest));
+    EXPECT_EQ(head.windows(), 7);
+    EXPECT_EQ(rest.windows(), 3);
+    for (int64_t k = 0; k < 7; ++k) {
+        EXPECT_TRUE(torch::equal(head.logits(k, past), whole.logits(k, past))) << k;
+        EXPECT_TRUE(torch::equal(head.guidedLogits(k, past), whole.guidedLogits(k, past))) << k;
+    }
+    nn::PredictorStepper elsewhere(*predictor, 5);
+    EXPECT_THROW(head.appendBlocksOf(std::move(elsewhere)), c10::Error);
+}
+
 TEST(Modules, PredictorStepperMatchesTheModule) {
     // The studio configuration with one and three layers, and the reference one (5 layers,
     // 10 heads, FFN narrower than the width).

@@ -36,7 +36,12 @@ struct Generator::Impl {
     ModelConfig config;
     uint64_t projectSeed = 0;
     int frames = 0, windows = 0, past = 4, codes = 0;
-    torch::Tensor speakerTokens;  // [K, P+1, Df]
+    // Windows [0, ready) have their speaker context; the rest wait for a tail (GeneratorTail).
+    int ready = 0;
+    // The normalised, padded speaker input ([4 (P+K+1) 8, 128] audio, [(P+K+1) 8, 56] motion),
+    // kept while windows are not ready.
+    torch::Tensor pendingAudio, pendingMotion;
+    torch::Tensor speakerTokens;  // [K, P+1, Df]; models without a stepper only
     // The per-window step of token predictors (NoVQ models run the module itself).
     mutable std::unique_ptr<nn::PredictorStepper> stepper;
     // The VQ decoder's transformer stack for inference (token models).
@@ -106,6 +111,37 @@ struct Generator::Impl {
         return out;
     }
 
+    // The speaker tokens of windows [start, start + kEncodeChunk) (fewer at the clip end), from
+    // the pending input. Every path encodes the same batches (multiples of kEncodeChunk from
+    // window 0), so a clip split into head and tail gets the same bits as one encoded at once.
+    // Encodes one batch into the stepper (or, without one, appends it to `chunks`).
+    void encodeBatch(int64_t start, std::vector<torch::Tensor>* chunks) {
+        c10::InferenceMode inference;
+        const auto begin = Clock::now();
+        const int64_t w = kWindowFrames, f = config.predictor.speakerFrames();
+        const int64_t n = std::min<int64_t>(kEncodeChunk, windows - start);
+        std::vector<torch::Tensor> a, m;
+        for (int64_t i = start; i < start + n; ++i) {
+            a.push_back(pendingAudio.narrow(0, 4 * i * w, 4 * f));
+            m.push_back(pendingMotion.narrow(0, i * w, f));
+        }
+        torch::Tensor out = predictor->speakerEncoder()(torch::stack(a), torch::stack(m));
+        if (stepper)
+            stepper->appendSpeaker(out);
+        else
+            chunks->push_back(std::move(out));
+        profile.speakerEncodeMs += msSince(begin);
+    }
+
+    // Whether every window of span s has a token (spans with underived windows are not decoded:
+    // their frames show the rest pose).
+    bool spanComplete(size_t s) const {
+        for (int j = 0; j < span; ++j)
+            if (entries[size_t(std::min(spanStarts[s] + j, windows - 1))].code < 0)
+                return false;
+        return true;
+    }
+
     // Whether window k samples with classifier-free guidance.
     bool guided(int k) const {
         return params[size_t(k)].guidance != 1.0 && config.predictor.hasNullSpeaker();
@@ -138,16 +174,16 @@ struct Generator::Impl {
 
     // Re-derives windows from `from`; stops once `past` consecutive windows past `until` kept
     // their token. Returns the windows whose token changed.
-    // `ready` (optional) is advanced past each window as it becomes final (generate's decoding
-    // thread waits on it).
+    // Windows past readyWindows() wait for the tail. `final` (optional) is advanced past each
+    // window as it becomes final (generate's decoding thread waits on it).
     std::vector<int> derive(int from, int until, bool stopEarly, Progress* progress = nullptr,
-                            std::atomic<int>* ready = nullptr) {
+                            std::atomic<int>* final = nullptr) {
         std::vector<int> changed;
         int unchangedRun = 0;
-        for (int k = std::max(from, 0); k < windows; ++k) {
+        for (int k = std::max(from, 0); k < ready; ++k) {
             if (progress) {
                 if (k % 8 == 0)
-                    progress->update(k, windows, "generating");
+                    progress->update(k, ready, "generating");
                 if (progress->isCancelled())
                     break;
             }
@@ -173,8 +209,8 @@ struct Generator::Impl {
             } else {
                 ++unchangedRun;
             }
-            if (ready)
-                ready->store(k + 1, std::memory_order_release);
+            if (final)
+                final->store(k + 1, std::memory_order_release);
             // The predictor sees only `past` earlier tokens: once that many in a row are as before,
             // every later window has exactly its old context.
             if (stopEarly && k >= until && unchangedRun >= past)
@@ -225,9 +261,16 @@ struct Generator::Impl {
     // thread (oneDNN's own split over threads is not part of that guarantee).
     void decodeDirtySpans() {
         std::vector<size_t> dirty;
-        for (size_t s = 0; s < spanStarts.size(); ++s)
-            if (spanDirty[s])
+        for (size_t s = 0; s < spanStarts.size(); ++s) {
+            if (!spanDirty[s])
+                continue;
+            if (spanComplete(s)) {
                 dirty.push_back(s);
+            } else {  // not derived (yet): no motion of its own
+                spanMotion[s] = torch::Tensor();
+                spanDirty[s] = 0;
+            }
+        }
         if (dirty.empty())
             return;
         const auto start = Clock::now();
@@ -349,6 +392,8 @@ struct Generator::Impl {
             std::vector<double> total(static_cast<size_t>(paddedFrames), 0.0);
             Eigen::MatrixXd acc = Eigen::MatrixXd::Zero(paddedFrames, kMotionDims);
             for (size_t s = 0; s < spanStarts.size(); ++s) {
+                if (!spanMotion[s].defined())
+                    continue;
                 const torch::Tensor t = spanMotion[s].contiguous();
                 const float* p = t.data_ptr<float>();
                 for (int f = 0; f < spanFrames; ++f) {
@@ -379,7 +424,7 @@ Generator& Generator::operator=(Generator&&) noexcept = default;
 
 Result<Generator> Generator::create(std::shared_ptr<const ModelBundle> bundle,
                                     const Eigen::MatrixXf& mel, const MotionSequence* speakerMotion,
-                                    uint64_t projectSeed, Progress& progress) {
+                                    uint64_t projectSeed, Progress& progress, int headWindows) {
     const ModelConfig& config = bundle->config();
     const SpeakerInput input = config.predictor.speakerInput;
     if (mel.cols() != 128 || mel.rows() % 4 != 0 || mel.rows() == 0)
@@ -424,49 +469,50 @@ Result<Generator> Generator::create(std::shared_ptr<const ModelBundle> bundle,
 
     // Speaker context, normalised and zero-padded (= the training mean) before the clip start
     // and after its end, so every window has `past` windows of history and one of lookahead.
+    // Normalised in place in the tensors (a 30-minute clip's features are ~110 MB).
     const int64_t w = kWindowFrames, p = impl->past, k = impl->windows;
     const int64_t paddedFrames = (p + k + 1) * w;
-    torch::Tensor audio = torch::zeros({4 * paddedFrames, 128});
-    torch::Tensor motion = torch::zeros({paddedFrames, 56});
+    using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    impl->pendingAudio = torch::zeros({4 * paddedFrames, 128});
+    impl->pendingMotion = torch::zeros({paddedFrames, 56});
     {
-        Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> a = mel;
+        Eigen::Map<RowMajor> a(impl->pendingAudio.data_ptr<float>() + 4 * p * w * 128, mel.rows(),
+                               128);
+        a = mel;
         bundle->audioStats().normalize(a);
-        audio.narrow(0, 4 * p * w, a.rows())
-            .copy_(torch::from_blob(a.data(), {a.rows(), 128}, torch::kFloat32));
         if (speakerMotion) {
-            MotionMatrix m =
-                speakerMotion->data().topRows(std::min(speakerMotion->frames(), frames));
+            const int64_t rows = std::min(speakerMotion->frames(), frames);
+            Eigen::Map<RowMajor> m(impl->pendingMotion.data_ptr<float>() + p * w * 56, rows, 56);
+            m = speakerMotion->data().topRows(rows);
             bundle->speakerStats().normalize(m);
-            motion.narrow(0, p * w, m.rows())
-                .copy_(torch::from_blob(m.data(), {m.rows(), 56}, torch::kFloat32));
         }
     }
     {
         c10::InferenceMode inference;
-        const auto encodeStart = Clock::now();
-        const int64_t f = config.predictor.speakerFrames();
+        const bool stepped = !config.predictor.noVq && impl->past <= kMaxStepPast;
+        int64_t encodeUntil = k;
+        if (stepped && headWindows >= 0)
+            encodeUntil =
+                std::min<int64_t>(k, (std::max<int64_t>(headWindows, 1) + kEncodeChunk - 1) /
+                                         kEncodeChunk * kEncodeChunk);
+        if (stepped)
+            impl->stepper = std::make_unique<nn::PredictorStepper>(*impl->predictor);
         std::vector<torch::Tensor> chunks;
-        for (int64_t start = 0; start < k; start += kEncodeChunk) {
-            const int64_t n = std::min(kEncodeChunk, k - start);
-            std::vector<torch::Tensor> a, m;
-            for (int64_t i = start; i < start + n; ++i) {
-                a.push_back(audio.narrow(0, 4 * i * w, 4 * f));
-                m.push_back(motion.narrow(0, i * w, f));
-            }
-            chunks.push_back(impl->predictor->speakerEncoder()(torch::stack(a), torch::stack(m)));
-            progress.update(start + n, k, "encoding speaker");
+        for (int64_t start = 0; start < encodeUntil; start += kEncodeChunk) {
+            impl->encodeBatch(start, &chunks);
+            progress.update(std::min(start + kEncodeChunk, encodeUntil), encodeUntil,
+                            "encoding speaker");
             if (progress.isCancelled())
                 return makeError(ErrorCode::Cancelled, "speaker encoding cancelled");
         }
-        impl->speakerTokens = torch::cat(chunks, 0);  // [K, P+1, Df]
+        if (!impl->stepper)
+            impl->speakerTokens = torch::cat(chunks, 0);  // [K, P+1, Df]
+        impl->ready = int(encodeUntil);
+        if (impl->ready == impl->windows)
+            impl->pendingAudio = impl->pendingMotion = torch::Tensor();
         if (!config.predictor.noVq)
             impl->decoderRunner =
                 std::make_unique<nn::TransformerRunner>(impl->vq->decoder()->transformer());
-        if (!config.predictor.noVq && impl->past <= kMaxStepPast) {
-            impl->stepper = std::make_unique<nn::PredictorStepper>(*impl->predictor);
-            impl->stepper->setSpeaker(impl->speakerTokens);
-        }
-        impl->profile.speakerEncodeMs += msSince(encodeStart);
     }
     impl->entries.resize(size_t(k));
     for (int64_t i = 0; i < k; ++i)
@@ -490,6 +536,9 @@ int Generator::windowCount() const {
 }
 int Generator::frameCount() const {
     return m_impl->frames;
+}
+int Generator::readyWindows() const {
+    return m_impl->ready;
 }
 uint64_t Generator::projectSeed() const {
     return m_impl->projectSeed;
@@ -515,7 +564,7 @@ Status Generator::generate(Progress& progress) {
 }
 
 std::vector<int> Generator::resample(int k) {
-    if (k < 0 || k >= m_impl->windows || m_impl->entries[size_t(k)].pinned)
+    if (k < 0 || k >= m_impl->ready || m_impl->entries[size_t(k)].pinned)
         return {};
     TokenEntry& e = m_impl->entries[size_t(k)];
     // The next seed follows from the current one alone, so a saved project resamples on exactly
@@ -526,19 +575,19 @@ std::vector<int> Generator::resample(int k) {
 }
 
 void Generator::setPinned(int k, bool pinned) {
-    if (k >= 0 && k < m_impl->windows)
+    if (k >= 0 && k < m_impl->ready)
         m_impl->entries[size_t(k)].pinned = pinned;
 }
 
 std::vector<int> Generator::setToken(int k, int code) {
-    if (k < 0 || k >= m_impl->windows || code < 0 || code >= m_impl->codes)
+    if (k < 0 || k >= m_impl->ready || code < 0 || code >= m_impl->codes)
         return {};
     return m_impl->commit(k, code, TokenOrigin::Manual, m_impl->entries[size_t(k)].seed);
 }
 
 std::vector<Take> Generator::takes(int k, int n, uint64_t salt) const {
     std::vector<Take> out;
-    if (k < 0 || k >= m_impl->windows || m_impl->config.predictor.noVq)
+    if (k < 0 || k >= m_impl->ready || m_impl->config.predictor.noVq)
         return out;
     const std::vector<float> p = m_impl->distribution(k);
     for (int i = 0; i < n; ++i) {
@@ -553,7 +602,7 @@ std::vector<Take> Generator::takes(int k, int n, uint64_t salt) const {
 }
 
 std::vector<int> Generator::applyTake(int k, const Take& take) {
-    if (k < 0 || k >= m_impl->windows)
+    if (k < 0 || k >= m_impl->ready)
         return {};
     if (take.code < 0 || take.code >= m_impl->codes)
         return {};
@@ -585,7 +634,7 @@ void Generator::restoreWindow(int k, const TokenEntry& entry) {
 }
 
 std::vector<float> Generator::distribution(int k) const {
-    if (k < 0 || k >= m_impl->windows)
+    if (k < 0 || k >= m_impl->ready)
         return {};
     if (m_impl->probabilities[size_t(k)].empty() && !m_impl->config.predictor.noVq)
         return m_impl->distribution(k);
@@ -604,6 +653,126 @@ const MotionSequence& Generator::motion() {
     if (m_impl->motionDirty)
         m_impl->rebuildMotion();
     return m_impl->motion;
+}
+
+// ---- The tail of a clip opened with a head ----
+
+struct GeneratorTail::Impl {
+    int begin = 0;  // the generator's readyWindows() when the tail was taken
+    // A copy of the generator's small state (tokens, seeds, sampling), sharing its modules and
+    // pending input; its own stepper and decoder runner, built in run().
+    std::unique_ptr<Generator::Impl> shadow;
+};
+
+GeneratorTail::GeneratorTail() : m_impl(std::make_unique<Impl>()) {}
+GeneratorTail::~GeneratorTail() = default;
+GeneratorTail::GeneratorTail(GeneratorTail&&) noexcept = default;
+
+int GeneratorTail::firstWindow() const {
+    return m_impl->begin;
+}
+
+std::unique_ptr<GeneratorTail> Generator::takeTail() {
+    const Impl& g = *m_impl;
+    if (g.ready >= g.windows)
+        return nullptr;
+    auto shadow = std::make_unique<Impl>();
+    Impl& t = *shadow;
+    t.bundle = g.bundle;
+    t.vq = g.vq;
+    t.predictor = g.predictor;
+    t.config = g.config;
+    t.projectSeed = g.projectSeed;
+    t.frames = g.frames;
+    t.windows = g.windows;
+    t.past = g.past;
+    t.codes = g.codes;
+    t.ready = g.ready;
+    t.pendingAudio = g.pendingAudio;  // shared, read-only
+    t.pendingMotion = g.pendingMotion;
+    t.entries = g.entries;
+    t.params = g.params;
+    t.probabilities.assign(size_t(g.windows), {});
+    t.span = g.span;
+    t.stride = g.stride;
+    t.spanStarts = g.spanStarts;
+    t.spanMotion.assign(g.spanStarts.size(), torch::Tensor());
+    t.spanDirty.assign(g.spanStarts.size(), 0);
+    std::unique_ptr<GeneratorTail> tail(new GeneratorTail());
+    tail->m_impl->begin = g.ready;
+    tail->m_impl->shadow = std::move(shadow);
+    return tail;
+}
+
+Status GeneratorTail::run(Progress& progress) {
+    Generator::Impl& t = *m_impl->shadow;
+    c10::InferenceMode inference;
+    if (!t.stepper)
+        t.stepper = std::make_unique<nn::PredictorStepper>(*t.predictor, m_impl->begin);
+    if (!t.decoderRunner)
+        t.decoderRunner = std::make_unique<nn::TransformerRunner>(t.vq->decoder()->transformer());
+    const int begin = m_impl->begin;
+    while (t.ready < t.windows) {
+        const int start = t.ready;
+        t.encodeBatch(start, nullptr);
+        t.ready = std::min(t.windows, start + int(kEncodeChunk));
+        t.derive(start, t.ready, false);
+        progress.update(t.ready - begin, t.windows - begin, "generating the rest of the clip");
+        if (progress.isCancelled())
+            return makeError(ErrorCode::Cancelled, "generation cancelled");
+    }
+    // Decode the spans inside the tail (those reaching back before it are the generator's).
+    for (size_t s = 0; s < t.spanStarts.size(); ++s)
+        t.spanDirty[s] = t.spanStarts[s] >= begin && t.spanComplete(s) ? 1 : 0;
+    t.decodeDirtySpans();
+    return {};
+}
+
+std::vector<int> Generator::finishTail(GeneratorTail&& tail) {
+    Impl& g = *m_impl;
+    if (!tail.m_impl->shadow || tail.m_impl->begin != g.ready || !tail.m_impl->shadow->stepper)
+        return {};  // not run, or not this generator's current tail
+    Impl& t = *tail.m_impl->shadow;
+    const int begin = g.ready, end = t.ready;
+    g.stepper->appendBlocksOf(std::move(*t.stepper));
+    g.ready = end;
+    g.profile.speakerEncodeMs += t.profile.speakerEncodeMs;
+    g.profile.stepMs += t.profile.stepMs;
+    g.profile.decodeMs += t.profile.decodeMs;
+    g.profile.steps += t.profile.steps;
+    g.profile.spansDecoded += t.profile.spansDecoded;
+    if (g.ready >= g.windows)
+        g.pendingAudio = g.pendingMotion = torch::Tensor();
+    // The tail derived from the track as it was when it was taken: if the windows it saw as
+    // context, or its own windows' seeds, pins or sampling, changed since, derive them here.
+    bool same = true;
+    for (int k = std::max(0, begin - g.past); k < end && same; ++k) {
+        const TokenEntry &a = g.entries[size_t(k)], &b = t.entries[size_t(k)];
+        same = g.params[size_t(k)] == t.params[size_t(k)] && a.seed == b.seed &&
+               a.pinned == b.pinned && (k >= begin || a.code == b.code);
+    }
+    if (!same)
+        return g.derive(begin, end, false);
+    std::vector<int> changed;
+    for (int k = begin; k < end; ++k) {
+        if (g.entries[size_t(k)].code != t.entries[size_t(k)].code)
+            changed.push_back(k);
+        g.entries[size_t(k)] = t.entries[size_t(k)];
+        g.probabilities[size_t(k)] = std::move(t.probabilities[size_t(k)]);
+    }
+    for (size_t s = 0; s < g.spanStarts.size(); ++s) {
+        const int first = g.spanStarts[s], last = std::min(first + g.span, g.windows);
+        if (last <= begin || first >= end)
+            continue;  // untouched by the tail
+        if (first >= begin && t.spanMotion[s].defined()) {
+            g.spanMotion[s] = t.spanMotion[s];
+            g.spanDirty[s] = 0;
+        } else {
+            g.spanDirty[s] = 1;  // reaches back before the tail: decoded here on demand
+        }
+    }
+    g.motionDirty = true;
+    return changed;
 }
 
 }  // namespace ls

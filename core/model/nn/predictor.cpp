@@ -125,7 +125,8 @@ torch::Tensor layerNorm(const torch::Tensor& x, const torch::Tensor& weight,
 }
 }  // namespace
 
-PredictorStepper::PredictorStepper(PredictorImpl& p) {
+PredictorStepper::PredictorStepper(PredictorImpl& p, int64_t firstWindow)
+    : m_first(firstWindow), m_windows(firstWindow) {
     c10::InferenceMode inference;
     m_past = p.m_config.pastTokens;
     m_dim = p.m_config.fusionHidden;
@@ -146,18 +147,18 @@ PredictorStepper::PredictorStepper(PredictorImpl& p) {
     // contributes zero features: its row is the position alone).
     const torch::Tensor table =
         torch::cat({p.m_tokens->weight.detach(), torch::zeros({1, m_dim})}, 0);  // [K+1, D]
-    m_listenerRows = (table.unsqueeze(0) + m_position.narrow(0, 0, m_past).unsqueeze(1))
-                         .reshape({m_past * (m_codes + 1), m_dim});
+    m_listener.rows = (table.unsqueeze(0) + m_position.narrow(0, 0, m_past).unsqueeze(1))
+                          .reshape({m_past * (m_codes + 1), m_dim});
     if (!m_layers.empty()) {
         const Layer& l0 = m_layers.front();
-        m_listenerQkv = dense(layerNorm(m_listenerRows, l0.norm1Weight, l0.norm1Bias, l0.eps1),
-                              l0.qkvWeight, l0.qkvBias);
+        m_listener.qkv = dense(layerNorm(m_listener.rows, l0.norm1Weight, l0.norm1Bias, l0.eps1),
+                               l0.qkvWeight, l0.qkvBias);
     }
-    m_rows = m_listenerRows;
-    m_rowQkv = m_listenerQkv;
+    m_null = makeBlock(torch::zeros({1, m_past + 1, m_dim}), -1);
     // Room for two sequences side by side (a guided step: the speaker's and the null's).
     const size_t t = size_t(2 * m_past + 1), d = size_t(m_dim), rows = 2 * t;
-    m_index.assign(rows, 0);
+    m_rowPtr.assign(rows, nullptr);
+    m_qkvPtr.assign(rows, nullptr);
     m_x.assign(rows * d, 0.0f);
     m_n.assign(rows * d, 0.0f);
     m_y.assign(rows * d, 0.0f);
@@ -166,22 +167,47 @@ PredictorStepper::PredictorStepper(PredictorImpl& p) {
     m_probs.assign(t, 0.0f);
 }
 
-void PredictorStepper::setSpeaker(const torch::Tensor& speaker) {
+PredictorStepper::Block PredictorStepper::makeBlock(const torch::Tensor& speaker,
+                                                    int64_t firstWindow) const {
     c10::InferenceMode inference;
-    m_windows = speaker.size(0);
-    // The clip's windows, then one more: the null speaker (zero features, position only).
-    const torch::Tensor withNull =
-        torch::cat({speaker, torch::zeros({1, speaker.size(1), speaker.size(2)})}, 0);
-    const torch::Tensor rows = (withNull + m_position.narrow(0, m_past, m_past + 1))
-                                   .reshape({(m_windows + 1) * (m_past + 1), m_dim});
-    m_rows = torch::cat({m_listenerRows, rows}, 0);
+    TORCH_CHECK(speaker.dim() == 3 && speaker.size(1) == m_past + 1 && speaker.size(2) == m_dim,
+                "PredictorStepper: speaker tokens must be [W, P+1, D]");
+    Block b;
+    b.firstWindow = firstWindow;
+    b.windows = speaker.size(0);
+    b.rows = (speaker + m_position.narrow(0, m_past, m_past + 1))
+                 .reshape({b.windows * (m_past + 1), m_dim})
+                 .contiguous();
     if (!m_layers.empty()) {
         const Layer& l0 = m_layers.front();
-        m_rowQkv =
-            torch::cat({m_listenerQkv, dense(layerNorm(rows, l0.norm1Weight, l0.norm1Bias, l0.eps1),
-                                             l0.qkvWeight, l0.qkvBias)},
-                       0);
+        b.qkv = dense(layerNorm(b.rows, l0.norm1Weight, l0.norm1Bias, l0.eps1), l0.qkvWeight,
+                      l0.qkvBias)
+                    .contiguous();
     }
+    return b;
+}
+
+void PredictorStepper::setSpeaker(const torch::Tensor& speaker) {
+    m_blocks.clear();
+    m_windows = m_first;
+    appendSpeaker(speaker);
+}
+
+void PredictorStepper::appendSpeaker(const torch::Tensor& speaker) {
+    if (speaker.size(0) == 0)
+        return;
+    m_blocks.push_back(makeBlock(speaker, m_windows));
+    m_windows += speaker.size(0);
+}
+
+void PredictorStepper::appendBlocksOf(PredictorStepper&& other) {
+    TORCH_CHECK(other.m_first == m_windows, "PredictorStepper: blocks start at window ",
+                other.m_first, ", this stepper ends at ", m_windows);
+    for (Block& b : other.m_blocks)
+        m_blocks.push_back(std::move(b));
+    m_windows = other.m_windows;
+    other.m_blocks.clear();
+    other.m_windows = other.m_first;
 }
 
 namespace {
@@ -294,35 +320,48 @@ void PredictorStepper::layer(const Layer& l, bool qkvReady, bool lastOnly, int64
 }
 
 torch::Tensor PredictorStepper::logits(int64_t window, const int64_t* pastCodes) {
-    TORCH_CHECK(window >= 0 && window < m_windows, "PredictorStepper: window out of range");
+    TORCH_CHECK(window >= m_first && window < m_windows, "PredictorStepper: window out of range");
     return run(window, pastCodes, false);
 }
 
 torch::Tensor PredictorStepper::guidedLogits(int64_t window, const int64_t* pastCodes) {
-    TORCH_CHECK(window >= 0 && window < m_windows, "PredictorStepper: window out of range");
+    TORCH_CHECK(window >= m_first && window < m_windows, "PredictorStepper: window out of range");
     return run(window, pastCodes, true);
 }
 
 torch::Tensor PredictorStepper::run(int64_t window, const int64_t* pastCodes, bool withNull) {
     SingleThreaded oneThread;  // products of 9 rows: a second thread costs more than it saves
     const int64_t t = 2 * m_past + 1, d = m_dim, seqs = withNull ? 2 : 1;
-    std::vector<int64_t>& index = m_index;
+    // The block holding window w (blocks are in window order).
+    auto blockOf = [this](int64_t w) -> const Block& {
+        const auto it =
+            std::upper_bound(m_blocks.begin(), m_blocks.end(), w,
+                             [](int64_t value, const Block& b) { return value < b.firstWindow; });
+        return *(it - 1);
+    };
+    const float* listenerRows = ptr(m_listener.rows);
+    const float* listenerQkv = m_listener.qkv.defined() ? ptr(m_listener.qkv) : nullptr;
     for (int64_t sq = 0; sq < seqs; ++sq) {
         for (int64_t j = 0; j < m_past; ++j) {
             const int64_t c = pastCodes[j];
-            index[size_t(sq * t + j)] = j * (m_codes + 1) + (c >= 0 && c < m_codes ? c : m_codes);
+            const int64_t row = j * (m_codes + 1) + (c >= 0 && c < m_codes ? c : m_codes);
+            m_rowPtr[size_t(sq * t + j)] = listenerRows + row * d;
+            m_qkvPtr[size_t(sq * t + j)] = listenerQkv ? listenerQkv + row * 3 * d : nullptr;
         }
-        // Sequence 1 reads the null speaker's rows (the block after the last window).
-        const int64_t w = sq == 0 ? window : m_windows;
-        const int64_t speakerBase = m_past * (m_codes + 1) + w * (m_past + 1);
-        for (int64_t i = 0; i <= m_past; ++i)
-            index[size_t(sq * t + m_past + i)] = speakerBase + i;
+        // Sequence 1 reads the null speaker's rows.
+        const Block& b = sq == 0 ? blockOf(window) : m_null;
+        const int64_t base = sq == 0 ? (window - b.firstWindow) * (m_past + 1) : 0;
+        const float* rows = ptr(b.rows);
+        const float* qkv = b.qkv.defined() ? ptr(b.qkv) : nullptr;
+        for (int64_t i = 0; i <= m_past; ++i) {
+            m_rowPtr[size_t(sq * t + m_past + i)] = rows + (base + i) * d;
+            m_qkvPtr[size_t(sq * t + m_past + i)] = qkv ? qkv + (base + i) * 3 * d : nullptr;
+        }
     }
-    const float *rows = ptr(m_rows), *rowQkv = m_rowQkv.defined() ? ptr(m_rowQkv) : nullptr;
     for (int64_t r = 0; r < seqs * t; ++r) {
-        std::copy_n(rows + index[size_t(r)] * d, d, m_x.data() + r * d);
-        if (rowQkv)
-            std::copy_n(rowQkv + index[size_t(r)] * 3 * d, 3 * d, m_qkv.data() + r * 3 * d);
+        std::copy_n(m_rowPtr[size_t(r)], d, m_x.data() + r * d);
+        if (m_qkvPtr[size_t(r)])
+            std::copy_n(m_qkvPtr[size_t(r)], 3 * d, m_qkv.data() + r * 3 * d);
     }
     const size_t n = m_layers.size();
     for (size_t i = 0; i < n; ++i)

@@ -64,13 +64,26 @@ TORCH_MODULE(Predictor);
 // on the stepper's own buffers: one stepper serves one thread at a time.
 class PredictorStepper {
 public:
-    explicit PredictorStepper(PredictorImpl& predictor);
+    // `firstWindow`: the first window this stepper will hold (a stepper for the rest of a clip
+    // starts where the clip's own stepper ends).
+    explicit PredictorStepper(PredictorImpl& predictor, int64_t firstWindow = 0);
     // speaker [W, P+1, Df]: the clip's speaker tokens (SpeakerEncoder output, one row per window).
+    // Replaces any speaker set before; the same as appendSpeaker on an empty stepper.
     void setSpeaker(const torch::Tensor& speaker);
+    // Adds the speaker tokens of the next windows as one block (windows() grows by W). A window's
+    // layer-0 rows are computed with its block: the same blocks give the same bits, however the
+    // clip was split into calls.
+    void appendSpeaker(const torch::Tensor& speaker);
+    // Moves `other`'s blocks after this stepper's (both built from the same predictor, `other`
+    // starting at this one's windows()): a stepper that encoded the rest of a clip hands its
+    // windows over without recomputing them.
+    void appendBlocksOf(PredictorStepper&& other);
+    int64_t firstWindow() const { return m_first; }
+    // One past the last window held.
     int64_t windows() const { return m_windows; }
-    // Logits [K] for window `window` (0 <= window < windows()); pastCodes[j] is the code of past
-    // position j (window - P + j), or -1 when that position is masked (before the clip start or
-    // not yet derived).
+    // Logits [K] for window `window` (firstWindow() <= window < windows()); pastCodes[j] is the
+    // code of past position j (window - P + j), or -1 when that position is masked (before the clip
+    // start or not yet derived).
     torch::Tensor logits(int64_t window, const int64_t* pastCodes);
     // [2, K]: row 0 as logits(window, pastCodes), row 1 the same past with the null speaker
     // (classifier-free guidance), computed together: the products of both run as one.
@@ -78,24 +91,31 @@ public:
 
 private:
     using Layer = LayerWeights;
+    // Layer-0 input rows [N, D] and their fused Q/K/V projections [N, 3D] (undefined without
+    // layers) for a run of windows, P+1 rows per window.
+    struct Block {
+        int64_t firstWindow = 0, windows = 0;
+        torch::Tensor rows, qkv;
+    };
+    Block makeBlock(const torch::Tensor& speaker, int64_t firstWindow) const;
     // One pre-LN layer over `seqs` (1 or 2) stacked sequences of 2P+1 rows in m_x, in place;
     // layer 0's Q/K/V rows are already in m_qkv (`qkvReady`). With `lastOnly`, computes each
     // sequence's last row only, into m_x's rows 0 (and 1).
     void layer(const Layer& l, bool qkvReady, bool lastOnly, int64_t seqs);
     torch::Tensor run(int64_t window, const int64_t* pastCodes, bool withNull);
 
-    int64_t m_past = 4, m_codes = 0, m_dim = 0, m_heads = 1, m_windows = 0, m_ffn = 0;
+    int64_t m_past = 4, m_codes = 0, m_dim = 0, m_heads = 1, m_first = 0, m_windows = 0, m_ffn = 0;
     double m_normEps = 1e-5;
     std::vector<Layer> m_layers;
     torch::Tensor m_position;                // [2P+1, D]
     torch::Tensor m_normWeight, m_normBias;  // final LayerNorm
     torch::Tensor m_headWeight, m_headBias;  // [K, D], [K]
-    // Layer-0 rows: P * (K + 1) listener rows (position j, code c; c = K: masked), then
-    // (windows() + 1) * (P + 1) speaker rows (the last block: the null speaker). m_rows [N, D]
-    // inputs, m_rowQkv [N, 3D] their projections.
-    torch::Tensor m_listenerRows, m_listenerQkv, m_rows, m_rowQkv;
+    // Layer-0 rows: P * (K + 1) listener rows (position j, code c; c = K: masked), the null
+    // speaker's P + 1 rows (zero features, position only), then each block of windows.
+    Block m_listener, m_null;
+    std::vector<Block> m_blocks;
     // Per-step work buffers (a step is a few small products: no tensors, no allocations).
-    std::vector<int64_t> m_index;                   // [2 (2P+1)] rows of m_rows
+    std::vector<const float*> m_rowPtr, m_qkvPtr;   // [2 (2P+1)] the step's layer-0 rows
     std::vector<float> m_x, m_n, m_y, m_qkv, m_ff;  // [2 (2P+1), D|D|D|3D|FFN]: two sequences
     std::vector<float> m_probs;                     // [2P+1] one head's attention weights
 };
