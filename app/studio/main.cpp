@@ -63,6 +63,20 @@ void runBenchmark(ls::studio::MainWindow& window, const QElapsedTimer& launch) {
             next();
         });
     };
+    // Opening failed (the error went to the status bar, not a dialog): say so and quit.
+    QObject::connect(doc, &ls::studio::StudioDocument::busyChanged, &window,
+                     [=, &window](bool busy) {
+                         if (busy || !*first)
+                             return;
+                         QTimer::singleShot(0, &window, [=, &window]() {
+                             if (*first && !doc->isBusy() && !doc->hasSession()) {
+                                 std::printf("benchmark: the clip did not open: %s\n",
+                                             window.lastError().toUtf8().constData());
+                                 std::fflush(stdout);
+                                 QApplication::exit(1);
+                             }
+                         });
+                     });
     QObject::connect(
         doc, &ls::studio::StudioDocument::sessionReplaced, &window, [=, &window, &launch]() {
             if (!*first)
@@ -183,7 +197,8 @@ int main(int argc, char** argv) {
     if (parser.isSet(benchmark))
         runBenchmark(window, launch);
     if (!parser.positionalArguments().isEmpty())
-        window.openClip(parser.positionalArguments().first(), parser.isSet(screenshot));
+        window.openClip(parser.positionalArguments().first(),
+                        parser.isSet(screenshot) || parser.isSet(benchmark));
     if (parser.isSet(screenshot)) {
         const QString path = parser.value(screenshot);
         QTimer::singleShot(300, &window, [&window, path]() {

@@ -413,6 +413,10 @@ void MainWindow::connectWidgets() {
     });
     connect(m_doc, &StudioDocument::generationPendingChanged, this, [this](bool pending) {
         updateActions();
+        if (m_atlasDeferred && m_doc->hasSession()) {
+            m_atlasDeferred = false;
+            rebuildAtlas();
+        }
         if (pending && m_doc->hasSession())
             statusBar()->showMessage(
                 tr("Windows %1-%2 are not generated yet (shown at rest): Generate > Generate the "
@@ -889,7 +893,11 @@ void MainWindow::onSessionReplaced() {
     m_timeline->waveform()->setCueMarkers(cueMarkers(m_cues, kDefaultFps));
     m_plots->setGroundTruth(m_truthLip, m_truthNod);
     stopCodePreview();
-    rebuildAtlas();
+    // A long clip's rest generates first: the atlas would compete with it for the CPU and add
+    // its memory to the clip's peak.
+    m_atlasDeferred = m_doc->generationPending();
+    if (!m_atlasDeferred)
+        rebuildAtlas();
     // refreshMotion re-poses only frames that differ from m_lastMotion: none here.
     m_listenerLip = v.listenerLip;
     m_lastMotion = s->motion().data();

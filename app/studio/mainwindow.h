@@ -225,6 +225,7 @@ private:
     QElapsedTimer m_playheadClock;
     double m_longestStallMs = 0;
     bool m_logStalls = false;
+    bool m_atlasDeferred = false;  // until a long clip's rest is generated
     qint64 m_lastTick = 0;
 };
 

@@ -44,13 +44,18 @@ Result<std::vector<double>> lipCurvatureSeries(const FaceModel& face,
                                                const MotionSequence& motion) {
     LS_TRY(requireLandmarks(face));
     std::vector<double> out(size_t(motion.frames()));
-    Eigen::Matrix<float, 1, kMotionDims> frame;
+    Eigen::Matrix<float, 1, kMotionDims> frame, previous;
     for (int t = 0; t < motion.frames(); ++t) {
         frame = motion.data().row(t);
         // The head's own frame: only the global rotation is removed; the jaw and expression
         // stay, so a nod never changes the measure.
         frame.segment<3>(kRotationOffset).setZero();
-        out[size_t(t)] = lipCurvature(face.poseLandmarks(frame.data()));
+        // Runs of equal frames (a held pose, the rest pose of windows not generated yet) are
+        // posed once.
+        out[size_t(t)] = t > 0 && frame == previous
+                             ? out[size_t(t) - 1]
+                             : lipCurvature(face.poseLandmarks(frame.data()));
+        previous = frame;
     }
     return out;
 }

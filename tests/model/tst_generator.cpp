@@ -379,6 +379,12 @@ TEST(Generator, AHeadAndItsTailGiveTheWholeClipBitForBit) {
     EXPECT_TRUE(g->resample(200).empty());
     EXPECT_TRUE(g->setToken(200, 3).empty());
 
+    {  // A tail given back without running leaves everything pending.
+        std::unique_ptr<GeneratorTail> unused = g->takeTail();
+        ASSERT_NE(unused, nullptr);
+        EXPECT_TRUE(g->finishTail(std::move(*unused)).empty());
+        EXPECT_EQ(g->readyWindows(), 128);
+    }
     std::unique_ptr<GeneratorTail> tail = g->takeTail();
     ASSERT_NE(tail, nullptr);
     EXPECT_EQ(tail->firstWindow(), 128);

@@ -7,6 +7,7 @@
 
 #include "app/studio/studiodocument.h"
 #include "core/audio/audiobuffer.h"
+#include "core/face/proxyhead.h"
 #include "core/motion/flamejson.h"
 #include "tests/studio/studiotestutil.h"
 
@@ -38,6 +39,7 @@ private Q_SLOTS:
     void editsAreRefusedWhileBusy();
     void badClipKeepsThePreviousSession();
     void projectSaveAndReopenAndRecovery();
+    void aLongClipIsShownFirstAndGeneratesTheRestInTheBackground();
 };
 
 void TestDocument::opensOnAWorkerThread() {
@@ -178,6 +180,60 @@ void TestDocument::projectSaveAndReopenAndRecovery() {
     QCOMPARE(recovered.session()->tokens()[8].code, 4);
     QVERIFY(recovered.projectPath().isEmpty());
     QVERIFY(recovered.isModified());
+}
+
+void TestDocument::aLongClipIsShownFirstAndGeneratesTheRestInTheBackground() {
+    QTemporaryDir dir;
+    const ClipSources sources = writeClip(dir.path(), 100.0);  // 375 windows: a 256-window head
+    StudioDocument doc;
+    doc.setViewFace(std::make_shared<const ProxyHead>());
+    QSignalSpy pending(&doc, &StudioDocument::generationPendingChanged);
+    QSignalSpy cues(&doc, &StudioDocument::cuesFound);
+    QSignalSpy tokens(&doc, &StudioDocument::tokensChanged);
+    bool done = false;
+    doc.open(sources, kModel, 3, [&](const Status& s) {
+        QVERIFY2(s.ok(), s.ok() ? "" : s.error().message.c_str());
+        // Shown with its first windows; the rest is generating.
+        QCOMPARE(doc.session()->readyWindows(), 256);
+        QVERIFY(doc.generationPending());
+        QVERIFY(doc.session()->tokens()[255].code >= 0);
+        QCOMPARE(doc.session()->tokens()[300].code, -1);
+        QVERIFY(doc.views() && !doc.views()->cuesFound);
+        done = true;
+    });
+    QTRY_VERIFY_WITH_TIMEOUT(done, 30000);
+    QVERIFY(doc.isBusy());         // the rest, in the background
+    QVERIFY(!doc.resample({10}));  // edits wait for it
+    const Status early = doc.exportFlameJson(dir.filePath(QStringLiteral("early.json")));
+    QVERIFY(!early.ok());
+    QVERIFY2(early.error().message.find("not generated yet") != std::string::npos,
+             early.error().message.c_str());
+    QTRY_VERIFY_WITH_TIMEOUT(pending.count() == 1, 60000);
+    QCOMPARE(pending.first().first().toBool(), false);
+    QVERIFY(!doc.generationPending());
+    QCOMPARE(cues.count(), 1);
+    QVERIFY(doc.views()->cuesFound && !doc.views()->cues.empty());
+    QCOMPARE(tokens.count(), 1);
+    QCOMPARE(int(tokens.first().first().value<std::vector<int>>().size()), 375 - 256);
+    QVERIFY(!doc.isModified());  // generating the rest is not an edit
+    QCOMPARE(doc.undoStack()->count(), 0);
+
+    // The same track as the clip generated in one go.
+    auto clip = Clip::load(sources);
+    QVERIFY(clip.ok());
+    auto bundle = ModelBundle::load(kModel.toStdString());
+    QVERIFY(bundle.ok());
+    auto whole = Session::create(std::make_shared<const Clip>(std::move(*clip)), *bundle,
+                                 kModel.toStdString(), 3);
+    QVERIFY(whole.ok());
+    QVERIFY((*whole)->generate().ok());
+    std::vector<int> expected;
+    for (const auto& e : (*whole)->tokens())
+        expected.push_back(e.code);
+    QCOMPARE(codes(doc), expected);
+    QVERIFY(doc.session()->motion().data() == (*whole)->motion().data());
+    QVERIFY(doc.exportFlameJson(dir.filePath(QStringLiteral("whole.json"))).ok());
+    QVERIFY(doc.resample({300}));
 }
 
 QTEST_MAIN(TestDocument)

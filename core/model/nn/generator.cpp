@@ -38,9 +38,14 @@ struct Generator::Impl {
     int frames = 0, windows = 0, past = 4, codes = 0;
     // Windows [0, ready) have their speaker context; the rest wait for a tail (GeneratorTail).
     int ready = 0;
-    // The normalised, padded speaker input ([4 (P+K+1) 8, 128] audio, [(P+K+1) 8, 56] motion),
-    // kept while windows are not ready.
-    torch::Tensor pendingAudio, pendingMotion;
+    // The normalised, zero-padded speaker input of each encoder batch not encoded yet (audio
+    // [4 F, 128] and motion [F, 56] for the batch's windows and their context; batches overlap
+    // by the context): each is released once encoded, so a long clip's tail holds less and
+    // less of it.
+    struct PendingBatch {
+        torch::Tensor audio, motion;
+    };
+    std::vector<PendingBatch> pending;
     torch::Tensor speakerTokens;  // [K, P+1, Df]; models without a stepper only
     // The per-window step of token predictors (NoVQ models run the module itself).
     mutable std::unique_ptr<nn::PredictorStepper> stepper;
@@ -111,19 +116,23 @@ struct Generator::Impl {
         return out;
     }
 
-    // The speaker tokens of windows [start, start + kEncodeChunk) (fewer at the clip end), from
-    // the pending input. Every path encodes the same batches (multiples of kEncodeChunk from
-    // window 0), so a clip split into head and tail gets the same bits as one encoded at once.
-    // Encodes one batch into the stepper (or, without one, appends it to `chunks`).
+    // Encodes the speaker tokens of windows [start, start + kEncodeChunk) (fewer at the clip
+    // end) from their pending batch, into the stepper (or, without one, appends them to
+    // `chunks`), and releases the batch. Every path encodes the same batches (multiples of
+    // kEncodeChunk from window 0), so a clip split into head and tail gets the same bits as one
+    // encoded at once.
     void encodeBatch(int64_t start, std::vector<torch::Tensor>* chunks) {
         c10::InferenceMode inference;
         const auto begin = Clock::now();
         const int64_t w = kWindowFrames, f = config.predictor.speakerFrames();
         const int64_t n = std::min<int64_t>(kEncodeChunk, windows - start);
+        PendingBatch batch = std::move(pending.at(size_t(start / kEncodeChunk)));
+        TORCH_CHECK(batch.audio.defined(), "Generator: speaker batch at window ", start,
+                    " is not pending");
         std::vector<torch::Tensor> a, m;
-        for (int64_t i = start; i < start + n; ++i) {
-            a.push_back(pendingAudio.narrow(0, 4 * i * w, 4 * f));
-            m.push_back(pendingMotion.narrow(0, i * w, f));
+        for (int64_t i = 0; i < n; ++i) {
+            a.push_back(batch.audio.narrow(0, 4 * i * w, 4 * f));
+            m.push_back(batch.motion.narrow(0, i * w, f));
         }
         torch::Tensor out = predictor->speakerEncoder()(torch::stack(a), torch::stack(m));
         if (stepper)
@@ -468,22 +477,34 @@ Result<Generator> Generator::create(std::shared_ptr<const ModelBundle> bundle,
     impl->stride = std::max(1, impl->span - 1);
 
     // Speaker context, normalised and zero-padded (= the training mean) before the clip start
-    // and after its end, so every window has `past` windows of history and one of lookahead.
-    // Normalised in place in the tensors (a 30-minute clip's features are ~110 MB).
+    // and after its end, so every window has `past` windows of history and one of lookahead:
+    // padded frame j is clip frame j - P*8. Cut into the encoder's batches.
     const int64_t w = kWindowFrames, p = impl->past, k = impl->windows;
-    const int64_t paddedFrames = (p + k + 1) * w;
+    const int64_t f = config.predictor.speakerFrames();
     using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-    impl->pendingAudio = torch::zeros({4 * paddedFrames, 128});
-    impl->pendingMotion = torch::zeros({paddedFrames, 56});
-    {
-        Eigen::Map<RowMajor> a(impl->pendingAudio.data_ptr<float>() + 4 * p * w * 128, mel.rows(),
-                               128);
-        a = mel;
-        bundle->audioStats().normalize(a);
-        if (speakerMotion) {
-            const int64_t rows = std::min(speakerMotion->frames(), frames);
-            Eigen::Map<RowMajor> m(impl->pendingMotion.data_ptr<float>() + p * w * 56, rows, 56);
-            m = speakerMotion->data().topRows(rows);
+    const int64_t motionRows = speakerMotion ? std::min(speakerMotion->frames(), frames) : 0;
+    impl->pending.resize(size_t((k + kEncodeChunk - 1) / kEncodeChunk));
+    for (size_t b = 0; b < impl->pending.size(); ++b) {
+        const int64_t start = int64_t(b) * kEncodeChunk;
+        const int64_t n = std::min<int64_t>(kEncodeChunk, k - start);
+        const int64_t first = start * w, count = (n - 1) * w + f;  // padded frames
+        Generator::Impl::PendingBatch& batch = impl->pending[b];
+        batch.audio = torch::zeros({4 * count, 128});
+        batch.motion = torch::zeros({count, 56});
+        // The mel rows (4 per frame) and motion frames inside the batch's range.
+        const int64_t a0 = std::max<int64_t>(4 * first, 4 * p * w);
+        const int64_t a1 = std::min<int64_t>(4 * (first + count), 4 * p * w + mel.rows());
+        if (a1 > a0) {
+            Eigen::Map<RowMajor> a(batch.audio.data_ptr<float>() + (a0 - 4 * first) * 128, a1 - a0,
+                                   128);
+            a = mel.middleRows(a0 - 4 * p * w, a1 - a0);
+            bundle->audioStats().normalize(a);
+        }
+        const int64_t m0 = std::max<int64_t>(first, p * w);
+        const int64_t m1 = std::min<int64_t>(first + count, p * w + motionRows);
+        if (speakerMotion && m1 > m0) {
+            Eigen::Map<RowMajor> m(batch.motion.data_ptr<float>() + (m0 - first) * 56, m1 - m0, 56);
+            m = speakerMotion->data().middleRows(m0 - p * w, m1 - m0);
             bundle->speakerStats().normalize(m);
         }
     }
@@ -508,8 +529,6 @@ Result<Generator> Generator::create(std::shared_ptr<const ModelBundle> bundle,
         if (!impl->stepper)
             impl->speakerTokens = torch::cat(chunks, 0);  // [K, P+1, Df]
         impl->ready = int(encodeUntil);
-        if (impl->ready == impl->windows)
-            impl->pendingAudio = impl->pendingMotion = torch::Tensor();
         if (!config.predictor.noVq)
             impl->decoderRunner =
                 std::make_unique<nn::TransformerRunner>(impl->vq->decoder()->transformer());
@@ -673,7 +692,7 @@ int GeneratorTail::firstWindow() const {
 }
 
 std::unique_ptr<GeneratorTail> Generator::takeTail() {
-    const Impl& g = *m_impl;
+    Impl& g = *m_impl;
     if (g.ready >= g.windows)
         return nullptr;
     auto shadow = std::make_unique<Impl>();
@@ -688,8 +707,8 @@ std::unique_ptr<GeneratorTail> Generator::takeTail() {
     t.past = g.past;
     t.codes = g.codes;
     t.ready = g.ready;
-    t.pendingAudio = g.pendingAudio;  // shared, read-only
-    t.pendingMotion = g.pendingMotion;
+    t.pending = std::move(g.pending);  // the tail encodes (and releases) them
+    g.pending.assign(t.pending.size(), {});
     t.entries = g.entries;
     t.params = g.params;
     t.probabilities.assign(size_t(g.windows), {});
@@ -712,27 +731,42 @@ Status GeneratorTail::run(Progress& progress) {
     if (!t.decoderRunner)
         t.decoderRunner = std::make_unique<nn::TransformerRunner>(t.vq->decoder()->transformer());
     const int begin = m_impl->begin;
+    // Batch by batch: encode, derive, and decode the spans inside the tail whose windows are
+    // all derived (those reaching back before it are the generator's), so no step holds more
+    // than one batch's activations.
     while (t.ready < t.windows) {
         const int start = t.ready;
         t.encodeBatch(start, nullptr);
         t.ready = std::min(t.windows, start + int(kEncodeChunk));
         t.derive(start, t.ready, false);
+        for (size_t s = 0; s < t.spanStarts.size(); ++s)
+            t.spanDirty[s] = t.spanStarts[s] >= begin && !t.spanMotion[s].defined() &&
+                                     t.spanStarts[s] + t.span <= t.ready && t.spanComplete(s)
+                                 ? 1
+                                 : 0;
+        t.decodeDirtySpans();
         progress.update(t.ready - begin, t.windows - begin, "generating the rest of the clip");
         if (progress.isCancelled())
             return makeError(ErrorCode::Cancelled, "generation cancelled");
     }
-    // Decode the spans inside the tail (those reaching back before it are the generator's).
+    // The clip's last spans (they repeat its last window).
     for (size_t s = 0; s < t.spanStarts.size(); ++s)
-        t.spanDirty[s] = t.spanStarts[s] >= begin && t.spanComplete(s) ? 1 : 0;
+        t.spanDirty[s] =
+            t.spanStarts[s] >= begin && !t.spanMotion[s].defined() && t.spanComplete(s) ? 1 : 0;
     t.decodeDirtySpans();
     return {};
 }
 
 std::vector<int> Generator::finishTail(GeneratorTail&& tail) {
     Impl& g = *m_impl;
-    if (!tail.m_impl->shadow || tail.m_impl->begin != g.ready || !tail.m_impl->shadow->stepper)
-        return {};  // not run, or not this generator's current tail
+    if (!tail.m_impl->shadow || tail.m_impl->begin != g.ready)
+        return {};  // not this generator's current tail
     Impl& t = *tail.m_impl->shadow;
+    for (size_t b = 0; b < t.pending.size(); ++b)  // what the tail did not encode
+        if (t.pending[b].audio.defined())
+            g.pending[b] = std::move(t.pending[b]);
+    if (!t.stepper)
+        return {};  // never run
     const int begin = g.ready, end = t.ready;
     g.stepper->appendBlocksOf(std::move(*t.stepper));
     g.ready = end;
@@ -741,8 +775,6 @@ std::vector<int> Generator::finishTail(GeneratorTail&& tail) {
     g.profile.decodeMs += t.profile.decodeMs;
     g.profile.steps += t.profile.steps;
     g.profile.spansDecoded += t.profile.spansDecoded;
-    if (g.ready >= g.windows)
-        g.pendingAudio = g.pendingMotion = torch::Tensor();
     // The tail derived from the track as it was when it was taken: if the windows it saw as
     // context, or its own windows' seeds, pins or sampling, changed since, derive them here.
     bool same = true;

@@ -155,6 +155,12 @@ PredictorStepper::PredictorStepper(PredictorImpl& p, int64_t firstWindow)
                                l0.qkvWeight, l0.qkvBias);
     }
     m_null = makeBlock(torch::zeros({1, m_past + 1, m_dim}), -1);
+    if (!m_layers.empty()) {  // the null speaker's projections, once
+        const Layer& l0 = m_layers.front();
+        m_null.qkv = dense(layerNorm(m_null.rows, l0.norm1Weight, l0.norm1Bias, l0.eps1),
+                           l0.qkvWeight, l0.qkvBias)
+                         .contiguous();
+    }
     // Room for two sequences side by side (a guided step: the speaker's and the null's).
     const size_t t = size_t(2 * m_past + 1), d = size_t(m_dim), rows = 2 * t;
     m_rowPtr.assign(rows, nullptr);
@@ -175,15 +181,11 @@ PredictorStepper::Block PredictorStepper::makeBlock(const torch::Tensor& speaker
     Block b;
     b.firstWindow = firstWindow;
     b.windows = speaker.size(0);
+    // The rows only: a step projects its window's P+1 rows itself (a 30-minute clip's
+    // projections would be another ~80 MB).
     b.rows = (speaker + m_position.narrow(0, m_past, m_past + 1))
                  .reshape({b.windows * (m_past + 1), m_dim})
                  .contiguous();
-    if (!m_layers.empty()) {
-        const Layer& l0 = m_layers.front();
-        b.qkv = dense(layerNorm(b.rows, l0.norm1Weight, l0.norm1Bias, l0.eps1), l0.qkvWeight,
-                      l0.qkvBias)
-                    .contiguous();
-    }
     return b;
 }
 
@@ -362,6 +364,15 @@ torch::Tensor PredictorStepper::run(int64_t window, const int64_t* pastCodes, bo
         std::copy_n(m_rowPtr[size_t(r)], d, m_x.data() + r * d);
         if (m_qkvPtr[size_t(r)])
             std::copy_n(m_qkvPtr[size_t(r)], 3 * d, m_qkv.data() + r * 3 * d);
+    }
+    if (!m_layers.empty()) {  // layer 0's projections of the window's own speaker rows
+        const Layer& l0 = m_layers.front();
+        const int64_t first = m_past, rows = m_past + 1;
+        layerNormRows(m_x.data() + first * d, rows, d, ptr(l0.norm1Weight), ptr(l0.norm1Bias),
+                      l0.eps1, m_n.data());
+        float* qkv = m_qkv.data() + first * 3 * d;
+        fillRows(qkv, rows, 3 * d, 3 * d, ptr(l0.qkvBias));
+        sgemm(false, true, rows, 3 * d, d, m_n.data(), d, ptr(l0.qkvWeight), d, 1.0f, qkv, 3 * d);
     }
     const size_t n = m_layers.size();
     for (size_t i = 0; i < n; ++i)

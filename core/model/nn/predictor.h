@@ -55,7 +55,9 @@ TORCH_MODULE(Predictor);
 // (token predictors only, not NoVQ), computed with fewer and cheaper operations but the same
 // mathematics (equal up to float rounding):
 // - layer 0's input rows and their fused Q/K/V projections are precomputed for every
-//   (past position, code) pair, for masked positions, and for every window's speaker tokens;
+//   (past position, code) pair, for masked positions and for the null speaker; a window's
+//   speaker rows are precomputed and projected by its step (5 rows: cheaper than keeping the
+//   projections of a long clip);
 // - Q/K/V of each later layer are one fused matrix product;
 // - the last layer computes attention, FFN and the head for the predicted token only;
 // - a step is a few small products (oneDNN) and plain loops over preallocated buffers, with no
@@ -91,8 +93,9 @@ public:
 
 private:
     using Layer = LayerWeights;
-    // Layer-0 input rows [N, D] and their fused Q/K/V projections [N, 3D] (undefined without
-    // layers) for a run of windows, P+1 rows per window.
+    // Layer-0 input rows [N, D] and their fused Q/K/V projections [N, 3D] for a run of windows,
+    // P+1 rows per window. A clip's blocks keep the rows only (a step projects its window's
+    // rows); the listener and null-speaker blocks keep both (undefined without layers).
     struct Block {
         int64_t firstWindow = 0, windows = 0;
         torch::Tensor rows, qkv;
