@@ -142,6 +142,9 @@ TEST(FileIo, AtomicWriteReplacesAndLeavesNoTemporaries) {
 }
 
 TEST(MemoryTuning, FreedLargeBlocksStayForReuse) {
+#if defined(__SANITIZE_ADDRESS__)
+    GTEST_SKIP() << "AddressSanitizer replaces malloc: there are no glibc tunables to test";
+#endif
     const char* tunables = std::getenv("GLIBC_TUNABLES");
     if (tunables && std::strstr(tunables, "glibc.malloc.")) {
         EXPECT_FALSE(ls::tuneAllocator());  // the user's tunables win
