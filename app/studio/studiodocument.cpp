@@ -212,7 +212,7 @@ void StudioDocument::continueGeneration() {
             if (m_session.get() != session)
                 return;
             const std::vector<int> changed = m_session->finishTail(std::move(*tail));
-            releaseFreeMemory();  // the pending speaker input, now encoded
+            releaseFreeMemory();  // the tail's copy of the track
             if (status.ok() && needCues && m_views) {
                 auto views = std::make_shared<SessionViews>(*m_views);
                 views->cues = std::move(*cues);

@@ -739,21 +739,16 @@ Status GeneratorTail::run(Progress& progress) {
         t.encodeBatch(start, nullptr);
         t.ready = std::min(t.windows, start + int(kEncodeChunk));
         t.derive(start, t.ready, false);
+        // Windows past t.ready are still -1, so a complete span lies inside what is derived
+        // (the clip's last spans, which repeat its last window, once the last batch is).
         for (size_t s = 0; s < t.spanStarts.size(); ++s)
-            t.spanDirty[s] = t.spanStarts[s] >= begin && !t.spanMotion[s].defined() &&
-                                     t.spanStarts[s] + t.span <= t.ready && t.spanComplete(s)
-                                 ? 1
-                                 : 0;
+            t.spanDirty[s] =
+                t.spanStarts[s] >= begin && !t.spanMotion[s].defined() && t.spanComplete(s);
         t.decodeDirtySpans();
         progress.update(t.ready - begin, t.windows - begin, "generating the rest of the clip");
         if (progress.isCancelled())
             return makeError(ErrorCode::Cancelled, "generation cancelled");
     }
-    // The clip's last spans (they repeat its last window).
-    for (size_t s = 0; s < t.spanStarts.size(); ++s)
-        t.spanDirty[s] =
-            t.spanStarts[s] >= begin && !t.spanMotion[s].defined() && t.spanComplete(s) ? 1 : 0;
-    t.decodeDirtySpans();
     return {};
 }
 
