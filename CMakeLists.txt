@@ -12,10 +12,9 @@ endif()
 option(LS_BUILD_STUDIO "Build the Qt studio and widget tests" ON)
 option(LS_BUILD_FUZZERS "Build the libFuzzer targets with clang (an external sub-build)" ON)
 option(LS_BUILD_TESTS "Build the test suite" ON)
-# The layers below the model and the renderer (base, motion, audio, synth, metrics, face, media:
-# every reader of user files but model bundles) and their tests, nothing else: the
-# sanitizer run of ./scripts/check (preset asan-ci), which CI's time allows for these only.
-option(LS_LOWER_LAYERS_ONLY "Build only the torch-free, VTK-free core layers and their tests" OFF)
+# The sanitizer run of ./scripts/check (preset asan-ci): a build tree (the main build/) whose
+# torch objects ls_model takes instead of compiling its torch translation units again.
+set(LS_TORCH_OBJECTS_FROM "" CACHE PATH "Take ls_model's torch objects from this build tree")
 
 # Qt keywords clash with libtorch's slots(); the whole project writes Q_SIGNALS/Q_SLOTS/Q_EMIT.
 add_compile_definitions(QT_NO_KEYWORDS)
@@ -36,12 +35,10 @@ target_compile_options(ls_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter
 include(cmake/LsHelpers.cmake)
 
 add_subdirectory(core)
-if(LS_BUILD_STUDIO AND NOT LS_LOWER_LAYERS_ONLY)
+if(LS_BUILD_STUDIO)
   add_subdirectory(widgets)
 endif()
-if(NOT LS_LOWER_LAYERS_ONLY)
-  add_subdirectory(app)
-endif()
+add_subdirectory(app)
 
 if(LS_BUILD_TESTS)
   enable_testing()

@@ -1,6 +1,15 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The environment of tests that open an offscreen GL context (VTK, under Xvfb). LeakSanitizer
+# is off for them in the sanitizer builds: Mesa's driver is unloaded at exit and the blocks its
+# globals held are then reported as leaked (none are with the driver kept loaded).
+set(LS_GL_TEST_ENVIRONMENT "QT_QPA_PLATFORM=xcb;QT_XCB_GL_INTEGRATION=xcb_glx;ASAN_OPTIONS=detect_leaks=0")
+# gtest_discover_tests(... PROPERTIES ENVIRONMENT) keeps only the first entry of a list (CMake
+# 3.25 flattens it), so discovered GL tests get the leak setting alone; the display variables
+# come from ./scripts/check, which exports them.
+set(LS_GL_GTEST_ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+
 add_subdirectory(base)
 add_subdirectory(motion)
 add_subdirectory(audio)
@@ -8,9 +17,6 @@ add_subdirectory(synth)
 add_subdirectory(metrics)
 add_subdirectory(face)
 add_subdirectory(media)
-if(LS_LOWER_LAYERS_ONLY)
-  return()
-endif()
 add_subdirectory(render)
 add_subdirectory(model)
 add_subdirectory(eval)

@@ -18,7 +18,7 @@ add_test(NAME cli_render
   COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:listener-cli> -DWORK=${PROJECT_BINARY_DIR}/test-tmp/cli-render
           -P ${CMAKE_CURRENT_SOURCE_DIR}/render.cmake)
 set_tests_properties(cli_render PROPERTIES LABELS render TIMEOUT 300
-  ENVIRONMENT "QT_QPA_PLATFORM=xcb;QT_XCB_GL_INTEGRATION=xcb_glx")
+  ENVIRONMENT "${LS_GL_TEST_ENVIRONMENT}")
 
 add_test(NAME cli_eval
   COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:listener-cli> -DMODEL=${PROJECT_SOURCE_DIR}/models/studio.lsm
@@ -30,7 +30,7 @@ add_test(NAME cli_inspect
   COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:listener-cli> -DMODEL=${PROJECT_SOURCE_DIR}/models/studio.lsm
           -DWORK=${PROJECT_BINARY_DIR}/test-tmp/cli-inspect -P ${CMAKE_CURRENT_SOURCE_DIR}/inspect.cmake)
 set_tests_properties(cli_inspect PROPERTIES LABELS render TIMEOUT 600
-  ENVIRONMENT "QT_QPA_PLATFORM=xcb;QT_XCB_GL_INTEGRATION=xcb_glx")
+  ENVIRONMENT "${LS_GL_TEST_ENVIRONMENT}")
 
 # The shipped recipe, shortened, learns the planted response lag of its corpus (issue 16, "Any
 # planted policy"): two trainings of ~2.5 min each, so it runs alone.

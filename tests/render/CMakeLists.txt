@@ -6,7 +6,7 @@ target_compile_definitions(tst_render PRIVATE
   LS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" LS_BINARY_DIR="${PROJECT_BINARY_DIR}")
 gtest_discover_tests(tst_render DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS render
-  ENVIRONMENT "QT_QPA_PLATFORM=xcb;QT_XCB_GL_INTEGRATION=xcb_glx;LS_TEST_TMP=${PROJECT_BINARY_DIR}/test-tmp")
+  ENVIRONMENT "${LS_GL_GTEST_ENVIRONMENT}")
 
 # Regenerates the committed images: tests/render/baselines/face-*.png (256x256) and
 # docs/images/face-*.png (512x512), and prints the render speed:

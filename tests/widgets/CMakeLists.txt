@@ -8,7 +8,7 @@ function(ls_add_widget_test name)
   target_link_libraries(${name} PRIVATE ls_widgets Qt6::Test ls_warnings)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES LABELS studio
-    ENVIRONMENT "QT_QPA_PLATFORM=xcb;QT_XCB_GL_INTEGRATION=xcb_glx;LS_TEST_TMP=${PROJECT_BINARY_DIR}/test-tmp")
+    ENVIRONMENT "${LS_GL_GTEST_ENVIRONMENT}")
 endfunction()
 
 ls_add_widget_test(tst_timeaxis)
@@ -28,7 +28,7 @@ add_executable(widget-gallery widget_gallery.cpp ${PROJECT_SOURCE_DIR}/app/studi
 target_link_libraries(widget-gallery PRIVATE ls_widgets ls_synth ls_warnings)
 add_test(NAME widget_gallery COMMAND widget-gallery ${PROJECT_BINARY_DIR}/widget-gallery)
 set_tests_properties(widget_gallery PROPERTIES LABELS studio
-  ENVIRONMENT "QT_QPA_PLATFORM=xcb;QT_XCB_GL_INTEGRATION=xcb_glx")
+  ENVIRONMENT "${LS_GL_TEST_ENVIRONMENT}")
 
 # The Codebook dock and heatmap screenshots (docs/images/codebook-dock.png, heatmap.png) from
 # models/studio.lsm: xvfb-run -a build/tests/widgets/codebook-gallery docs/images
