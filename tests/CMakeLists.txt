@@ -6,8 +6,9 @@ include(GoogleTest)
 # globals held are then reported as leaked (none are with the driver kept loaded).
 set(LS_GL_TEST_ENVIRONMENT "QT_QPA_PLATFORM=xcb;QT_XCB_GL_INTEGRATION=xcb_glx;ASAN_OPTIONS=detect_leaks=0")
 # gtest_discover_tests(... PROPERTIES ENVIRONMENT) keeps only the first entry of a list (CMake
-# 3.25 flattens it), so discovered GL tests get the leak setting alone; the display variables
-# come from ./scripts/check, which exports them.
+# 3.25 flattens it), so discovered GL tests get the leak setting alone: the display variables
+# come from ./scripts/check, which exports them, and their scratch folders from testutil.h's
+# fallback (the system's temp folder).
 set(LS_GL_GTEST_ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 
 add_subdirectory(base)

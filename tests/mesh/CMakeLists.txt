@@ -15,7 +15,7 @@ target_link_libraries(tst_meshview PRIVATE ls_mesh_testutil Qt6::Test ls_warning
 target_compile_definitions(tst_meshview PRIVATE LS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME tst_meshview COMMAND tst_meshview)
 set_tests_properties(tst_meshview PROPERTIES LABELS studio TIMEOUT 120
-  ENVIRONMENT "${LS_GL_GTEST_ENVIRONMENT}")
+  ENVIRONMENT "${LS_GL_TEST_ENVIRONMENT};LS_TEST_TMP=${PROJECT_BINARY_DIR}/test-tmp")
 
 # Speed figures only (not a ctest): xvfb-run -a build/tests/mesh/bench_meshview
 add_executable(bench_meshview bench_meshview.cpp meshtestutil.h)

@@ -7,7 +7,7 @@ target_compile_definitions(tst_mainwindow PRIVATE LS_BINARY_DIR="${PROJECT_BINAR
 add_test(NAME tst_mainwindow COMMAND tst_mainwindow)
 # Needs an X display (scripts/check runs ctest under xvfb-run).
 set_tests_properties(tst_mainwindow PROPERTIES LABELS studio
-  ENVIRONMENT "${LS_GL_GTEST_ENVIRONMENT}")
+  ENVIRONMENT "${LS_GL_TEST_ENVIRONMENT};LS_TEST_TMP=${PROJECT_BINARY_DIR}/test-tmp")
 
 add_executable(tst_document tst_document.cpp)
 target_link_libraries(tst_document PRIVATE ls_studio_app Qt6::Test ls_warnings)

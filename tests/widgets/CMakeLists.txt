@@ -8,7 +8,7 @@ function(ls_add_widget_test name)
   target_link_libraries(${name} PRIVATE ls_widgets Qt6::Test ls_warnings)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES LABELS studio
-    ENVIRONMENT "${LS_GL_GTEST_ENVIRONMENT}")
+    ENVIRONMENT "${LS_GL_TEST_ENVIRONMENT};LS_TEST_TMP=${PROJECT_BINARY_DIR}/test-tmp")
 endfunction()
 
 ls_add_widget_test(tst_timeaxis)
