@@ -55,6 +55,7 @@
 #include "core/metrics/synchrony.h"
 #include "core/motion/flamejson.h"
 #include "core/render/performancevideo.h"
+#include "core/session/modelchoice.h"
 #include "core/session/project.h"
 #include "core/session/sessionexport.h"
 #include "core/track/speakertracker.h"
@@ -770,27 +771,17 @@ void MainWindow::trackThenOpen(const ClipSources& sources, bool quiet) {
 }
 
 bool MainWindow::openWithModel(const ClipSources& sources, bool quiet, const QString& note) {
-    QString model = m_modelPath;
-    if (sources.speakerMotion.empty()) {
-        // Without a speaker motion track only an audio-only model can listen.
-        auto bundle = ModelBundle::load(model.toStdString());
-        if (bundle.ok() && (*bundle)->config().predictor.speakerInput != SpeakerInput::Audio) {
-            if (QFileInfo::exists(m_audioModelPath)) {
-                model = m_audioModelPath;
-                m_openNote = tr("No speaker motion track%1: using the audio-only model %2")
-                                 .arg(note.isEmpty() ? QString() : " (" + note + ")")
-                                 .arg(QFileInfo(model).fileName());
-            } else {
-                showError(tr("Cannot open clip"),
-                          tr("The clip has no speaker motion track and the model %1 needs one. "
-                             "Add a speaker motion file (speaker.json beside the clip, or in "
-                             "Open Clip), or choose an audio-only model.")
-                              .arg(QFileInfo(model).fileName()),
-                          quiet);
-                return false;
-            }
-        }
+    auto choice = chooseModelForClip(!sources.speakerMotion.empty(), m_modelPath.toStdString(),
+                                     m_audioModelPath.toStdString());
+    if (!choice.ok()) {
+        showError(tr("Cannot open clip"), QString::fromStdString(choice.error().message), quiet);
+        return false;
     }
+    const QString model = QString::fromStdString(choice->path);
+    if (choice->fellBack)
+        m_openNote = tr("No speaker motion track%1: using the audio-only model %2")
+                         .arg(note.isEmpty() ? QString() : " (" + note + ")")
+                         .arg(QFileInfo(model).fileName());
     if (m_openNote.isEmpty() && !note.isEmpty())
         m_openNote = note;
     const QString usedModel = model;
@@ -1445,33 +1436,36 @@ void MainWindow::openProjectDialog() {
 void MainWindow::chooseModel() {
     const QString path = QFileDialog::getOpenFileName(this, tr("Choose model"), modelsDir(),
                                                       tr("Model bundle (*.lsm)"));
-    if (path.isEmpty())
-        return;
+    if (!path.isEmpty())
+        useModel(path);
+}
+
+bool MainWindow::useModel(const QString& path, bool quiet) {
     auto bundle = ModelBundle::load(path.toStdString());
     if (!bundle.ok()) {
-        showError(tr("Cannot use model"), QString::fromStdString(bundle.error().message));
-        return;
+        showError(tr("Cannot use model"), QString::fromStdString(bundle.error().message), quiet);
+        return false;
+    }
+    // The open clip must suit it; no fallback here: the user chose this model.
+    const bool hasMotion = !m_doc->hasSession() || bool(m_doc->session()->clip().speakerMotion);
+    auto choice = chooseModelForClip(hasMotion, path.toStdString());
+    if (!choice.ok()) {
+        showError(tr("Cannot use model"), QString::fromStdString(choice.error().message), quiet);
+        return false;
     }
     if (m_doc->hasSession()) {
         const Clip& clip = m_doc->session()->clip();
-        if ((*bundle)->config().predictor.speakerInput != SpeakerInput::Audio &&
-            !clip.speakerMotion) {
-            showError(tr("Cannot use model"),
-                      tr("%1 needs a speaker motion track and the open clip has none; choose an "
-                         "audio-only model or add a speaker motion file.")
-                          .arg(QFileInfo(path).fileName()));
-            return;
-        }
-        if (!confirmDiscard())
-            return;
+        if (!quiet && !confirmDiscard())
+            return false;
         setModelPath(path);
-        m_doc->open(clip.sources, path, m_doc->session()->seed(), [this](const Status& s) {
+        m_doc->open(clip.sources, path, m_doc->session()->seed(), [this, quiet](const Status& s) {
             if (!s.ok())
-                showError(tr("Cannot use model"), QString::fromStdString(s.error().message));
+                showError(tr("Cannot use model"), QString::fromStdString(s.error().message), quiet);
         });
     } else {
         setModelPath(path);
     }
+    return true;
 }
 
 void MainWindow::chooseFace() {

@@ -89,6 +89,11 @@ public:
     // The face shown: "proxy" or the FLAME file's path.
     QString faceName() const { return m_faceName; }
     void setModelPath(const QString& path);
+    // What File > Choose Model does once a file is chosen: generates the open clip again with
+    // this model (after asking to discard unsaved edits, unless `quiet`) and opens later clips
+    // with it. False, with a dialog unless `quiet`, when the bundle does not load or the open
+    // clip has no speaker motion and the model needs it; the session stays as it was.
+    bool useModel(const QString& path, bool quiet = false);
     // Opens an autosave left by a studio that did not close cleanly (what "Recover" does): the
     // performance comes back marked unsaved, and the autosave is removed once it opened.
     void recoverUnsavedWork(const QString& autosavePath, bool quiet = false);

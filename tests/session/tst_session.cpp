@@ -9,6 +9,7 @@
 #include "core/base/fileio.h"
 #include "core/base/npyarray.h"
 #include "core/motion/flamejson.h"
+#include "core/session/modelchoice.h"
 #include "core/session/project.h"
 #include "core/session/session.h"
 #include "core/session/sessionexport.h"
@@ -113,6 +114,40 @@ TEST(Session, ModelNeedingMotionRefusesAudioOnlyClip) {
     ASSERT_FALSE(session.ok());
     EXPECT_EQ(session.error().code, ErrorCode::NotFound);
     EXPECT_NE(session.error().message.find("no speaker motion track"), std::string::npos);
+}
+
+TEST(ModelChoice, AClipWithoutSpeakerMotionFallsBackToTheAudioOnlyModel) {
+    const std::string audioModel = std::string(LS_SOURCE_DIR) + "/models/studio-audio.lsm";
+    // With speaker motion: the preferred model, whatever it reads.
+    auto withMotion = chooseModelForClip(true, kModel, audioModel);
+    ASSERT_TRUE(withMotion.ok());
+    EXPECT_EQ(withMotion->path, kModel);
+    EXPECT_FALSE(withMotion->fellBack);
+    // Without: the audio-only model, or the preferred one when it is audio-only itself.
+    auto fallback = chooseModelForClip(false, kModel, audioModel);
+    ASSERT_TRUE(fallback.ok()) << fallback.error().message;
+    EXPECT_EQ(fallback->path, audioModel);
+    EXPECT_TRUE(fallback->fellBack);
+    auto audioItself = chooseModelForClip(false, audioModel, kModel);
+    ASSERT_TRUE(audioItself.ok());
+    EXPECT_EQ(audioItself->path, audioModel);
+    EXPECT_FALSE(audioItself->fellBack);
+    // No usable fallback: an error naming the model, and the fallback when it is the problem.
+    for (const std::string& none : {std::string(), std::string("/nonexistent/audio.lsm")}) {
+        auto refused = chooseModelForClip(false, kModel, none);
+        ASSERT_FALSE(refused.ok());
+        EXPECT_EQ(refused.error().code, ErrorCode::Mismatch);
+        EXPECT_NE(refused.error().message.find("studio.lsm needs one"), std::string::npos)
+            << refused.error().message;
+    }
+    auto bothNeedMotion = chooseModelForClip(false, kModel, kModel);
+    ASSERT_FALSE(bothNeedMotion.ok());
+    EXPECT_NE(bothNeedMotion.error().message.find("so does the audio-only fallback"),
+              std::string::npos);
+    auto missing = chooseModelForClip(false, "/nonexistent/model.lsm", audioModel);
+    ASSERT_FALSE(missing.ok());
+    EXPECT_NE(missing.error().message.find("/nonexistent/model.lsm"), std::string::npos)
+        << missing.error().message;
 }
 
 TEST(Session, EditsAreUndoneExactlyByRestore) {

@@ -422,6 +422,33 @@ private Q_SLOTS:
         QVERIFY(!w.document()->session()->clip().speakerMotion.has_value());
         QVERIFY2(w.statusBar()->currentMessage().contains("audio-only"),
                  qPrintable(w.statusBar()->currentMessage()));
+
+        // New Seed generates again with the audio-only model.
+        bool regenerated = false;
+        w.document()->regenerate(8, [&](const Status& s) { regenerated = s.ok(); });
+        w.waitUntilIdle();
+        QVERIFY2(regenerated, qPrintable(w.lastError()));
+        QCOMPARE(w.document()->session()->seed(), uint64_t(8));
+        QCOMPARE(w.document()->session()->bundle().config().predictor.speakerInput,
+                 SpeakerInput::Audio);
+
+        // A model that needs speaker motion is refused, naming the problem; the session stays.
+        const Session* before = w.document()->session();
+        QVERIFY(!w.useModel(QStringLiteral(LS_SOURCE_DIR "/models/studio.lsm"), true));
+        QVERIFY2(w.lastError().contains("no speaker motion track"), qPrintable(w.lastError()));
+        QCOMPARE(w.document()->session(), before);
+        // An audio-only model is taken, and reopening the clip falls back to it again.
+        QVERIFY(w.useModel(QStringLiteral(LS_SOURCE_DIR "/models/studio-audio.lsm"), true));
+        w.waitUntilIdle();
+        QVERIFY(w.document()->hasSession());
+        QCOMPARE(w.document()->session()->bundle().config().predictor.speakerInput,
+                 SpeakerInput::Audio);
+        w.setModelPath(QStringLiteral(LS_SOURCE_DIR "/models/studio.lsm"));
+        QVERIFY(w.openClip(wav, true));
+        w.waitUntilIdle();
+        QVERIFY2(w.document()->hasSession(), qPrintable(w.lastError()));
+        QCOMPARE(w.document()->session()->bundle().config().predictor.speakerInput,
+                 SpeakerInput::Audio);
     }
 
     void theChosenFaceIsSavedAndRestoredWithTheProject() {
