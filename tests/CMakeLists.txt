@@ -12,6 +12,7 @@ set(LS_GL_TEST_ENVIRONMENT "QT_QPA_PLATFORM=xcb;QT_XCB_GL_INTEGRATION=xcb_glx;AS
 set(LS_GL_GTEST_ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 
 add_subdirectory(base)
+add_subdirectory(types)
 add_subdirectory(motion)
 add_subdirectory(audio)
 add_subdirectory(synth)

@@ -2,9 +2,9 @@
 find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets Charts)
 set(CMAKE_AUTOMOC ON)
 
-# The 2D studio widgets. Core is used for plain data types only: ls_audio (WaveformPyramid),
-# and the torch-free headers of core/model (TokenEntry) and core/media (VideoFrame) through the
-# include root, without linking those layers.
+# The 2D studio widgets. Core is used for plain data types only: ls_types (TokenEntry),
+# ls_audio (WaveformPyramid), and core/media's VideoFrame header through the include root,
+# without linking that layer.
 add_library(ls_widgets STATIC
   common/codepalette.cpp common/codepalette.h common/imageconvert.h
   common/timeaxis.cpp common/timeaxis.h
@@ -23,7 +23,7 @@ add_library(ls_widgets STATIC
   codebook/codemapview.cpp codebook/codemapview.h codebook/codebookdock.cpp codebook/codebookdock.h)
 target_include_directories(ls_widgets PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ls_widgets
-  PUBLIC Qt6::Widgets Qt6::Charts ls_audio Eigen3::Eigen
+  PUBLIC Qt6::Widgets Qt6::Charts ls_types ls_audio Eigen3::Eigen
   PRIVATE ls_warnings)
 
 # The VTK mesh view is its own target (only it links VTK among the widgets).

@@ -236,7 +236,7 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
     if (bundle) {
         std::optional<SamplingParams> sampling;
         if (cue.temperature > 0 || cue.topP > 0 || cue.guidance >= 0) {
-            sampling = SamplingParams::from(bundle->config().sampling);
+            sampling = bundle->config().sampling;
             if (cue.temperature > 0)
                 sampling->temperature = cue.temperature;
             if (cue.topP > 0)

@@ -7,17 +7,7 @@ namespace ls::studio {
 namespace {
 
 bool sameTrack(const TrackState& a, const TrackState& b) {
-    if (a.tokens.size() != b.tokens.size() || a.sampling.size() != b.sampling.size())
-        return false;
-    for (size_t k = 0; k < a.tokens.size(); ++k) {
-        const TokenEntry &x = a.tokens[k], &y = b.tokens[k];
-        if (x.code != y.code || x.probability != y.probability || x.pinned != y.pinned ||
-            x.seed != y.seed || x.origin != y.origin)
-            return false;
-        if (!(a.sampling[k] == b.sampling[k]))
-            return false;
-    }
-    return true;
+    return a.tokens == b.tokens && a.sampling == b.sampling;
 }
 
 }  // namespace

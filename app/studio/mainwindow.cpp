@@ -941,7 +941,7 @@ void MainWindow::onTokensChanged(const std::vector<int>& windows) {
     // Pins and probabilities may change anywhere; alternatives only where codes changed and
     // in the few windows after them that see them as context.
     std::vector<int> touched;
-    const int past = 4;
+    const int past = m_doc->session()->bundle().config().predictor.pastTokens;
     for (int k : windows)
         for (int j = k; j <= k + past; ++j)
             touched.push_back(j);

@@ -28,7 +28,7 @@ if(LS_TORCH_OBJECTS_FROM)
 endif()
 ls_add_core_library(model
   SOURCES modelconfig.cpp tokenpick.cpp ${torch_sources}
-  PUBLIC_LIBS ls_motion ls_audio
+  PUBLIC_LIBS ls_types ls_motion ls_audio
   PRIVATE_LIBS torch ${DNNL_LIBRARY} OpenMP::OpenMP_CXX)
 if(LS_TORCH_OBJECTS_FROM)
   add_dependencies(ls_model ls_model_torch_objects)

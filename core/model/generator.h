@@ -9,46 +9,9 @@
 #include "core/base/result.h"
 #include "core/model/modelbundle.h"
 #include "core/motion/motionsequence.h"
+#include "core/types/tokentrack.h"
 
 namespace ls {
-
-// Where a window's token came from.
-enum class TokenOrigin { Sampled, Take, Manual };
-
-// One window (8 frames) of the listener performance.
-struct TokenEntry {
-    int code = -1;             // codebook index (-1 before generation, and for NoVQ models)
-    float probability = 0.0f;  // p(code) under the window's distribution after temperature
-    bool pinned = false;       // pinned windows never change
-    uint64_t seed = 0;         // the window's own seed; its uniform draw follows from it
-    TokenOrigin origin = TokenOrigin::Sampled;
-};
-
-struct SamplingParams {
-    double temperature = 0.7;
-    double topP = 0.9;
-    // Classifier-free guidance scale (ModelConfig's sampling.guidance): logits = null + g *
-    // (speaker - null) before temperature. 1 = plain; a model trained without
-    // predictor.speaker_dropout ignores other values (it has no null-speaker distribution).
-    double guidance = 1.0;
-
-    bool operator==(const SamplingParams& o) const {
-        return temperature == o.temperature && topP == o.topP && guidance == o.guidance;
-    }
-    bool operator!=(const SamplingParams& o) const { return !(*this == o); }
-
-    // A model's defaults (its config's sampling section).
-    static SamplingParams from(const SamplingConfig& c) {
-        return {c.temperature, c.topP, c.guidance};
-    }
-};
-
-// A candidate for one window, not committed.
-struct Take {
-    int code = -1;
-    float probability = 0.0f;
-    uint64_t seed = 0;
-};
 
 // Where a Generator's time went, accumulated since create() or the last resetProfile()
 // (milliseconds; for `listener-cli bench`).

@@ -6,6 +6,7 @@
 #include "core/audio/melspectrogram.h"
 #include "core/base/json.h"
 #include "core/base/result.h"
+#include "core/types/tokentrack.h"
 
 namespace ls {
 
@@ -102,13 +103,8 @@ struct TrainConfig {
 };
 
 // Sampling defaults stored with the model (the studio can override them per range).
-struct SamplingConfig {
-    double temperature = 0.7;
-    double topP = 0.9;
-    // Classifier-free guidance scale g: logits = null + g * (speaker - null). 1: the plain
-    // conditional distribution; any other value needs predictor.speaker_dropout > 0.
-    double guidance = 1.0;
-};
+// A model's sampling defaults (its config's "sampling" section).
+using SamplingConfig = SamplingParams;
 
 struct ModelConfig {
     std::string name = "reference";
@@ -142,7 +138,5 @@ struct ModelConfig {
     // The architecture part only (what must match between a bundle and its config).
     Json architectureJson() const;
 };
-
-inline constexpr int kWindowFrames = 8;  // w: frames per codebook token
 
 }  // namespace ls

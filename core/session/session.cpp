@@ -10,13 +10,6 @@ namespace ls {
 
 namespace {
 
-constexpr uint64_t kResampleAllSalt = 0xa11'5eedULL;
-
-bool sameEntry(const TokenEntry& a, const TokenEntry& b) {
-    return a.code == b.code && a.probability == b.probability && a.pinned == b.pinned &&
-           a.seed == b.seed && a.origin == b.origin;
-}
-
 std::vector<int> sortedUnique(std::vector<int> v) {
     std::sort(v.begin(), v.end());
     v.erase(std::unique(v.begin(), v.end()), v.end());
@@ -147,9 +140,7 @@ std::vector<int> Session::resampleAllUnpinned() {
         TokenEntry e = g.tokens()[size_t(k)];
         if (e.pinned)
             continue;
-        // Like Generator::resample, the next seed follows from the current one alone, so a
-        // saved project goes on exactly as it would have without the save.
-        e.seed = mixSeed(e.seed, kResampleAllSalt);
+        e.seed = resampledSeed(e.seed, Resample::AllUnpinned);
         e.origin = TokenOrigin::Sampled;
         e.code = -1;  // forces generate() to derive it again
         g.restoreWindow(k, e);
@@ -235,7 +226,7 @@ Result<std::vector<int>> Session::restore(const TrackState& state) {
         k = end;
     }
     for (int k = 0; k < n; ++k)
-        if (!sameEntry(g.tokens()[size_t(k)], state.tokens[size_t(k)]))
+        if (g.tokens()[size_t(k)] != state.tokens[size_t(k)])
             g.restoreWindow(k, state.tokens[size_t(k)]);
     return m_impl->changedSince(before);
 }

@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "core/model/generator.h"  // TokenEntry (plain data; torch-free header, nothing linked)
+#include "core/types/tokentrack.h"
 #include "widgets/common/timelinerow.h"
 #include "widgets/timeline/tokenalternative.h"
 

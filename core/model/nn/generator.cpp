@@ -17,9 +17,8 @@ namespace ls {
 
 namespace {
 constexpr int64_t kEncodeChunk = 128;  // windows per batched speaker-encoder call
-constexpr uint64_t kResampleSalt = 0x7f4a7c159e3779b9ull;
-constexpr int kMaxStepPast = 64;      // past windows the stepper's index buffer holds
-constexpr int64_t kOverlapChunk = 4;  // spans per decoder call while generate() is stepping
+constexpr int kMaxStepPast = 64;       // past windows the stepper's index buffer holds
+constexpr int64_t kOverlapChunk = 4;   // spans per decoder call while generate() is stepping
 
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point start) {
@@ -536,7 +535,7 @@ Result<Generator> Generator::create(std::shared_ptr<const ModelBundle> bundle,
     impl->entries.resize(size_t(k));
     for (int64_t i = 0; i < k; ++i)
         impl->entries[size_t(i)].seed = mixSeed(uint64_t(i), 0);
-    impl->params.assign(size_t(k), SamplingParams::from(config.sampling));
+    impl->params.assign(size_t(k), config.sampling);
     impl->probabilities.assign(size_t(k), {});
     impl->windowMotion.assign(size_t(k), torch::Tensor());
     for (int s = 0;; s += impl->stride) {
@@ -586,9 +585,7 @@ std::vector<int> Generator::resample(int k) {
     if (k < 0 || k >= m_impl->ready || m_impl->entries[size_t(k)].pinned)
         return {};
     TokenEntry& e = m_impl->entries[size_t(k)];
-    // The next seed follows from the current one alone, so a saved project resamples on exactly
-    // as it would have without the save.
-    e.seed = mixSeed(e.seed, kResampleSalt);
+    e.seed = resampledSeed(e.seed, Resample::Window);
     e.origin = TokenOrigin::Sampled;
     return m_impl->derive(k, k, true);
 }
@@ -638,7 +635,7 @@ std::vector<int> Generator::setSampling(int begin, int end, const SamplingParams
 
 SamplingParams Generator::sampling(int k) const {
     if (k < 0 || k >= m_impl->windows)
-        return SamplingParams::from(m_impl->config.sampling);
+        return m_impl->config.sampling;
     return m_impl->params.at(size_t(k));
 }
 

@@ -1,0 +1,1 @@
+ls_add_gtest(tst_tokentrack SOURCES tst_tokentrack.cpp LIBS ls_types LABEL types)
