@@ -922,12 +922,10 @@ void MainWindow::refreshForFace() {
     const Session* s = m_doc->session();
     const Clip& clip = s->clip();
     // Lip curvature is measured on the face's landmarks; the nod series does not depend on it.
-    auto lipOf = [this](const MotionSequence& m) {
-        auto lip = lipCurvatureSeries(*m_face, m);
-        return lip.ok() ? *lip : std::vector<double>(size_t(m.frames()), 0.0);
-    };
-    m_speakerLip = clip.speakerMotion ? lipOf(*clip.speakerMotion) : std::vector<double>{};
-    m_truthLip = clip.groundTruth ? lipOf(*clip.groundTruth) : std::vector<double>{};
+    m_speakerLip = clip.speakerMotion ? lipCurvatureOrFlat(*m_face, *clip.speakerMotion)
+                                      : std::vector<double>{};
+    m_truthLip =
+        clip.groundTruth ? lipCurvatureOrFlat(*m_face, *clip.groundTruth) : std::vector<double>{};
     m_plots->setGroundTruth(m_truthLip, m_truthNod);
     stopCodePreview();
     rebuildAtlas();
@@ -987,8 +985,7 @@ void MainWindow::refreshMotion() {
     const int frames = motion.frames();
     // Re-pose only the frames whose motion changed since the last refresh.
     if (int(m_listenerLip.size()) != frames || m_lastMotion.rows() != frames) {
-        auto lip = lipCurvatureSeries(*m_face, motion);
-        m_listenerLip = lip.ok() ? *lip : std::vector<double>(size_t(frames), 0.0);
+        m_listenerLip = lipCurvatureOrFlat(*m_face, motion);
     } else {
         Eigen::Matrix<float, 1, kMotionDims> row;
         for (int t = 0; t < frames; ++t) {

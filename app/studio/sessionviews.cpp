@@ -9,6 +9,11 @@ std::vector<SpeechCue> findCues(const Clip& clip) {
     return speechCues(analyseSpeech(clip.audio), kDefaultFps);
 }
 
+std::vector<double> lipCurvatureOrFlat(const FaceModel& face, const MotionSequence& motion) {
+    auto lip = lipCurvatureSeries(face, motion);
+    return lip.ok() ? *std::move(lip) : std::vector<double>(size_t(motion.frames()), 0.0);
+}
+
 SessionViews computeSessionViews(Session& session, const FaceModel& face, bool withCues) {
     SessionViews v;
     v.face = &face;
@@ -17,19 +22,15 @@ SessionViews computeSessionViews(Session& session, const FaceModel& face, bool w
     const std::shared_ptr<const Clip> shared = session.sharedClip();
     v.waveform = std::make_shared<const WaveformPyramid>(
         std::shared_ptr<const AudioBuffer>(shared, &shared->audio));
-    auto lipOf = [&face](const MotionSequence& m) {
-        auto lip = lipCurvatureSeries(face, m);
-        return lip.ok() ? *lip : std::vector<double>(size_t(m.frames()), 0.0);
-    };
     if (clip.speakerMotion) {
-        v.speakerLip = lipOf(*clip.speakerMotion);
+        v.speakerLip = lipCurvatureOrFlat(face, *clip.speakerMotion);
         v.speakerNod = nodSeries(*clip.speakerMotion);
     }
     if (clip.groundTruth) {
-        v.truthLip = lipOf(*clip.groundTruth);
+        v.truthLip = lipCurvatureOrFlat(face, *clip.groundTruth);
         v.truthNod = nodSeries(*clip.groundTruth);
     }
-    v.listenerLip = lipOf(session.motion());
+    v.listenerLip = lipCurvatureOrFlat(face, session.motion());
     if (withCues) {
         v.cues = findCues(clip);
         v.cuesFound = true;

@@ -25,6 +25,10 @@ struct SessionViews {
 // (findCues later).
 SessionViews computeSessionViews(Session& session, const FaceModel& face, bool withCues = true);
 
+// The lip curvature the synchrony plots show for `motion` on `face`: lipCurvatureSeries, or a
+// flat line (zeros, one per frame) when the face cannot be posed with it.
+std::vector<double> lipCurvatureOrFlat(const FaceModel& face, const MotionSequence& motion);
+
 // The speech cues (pauses, laughs) of a clip's audio.
 std::vector<SpeechCue> findCues(const Clip& clip);
 
