@@ -12,9 +12,6 @@ endif()
 option(LS_BUILD_STUDIO "Build the Qt studio and widget tests" ON)
 option(LS_BUILD_FUZZERS "Build the libFuzzer targets with clang (an external sub-build)" ON)
 option(LS_BUILD_TESTS "Build the test suite" ON)
-# The sanitizer run of ./scripts/check (preset asan-ci): a build tree (the main build/) whose
-# torch objects ls_model takes instead of compiling its torch translation units again.
-set(LS_TORCH_OBJECTS_FROM "" CACHE PATH "Take ls_model's torch objects from this build tree")
 
 # Qt keywords clash with libtorch's slots(); the whole project writes Q_SIGNALS/Q_SLOTS/Q_EMIT.
 add_compile_definitions(QT_NO_KEYWORDS)

@@ -8,31 +8,10 @@ find_library(DNNL_LIBRARY dnnl REQUIRED)
 find_package(OpenMP REQUIRED)
 # Public headers (core/model/*.h) are torch-free; torch lives in core/model/nn/ and is linked
 # PRIVATE so that nothing above this layer compiles against it.
-set(torch_sources nn/layers.cpp nn/vqvae.cpp nn/predictor.cpp nn/modelbundle.cpp nn/trainer.cpp
-  nn/adamw.cpp nn/generator.cpp nn/benchmark.cpp nn/codebook.cpp)
-if(LS_TORCH_OBJECTS_FROM)
-  # The sanitizer build (preset asan-ci): the torch translation units are the objects of the
-  # build tree LS_TORCH_OBJECTS_FROM, brought up to date there first, and so are not
-  # instrumented; everything that calls them is. Compiling them again with the sanitizers would
-  # cost CI about 20 minutes (docs/robustness.md, "Sanitizer run").
-  set(main_objects ${torch_sources})
-  list(TRANSFORM main_objects PREPEND "${LS_TORCH_OBJECTS_FROM}/core/model/CMakeFiles/ls_model.dir/")
-  list(TRANSFORM main_objects APPEND ".o")
-  add_custom_target(ls_model_torch_objects
-    COMMAND ${CMAKE_COMMAND} --build ${LS_TORCH_OBJECTS_FROM} --target ls_model
-    BYPRODUCTS ${main_objects}
-    COMMENT "Torch objects of ls_model from ${LS_TORCH_OBJECTS_FROM}"
-    USES_TERMINAL)
-  set_source_files_properties(${main_objects} PROPERTIES EXTERNAL_OBJECT TRUE GENERATED TRUE)
-  set(torch_sources ${main_objects})
-endif()
 ls_add_core_library(model
-  SOURCES modelconfig.cpp tokenpick.cpp ${torch_sources}
+  SOURCES modelconfig.cpp tokenpick.cpp nn/layers.cpp nn/vqvae.cpp nn/predictor.cpp nn/modelbundle.cpp nn/trainer.cpp nn/adamw.cpp nn/generator.cpp nn/benchmark.cpp nn/codebook.cpp
   PUBLIC_LIBS ls_types ls_motion ls_audio
   PRIVATE_LIBS torch ${DNNL_LIBRARY} OpenMP::OpenMP_CXX)
-if(LS_TORCH_OBJECTS_FROM)
-  add_dependencies(ls_model ls_model_torch_objects)
-endif()
 
 # The commit a model is trained from goes into its provenance; refreshed on every build.
 add_custom_target(ls_git_commit
@@ -44,6 +23,4 @@ target_include_directories(ls_model PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generate
 # The fused optimiser loop vectorises only without errno-setting sqrt; compiled without OpenMP
 # it runs 3x faster (12 vs 25-44 ms per reference VQ-VAE step, serial or parallel: the loop is
 # memory-bound, and GCC's OpenMP outlining costs it its vectorisation).
-if(NOT LS_TORCH_OBJECTS_FROM)
-  set_source_files_properties(nn/adamw.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-openmp")
-endif()
+set_source_files_properties(nn/adamw.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-openmp")
