@@ -102,8 +102,8 @@ struct TrainConfig {
     uint64_t seed = 1;
 };
 
-// Sampling defaults stored with the model (the studio can override them per range).
-// A model's sampling defaults (its config's "sampling" section).
+// Sampling defaults stored with the model (its config's "sampling" section); the studio can
+// override them per range.
 using SamplingConfig = SamplingParams;
 
 struct ModelConfig {

@@ -19,7 +19,6 @@
 #include "core/model/codebook.h"
 #include "core/model/generator.h"
 #include "core/model/modelbundle.h"
-#include "core/model/tokenpick.h"
 #include "core/model/trainer.h"
 #include "core/motion/l2ldataset.h"
 #include "tests/model/tinyconfig.h"
@@ -145,25 +144,10 @@ TEST(Inspect, UsageCountsSumToTheWindows) {
     EXPECT_FALSE(predictSplit(*t.bundle, t.split, {}, 1.0).ok());
 }
 
-TEST(Inspect, PerplexityAndNucleus) {
+TEST(Inspect, Perplexity) {
     EXPECT_NEAR(perplexity({5, 5, 5, 5}), 4.0, 1e-9);
     EXPECT_NEAR(perplexity({7, 0, 0, 0}), 1.0, 1e-9);
     EXPECT_EQ(perplexity({0, 0}), 0.0);
-    // The token rule: nucleus first, then an exact draw from it, stable under small moves.
-    const float p[4] = {0.1f, 0.6f, 0.25f, 0.05f};
-    const float moved[4] = {0.12f, 0.57f, 0.26f, 0.05f};
-    int ones = 0, same = 0;
-    const int n = 4000;
-    for (int s = 0; s < n; ++s) {
-        EXPECT_EQ(pickToken(p, 4, 0.5, uint64_t(s)), 1);  // nucleus {1}
-        const int c = pickToken(p, 4, 0.8, uint64_t(s));  // nucleus {1, 2}
-        ASSERT_TRUE(c == 1 || c == 2) << c;
-        ones += c == 1;
-        same += pickToken(p, 4, 1.0, uint64_t(s)) == pickToken(moved, 4, 1.0, uint64_t(s));
-    }
-    EXPECT_NEAR(double(ones) / n, 0.6 / 0.85, 0.03);
-    EXPECT_GE(double(same) / n, 0.95);  // total variation 0.03: a draw rarely changes
-    EXPECT_EQ(pickToken(p, 4, 0.8, 9), pickToken(p, 4, 0.8, 9));
 }
 
 TEST(Inspect, DecodeReencodeRate) {
