@@ -6,7 +6,12 @@ add_library(ls_studio_app STATIC
   mainwindow.cpp mainwindow.h studiostyle.cpp studiostyle.h
   studiodocument.cpp studiodocument.h editcommand.cpp editcommand.h
   playback.cpp playback.h takespanel.cpp takespanel.h codebookatlas.cpp codebookatlas.h
-  sessionviews.cpp sessionviews.h cueviews.cpp cueviews.h)
+  sessionviews.cpp sessionviews.h cueviews.cpp cueviews.h
+  clipsources.cpp clipsources.h clipopener.cpp clipopener.h openclipdialog.cpp openclipdialog.h
+  studiostatusbar.cpp studiostatusbar.h recovery.cpp recovery.h projectfiles.cpp projectfiles.h
+  listenerview.cpp listenerview.h speakervideo.cpp speakervideo.h
+  synchronyview.cpp synchronyview.h codebookpanel.cpp codebookpanel.h
+  windoweditor.cpp windoweditor.h helpdialogs.cpp helpdialogs.h)
 target_include_directories(ls_studio_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(ls_studio_app PRIVATE LS_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 target_link_libraries(ls_studio_app

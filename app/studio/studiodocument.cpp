@@ -1,5 +1,7 @@
 #include "app/studio/studiodocument.h"
 
+#include <algorithm>
+
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -319,6 +321,30 @@ bool StudioDocument::setSampling(int begin, int end, const SamplingParams& param
                     .arg(params.topP)
                     .arg(params.guidance),
                 [begin, end, params](Session& s) { return s.setSampling(begin, end, params); });
+}
+
+QString StudioDocument::clipDescription() const {
+    if (!m_session)
+        return {};
+    const Clip& c = m_session->clip();
+    return tr("%1: %2 s, %3 windows%4%5")
+        .arg(QString::fromStdString(c.name()))
+        .arg(c.durationSeconds(), 0, 'f', 2)
+        .arg(m_session->windowCount())
+        .arg(c.speakerMotion ? tr(", speaker motion") : QString())
+        .arg(c.groundTruth ? tr(", ground truth") : QString());
+}
+
+std::optional<MotionFrame> StudioDocument::previewTake(int window, const Take& take) {
+    if (!m_session || m_worker || window < 0 || window >= m_session->windowCount())
+        return std::nullopt;
+    const TrackState before = m_session->state();
+    m_session->applyTake(window, take);
+    const int frame =
+        std::clamp(window * kWindowFrames + kWindowFrames / 2, 0, m_session->frameCount() - 1);
+    const MotionFrame row = m_session->motion().data().row(frame);
+    (void)m_session->restore(before);
+    return row;
 }
 
 Status StudioDocument::save(const QString& path) {

@@ -2,6 +2,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include <QObject>
@@ -20,6 +21,9 @@ class CallbackProgress;
 }
 
 namespace ls::studio {
+
+// One frame of listener motion (a row of a MotionMatrix).
+using MotionFrame = Eigen::Matrix<float, 1, kMotionDims>;
 
 // Gives the calling (worker) thread a lower CPU priority than the GUI thread.
 void lowerCurrentThreadPriority();
@@ -47,6 +51,8 @@ public:
     // one it is kept for the next clip. Emits faceChanged.
     void setFace(const QString& face);
     bool isModified() const { return hasSession() && !m_undo.isClean(); }
+    // "name: 12.40 s, 13 windows, speaker motion, ground truth"; empty without a session.
+    QString clipDescription() const;
     // The face the worker measures lip curvature with when it opens a session (views()).
     void setViewFace(std::shared_ptr<const FaceModel> face) { m_viewFace = std::move(face); }
     // What the worker derived from the current session when it opened it (null before any).
@@ -79,6 +85,10 @@ public:
     bool setToken(int window, int code);
     bool applyTake(int window, const Take& take);
     bool setSampling(int begin, int end, const SamplingParams& params);
+    // The listener's motion frame at the middle of `window` were `take` chosen there, without
+    // an edit: the session is left exactly as it was. Empty while busy, without a session or
+    // for a window outside the clip.
+    std::optional<MotionFrame> previewTake(int window, const Take& take);
 
     Status save(const QString& path);
     Status writeAutosave(const QString& path) const;

@@ -4,7 +4,7 @@
 
 #include <QWidget>
 
-#include "core/model/generator.h"
+#include "core/types/tokentrack.h"
 
 class QLabel;
 class QGridLayout;

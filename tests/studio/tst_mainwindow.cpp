@@ -20,6 +20,7 @@
 #include <fstream>
 #include <functional>
 
+#include "app/studio/clipsources.h"
 #include "app/studio/codebookatlas.h"
 #include "app/studio/mainwindow.h"
 #include "app/studio/playback.h"
@@ -46,6 +47,7 @@
 #include "widgets/plots/synchronyplots.h"
 #include "widgets/timeline/timelinepanel.h"
 #include "widgets/timeline/tokentimeline.h"
+#include "widgets/video/videoview.h"
 #include "widgets/waveform/waveformview.h"
 
 using namespace ls;
@@ -127,6 +129,11 @@ private Q_SLOTS:
         QVERIFY2(w.document()->hasSession(), qPrintable(w.lastError()));
         Session* s = w.document()->session();
         QVERIFY(s->generated());
+        // The speaker video shows its first frame as soon as the clip opens.
+        auto* video = w.findChild<ls::widgets::VideoView*>();
+        QVERIFY(video);
+        QVERIFY(s->clip().sources.video.empty() || !video->image().isNull());
+        QCOMPARE(video->frameNumber(), 0);
 
         // Play for a moment: the playhead moves.
         press(&w, Qt::Key_Space);
@@ -321,7 +328,7 @@ private Q_SLOTS:
         const Clip& clip = w.document()->session()->clip();
         QVERIFY(clip.speakerMotion.has_value());
         QCOMPARE(QString::fromStdString(clip.sources.speakerMotion),
-                 MainWindow::trackCachePath(video));
+                 ls::studio::trackCachePath(video));
         QVERIFY(w.document()->session()->bundle().config().predictor.speakerInput !=
                 SpeakerInput::Audio);
         const std::vector<double> a = known->pitchSeries(), b = clip.speakerMotion->pitchSeries();
