@@ -127,6 +127,34 @@ TEST(Training, TwoStagesCheckpointResumeAndReproducibility) {
     EXPECT_EQ(wrong.error().code, ErrorCode::Mismatch);
 }
 
+// The predictor's best weights so far travel in its checkpoints: a run interrupted in stage 2
+// and resumed ends no worse than the best validation loss before the interruption.
+TEST(Training, AResumedRunKeepsTheBestPredictorOfTheInterruptedOne) {
+    const std::string data = tinyDataset("train_best_data");
+    const std::string out = test::scratchDir("train_best_out");
+    TrainOptions o;
+    o.dataDir = data;
+    o.config = tinyConfig();
+    o.outPath = out + "/m.lsm";
+    test::CancelAfter cancel(30 + 15);  // progress counts both stages: predictor step 15
+    auto interrupted = trainModel(o, cancel, nullptr);
+    ASSERT_TRUE(interrupted.ok()) << interrupted.error().message;
+    ASSERT_TRUE(interrupted->interrupted);
+    EXPECT_EQ(interrupted->predictorSteps, 15);
+    auto checkpoint = ModelBundle::load(o.outPath + ".ckpt");
+    ASSERT_TRUE(checkpoint.ok()) << checkpoint.error().message;
+    const auto& training = (*checkpoint)->state().training;
+    ASSERT_TRUE(training.contains("best_validation"));
+    const double best = training["best_validation"].get<double>();
+    EXPECT_EQ((*checkpoint)->state().blobs.count("predictor_best"), 1u);
+
+    o.resumePath = o.outPath + ".ckpt";
+    auto resumed = trainModel(o, nullProgress(), nullptr);
+    ASSERT_TRUE(resumed.ok()) << resumed.error().message;
+    EXPECT_EQ(resumed->predictorSteps, 30);
+    EXPECT_LE(resumed->predictorValidationLoss, best + 1e-9);
+}
+
 TEST(Training, BadDataGetsNamedErrors) {
     TrainOptions o;
     o.dataDir = test::scratchDir("train_empty");

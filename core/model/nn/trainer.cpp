@@ -256,358 +256,438 @@ std::pair<double, double> validatePredictor(nn::Predictor& predictor, const Data
     return {batches ? loss / batches : 0.0, count > 0 ? correct / count : 0.0};
 }
 
-}  // namespace
+// What one training run carries from stage to stage (and into its checkpoints).
+struct Run {
+    Run(const TrainOptions& o, Progress& p, const std::function<void(const TrainReport&)>& r)
+        : options(o), progress(p), onReport(r), start(Clock::now()), config(o.config) {}
 
-Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
-                                const std::function<void(const TrainReport&)>& onReport) {
-    const auto runStart = Clock::now();
-    ModelConfig config = options.config;
-    LS_TRY(config.validate("config"));
-    // Fail before any training if the output cannot be written (a lost checkpoint loses work).
-    {
-        const std::filesystem::path parent = std::filesystem::path(options.outPath).parent_path();
-        if (!parent.empty())
-            LS_TRY(makeDirectories(parent.string()));
-        const std::string probe = options.outPath + ".probe";
-        LS_TRY(writeFileAtomic(probe, std::string("probe")));
-        std::remove(probe.c_str());
-    }
-    torch::set_num_threads(config.train.threads);
-    torch::manual_seed(config.train.seed);
-
+    const TrainOptions& options;
+    Progress& progress;
+    const std::function<void(const TrainReport&)>& onReport;
+    const Clock::time_point start;
+    ModelConfig config;
     std::shared_ptr<ModelBundle> bundle;
-    std::string stage = "vq";
-    int startStep = 0;
-    if (!options.resumePath.empty()) {
-        LS_ASSIGN_OR_RETURN(bundle, ModelBundle::load(options.resumePath));
-        if (bundle->config().architectureJson() != config.architectureJson())
-            return makeError(ErrorCode::Mismatch,
-                             options.resumePath +
-                                 ": was trained with another architecture than config '" +
-                                 config.name + "'; pass the config it was trained with");
-        const Json& training = bundle->state().training;
-        stage = stringOr(training, "stage", "done");
-        startStep = int(integerOr(training, "step", 0));
-        if (stage != "vq" && stage != "predictor")
-            return makeError(ErrorCode::InvalidArgument,
-                             options.resumePath +
-                                 ": holds a finished model, not a checkpoint; resume from "
-                                 "the <out>.ckpt an interrupted run left, or start a new run");
-        // The split must stay the one the stored normalisation stats were computed on.
-        const TrainConfig& stored = bundle->config().train;
-        if (stored.seed != config.train.seed ||
-            stored.validationFraction != config.train.validationFraction)
-            logWarning(options.resumePath +
-                       ": keeping the checkpoint's seed and validation fraction");
-        config.train.seed = stored.seed;
-        config.train.validationFraction = stored.validationFraction;
-        bundle->state().config.train = config.train;  // budgets and rates may change on resume
-    } else {
-        bundle = ModelBundle::create(config, config.train.seed);
+    std::string stage = "vq";  // the stage to run next: "vq", "predictor" or "done"
+    int startStep = 0;         // of that stage (a resumed checkpoint's step)
+    bool reuseVq = false;      // the VQ-VAE comes from options.vqFromPath
+    Json vqSource;             // provenance of a reused VQ-VAE
+    Data data;
+    int vqTotal = 0, predictorTotal = 0;
+    double budgetSeconds = -1;  // the whole run's wall-clock budget; < 0: none
+    std::string checkpointPath;
+    TrainSummary summary;
+    double previousWall = 0;  // seconds spent by the runs this one resumes
+    // The predictor at its best validation loss so far (it overfits small corpora); kept in
+    // checkpoints so that a resumed run ends with the same weights as an uninterrupted one.
+    double bestValidation = std::numeric_limits<double>::infinity();
+    std::vector<torch::Tensor> best;
+
+    nn::ModelState& state() { return bundle->state(); }
+    double seconds() const { return std::chrono::duration<double>(Clock::now() - start).count(); }
+};
+
+// Fails before any training when the output cannot be written (a lost checkpoint loses work).
+Status checkWritable(const std::string& outPath) {
+    const std::filesystem::path parent = std::filesystem::path(outPath).parent_path();
+    if (!parent.empty())
+        LS_TRY(makeDirectories(parent.string()));
+    const std::string probe = outPath + ".probe";
+    LS_TRY(writeFileAtomic(probe, std::string("probe")));
+    std::remove(probe.c_str());
+    return {};
+}
+
+std::string saveTensors(const std::vector<torch::Tensor>& tensors) {
+    torch::serialize::OutputArchive archive;
+    for (size_t i = 0; i < tensors.size(); ++i)
+        archive.write(std::to_string(i), tensors[i]);
+    std::ostringstream out;
+    archive.save_to(out);
+    return out.str();
+}
+
+std::vector<torch::Tensor> loadTensors(const std::string& bytes, size_t count) {
+    std::istringstream in(bytes);
+    torch::serialize::InputArchive archive;
+    archive.load_from(in);
+    std::vector<torch::Tensor> tensors(count);
+    for (size_t i = 0; i < count; ++i)
+        archive.read(std::to_string(i), tensors[i]);
+    return tensors;
+}
+
+// A new bundle, or the checkpoint options.resumePath with its stage, step and progress.
+Status openBundle(Run& run) {
+    const TrainOptions& options = run.options;
+    if (options.resumePath.empty()) {
+        run.bundle = ModelBundle::create(run.config, run.config.train.seed);
+        return {};
     }
-    nn::ModelState& state = bundle->state();
-    Json vqSource;
-    const bool reuseVq = options.resumePath.empty() && !options.vqFromPath.empty();
-    if (reuseVq) {
-        LS_ASSIGN_OR_RETURN(auto source, ModelBundle::load(options.vqFromPath));
-        if (stringOr(source->trainingState(), "stage", "done") != "done")
-            return makeError(
-                ErrorCode::InvalidArgument,
-                options.vqFromPath + ": is a checkpoint; --vq-from needs a finished bundle");
-        if (source->config().toJson()["vq"] != config.toJson()["vq"])
+    LS_ASSIGN_OR_RETURN(run.bundle, ModelBundle::load(options.resumePath));
+    if (run.bundle->config().architectureJson() != run.config.architectureJson())
+        return makeError(ErrorCode::Mismatch,
+                         options.resumePath +
+                             ": was trained with another architecture than config '" +
+                             run.config.name + "'; pass the config it was trained with");
+    const Json& training = run.state().training;
+    run.stage = stringOr(training, "stage", "done");
+    run.startStep = int(integerOr(training, "step", 0));
+    if (run.stage != "vq" && run.stage != "predictor")
+        return makeError(ErrorCode::InvalidArgument,
+                         options.resumePath +
+                             ": holds a finished model, not a checkpoint; resume from "
+                             "the <out>.ckpt an interrupted run left, or start a new run");
+    // The split must stay the one the stored normalisation stats were computed on.
+    const TrainConfig& stored = run.bundle->config().train;
+    if (stored.seed != run.config.train.seed ||
+        stored.validationFraction != run.config.train.validationFraction)
+        logWarning(options.resumePath + ": keeping the checkpoint's seed and validation fraction");
+    run.config.train.seed = stored.seed;
+    run.config.train.validationFraction = stored.validationFraction;
+    run.state().config.train = run.config.train;  // budgets and rates may change on resume
+
+    const Json progress = training.value("summary", Json::object());
+    run.summary.vqSteps = int(integerOr(progress, "vq_steps", 0));
+    run.summary.vqValidationLoss = numberOr(progress, "vq_validation_l1", 0.0);
+    run.summary.codesUsed = int(integerOr(progress, "codes_used", 0));
+    run.previousWall = numberOr(progress, "wall_seconds", 0.0);
+    if (auto it = run.state().blobs.find("predictor_best"); it != run.state().blobs.end()) {
+        run.bestValidation = numberOr(training, "best_validation", run.bestValidation);
+        run.best = loadTensors(it->second, nn::namedTensors(*run.state().predictor).size());
+    }
+    return {};
+}
+
+// --vq-from: the VQ-VAE (and the listener normalisation) of a finished bundle; training
+// starts at the predictor.
+Status reuseVq(Run& run) {
+    const std::string& path = run.options.vqFromPath;
+    LS_ASSIGN_OR_RETURN(auto source, ModelBundle::load(path));
+    if (stringOr(source->trainingState(), "stage", "done") != "done")
+        return makeError(ErrorCode::InvalidArgument,
+                         path + ": is a checkpoint; --vq-from needs a finished bundle");
+    if (source->config().toJson()["vq"] != run.config.toJson()["vq"])
+        return makeError(ErrorCode::Mismatch, path + ": its VQ-VAE config differs from config '" +
+                                                  run.config.name +
+                                                  "'s; both need the same vq section");
+    nn::ModelState& state = run.state();
+    torch::NoGradGuard noGrad;
+    auto from = nn::namedTensors(*source->state().vq);
+    auto to = nn::namedTensors(*state.vq);
+    if (from.size() != to.size())
+        return makeError(ErrorCode::Mismatch, path + ": VQ-VAE tensors do not match the config");
+    for (size_t i = 0; i < to.size(); ++i) {
+        if (from[i].first != to[i].first || !from[i].second.sizes().equals(to[i].second.sizes()))
             return makeError(ErrorCode::Mismatch,
-                             options.vqFromPath + ": its VQ-VAE config differs from config '" +
-                                 config.name + "'s; both need the same vq section");
-        torch::NoGradGuard noGrad;
-        auto from = nn::namedTensors(*source->state().vq);
-        auto to = nn::namedTensors(*state.vq);
-        if (from.size() != to.size())
-            return makeError(ErrorCode::Mismatch,
-                             options.vqFromPath + ": VQ-VAE tensors do not match the config");
-        for (size_t i = 0; i < to.size(); ++i) {
-            if (from[i].first != to[i].first ||
-                !from[i].second.sizes().equals(to[i].second.sizes()))
-                return makeError(ErrorCode::Mismatch, options.vqFromPath + ": VQ-VAE tensor " +
-                                                          from[i].first + " does not match");
-            to[i].second.copy_(from[i].second);
-        }
-        state.listenerStats = source->listenerStats();
-        vqSource = {{"path", options.vqFromPath},
+                             path + ": VQ-VAE tensor " + from[i].first + " does not match");
+        to[i].second.copy_(from[i].second);
+    }
+    state.listenerStats = source->listenerStats();
+    run.vqSource = {{"path", path},
                     {"id", source->id()},
                     {"vq_steps", integerOr(source->provenance(), "vq_steps", 0)}};
-        stage = "predictor";
-    }
-    LS_ASSIGN_OR_RETURN(Data data, loadData(options.dataDir, state, config.train,
-                                            options.resumePath.empty(), reuseVq));
+    run.stage = "predictor";
+    return {};
+}
 
-    const int batch = config.train.batchSize;
-    const int vqTotal = options.maxSteps >= 0 ? std::min(options.maxSteps, config.train.vqSteps)
-                                              : config.train.vqSteps;
-    const int predTotal = options.maxSteps >= 0
-                              ? std::min(options.maxSteps, config.train.predictorSteps)
-                              : config.train.predictorSteps;
-    const double budgetSeconds = options.maxMinutes > 0 ? options.maxMinutes * 60.0 : -1.0;
-    const std::string checkpointPath = options.outPath + ".ckpt";
-    TrainSummary summary;
-    double previousWall = 0;
-    double bestValidation = std::numeric_limits<double>::infinity();
-    std::string bestBlob;  // the predictor at its best validation loss, serialised
-    if (reuseVq) {
-        std::set<int64_t> codes;
-        summary.vqValidationLoss = validateVq(state.vq, data, int(config.vq.spanFrames), &codes);
-        summary.codesUsed = int(codes.size());
-        summary.vqSteps = 0;
-        state.predictorPairedWith = nn::tensorHash(*state.vq);
-    }
-    if (!options.resumePath.empty()) {
-        const Json progress = state.training.value("summary", Json::object());
-        summary.vqSteps = int(integerOr(progress, "vq_steps", 0));
-        summary.vqValidationLoss = numberOr(progress, "vq_validation_l1", 0.0);
-        summary.codesUsed = int(integerOr(progress, "codes_used", 0));
-        previousWall = numberOr(progress, "wall_seconds", 0.0);
-        bestValidation = numberOr(state.training, "best_validation", bestValidation);
-        if (auto it = state.blobs.find("predictor_best"); it != state.blobs.end())
-            bestBlob = it->second;
-    }
-    const int64_t sequenceFrames = data.listener.size(1);
-    if (sequenceFrames / kWindowFrames <= config.predictor.pastTokens)
-        return makeError(ErrorCode::Shape,
-                         options.dataDir + ": sequences of " + std::to_string(sequenceFrames) +
-                             " frames are too short for " +
-                             std::to_string(config.predictor.pastTokens) + " past windows");
-
-    auto saveCheckpoint = [&](const std::string& stageName, int step,
-                              torch::optim::Optimizer* optimizer) -> Status {
-        const double wall =
-            previousWall + std::chrono::duration<double>(Clock::now() - runStart).count();
-        state.training = {{"stage", stageName},
-                          {"step", step},
-                          {"summary",
-                           {{"vq_steps", summary.vqSteps},
-                            {"vq_validation_l1", summary.vqValidationLoss},
-                            {"codes_used", summary.codesUsed},
-                            {"wall_seconds", wall}}}};
-        if (std::isfinite(bestValidation))
-            state.training["best_validation"] = bestValidation;
-        if (stageName == "vq")
-            state.predictorPairedWith = nn::tensorHash(*state.vq);
-        state.blobs.clear();
-        if (optimizer)
-            state.blobs[stageName + "_optimizer"] = saveOptimizer(*optimizer);
-        if (!bestBlob.empty())
-            state.blobs["predictor_best"] = bestBlob;
-        return bundle->save(checkpointPath);
-    };
-    const int reportEvery = std::max(1, config.train.validateEvery / 10);
-    const int64_t span = config.vq.spanFrames, frames = data.listener.size(1);
-    if (span > frames)
+// The data, normalised, and the step budgets; checks the sequences suit the config.
+Status prepareData(Run& run) {
+    const TrainOptions& options = run.options;
+    LS_ASSIGN_OR_RETURN(run.data, loadData(options.dataDir, run.state(), run.config.train,
+                                           options.resumePath.empty(), run.reuseVq));
+    const TrainConfig& train = run.config.train;
+    run.vqTotal = options.maxSteps >= 0 ? std::min(options.maxSteps, train.vqSteps) : train.vqSteps;
+    run.predictorTotal = options.maxSteps >= 0 ? std::min(options.maxSteps, train.predictorSteps)
+                                               : train.predictorSteps;
+    run.budgetSeconds = options.maxMinutes > 0 ? options.maxMinutes * 60.0 : -1.0;
+    run.checkpointPath = options.outPath + ".ckpt";
+    const int64_t frames = run.data.listener.size(1);
+    if (frames / kWindowFrames <= run.config.predictor.pastTokens)
         return makeError(ErrorCode::Shape,
                          options.dataDir + ": sequences of " + std::to_string(frames) +
-                             " frames are shorter than the VQ span of " + std::to_string(span));
-
-    // Stage 1: the VQ-VAE.
-    if (stage == "vq") {
-        state.vq->train();
-        nn::FusedAdamW optimizer(
-            state.vq->parameters(),
-            torch::optim::AdamWOptions(config.train.vqPeakLr).betas({0.9, 0.98}).eps(1e-9));
-        if (auto it = state.blobs.find("vq_optimizer"); it != state.blobs.end())
-            loadOptimizer(optimizer, it->second);
-        Reporter reporter("vq", vqTotal, batch, onReport);
-        torch::Tensor usage = torch::zeros({config.vq.codebookSize}, torch::kLong);
-        const torch::Tensor lossWeights = nn::vqLossWeights(config.vq, state.listenerStats.std);
-        const double stageBudget = budgetSeconds > 0 ? budgetSeconds / 2 : -1;
-        int step = startStep;
-        bool stop = false;
-        while (step < vqTotal && !stop) {
-            Rng rng(mixSeed(config.train.seed, uint64_t(step)));
-            const size_t n = static_cast<size_t>(batch);
-            std::vector<int64_t> seq(n), start(n);
-            for (int b = 0; b < batch; ++b) {
-                seq[size_t(b)] =
-                    data.train[size_t(rng.uniformInt(0, int64_t(data.train.size()) - 1))];
-                start[size_t(b)] = rng.uniformInt(0, frames - span);
-            }
-            setRate<torch::optim::AdamWOptions>(
-                optimizer, noamRate(config.train.vqPeakLr, config.train.vqWarmupSteps, step + 1));
-            const torch::Tensor x = gatherCrops(data.listener, seq, start, span);
-            const nn::VqOutput out = state.vq(x);
-            const torch::Tensor loss = nn::vqTrainingLoss(config.vq, out, x, lossWeights);
-            nn::clearGradients(optimizer);
-            loss.backward();
-            optimizer.step();
-            reporter.add(loss.item<double>());
-            ++step;
-            if (config.vq.restartEvery > 0) {
-                usage.index_add_(0, out.indices.flatten(),
-                                 torch::ones({out.indices.numel()}, torch::kLong));
-                if (step % config.vq.restartEvery == 0) {
-                    state.vq->quantizer()->restartDeadCodes(
-                        usage, out.latents.detach().reshape({-1, config.vq.codeDim}));
-                    usage.zero_();
-                }
-            }
-            progress.update(step, vqTotal + predTotal, "vq");
-            const bool cancelled = progress.isCancelled();
-            const bool outOfTime = stageBudget > 0 && reporter.elapsed() > stageBudget;
-            const bool validate =
-                step % config.train.validateEvery == 0 || step == vqTotal || cancelled || outOfTime;
-            const bool checkpoint = step % config.train.checkpointEvery == 0 || cancelled;
-            double validation = -1;
-            if (validate)
-                validation = summary.vqValidationLoss =
-                    validateVq(state.vq, data, int(span), nullptr);
-            if (checkpoint)
-                LS_TRY(saveCheckpoint("vq", step, &optimizer));
-            if (validate || checkpoint || step % reportEvery == 0)
-                reporter.emit(step, validation, checkpoint);
-            if (cancelled) {
-                summary.interrupted = true;
-                summary.vqSteps = step;
-                summary.wallSeconds =
-                    std::chrono::duration<double>(Clock::now() - runStart).count();
-                return summary;
-            }
-            stop = outOfTime;
-        }
-        summary.vqSteps = step;
+                             " frames are too short for " +
+                             std::to_string(run.config.predictor.pastTokens) + " past windows");
+    if (run.config.vq.spanFrames > frames)
+        return makeError(ErrorCode::Shape, options.dataDir + ": sequences of " +
+                                               std::to_string(frames) +
+                                               " frames are shorter than the VQ span of " +
+                                               std::to_string(run.config.vq.spanFrames));
+    if (run.reuseVq) {
         std::set<int64_t> codes;
-        summary.vqValidationLoss = validateVq(state.vq, data, int(span), &codes);
-        summary.codesUsed = int(codes.size());
+        run.summary.vqValidationLoss =
+            validateVq(run.state().vq, run.data, int(run.config.vq.spanFrames), &codes);
+        run.summary.codesUsed = int(codes.size());
+        run.summary.vqSteps = 0;
+        run.state().predictorPairedWith = nn::tensorHash(*run.state().vq);
+    }
+    return {};
+}
+
+Status saveCheckpoint(Run& run, const std::string& stageName, int step,
+                      torch::optim::Optimizer* optimizer) {
+    nn::ModelState& state = run.state();
+    state.training = {{"stage", stageName},
+                      {"step", step},
+                      {"summary",
+                       {{"vq_steps", run.summary.vqSteps},
+                        {"vq_validation_l1", run.summary.vqValidationLoss},
+                        {"codes_used", run.summary.codesUsed},
+                        {"wall_seconds", run.previousWall + run.seconds()}}}};
+    if (stageName == "vq")
         state.predictorPairedWith = nn::tensorHash(*state.vq);
-        stage = "predictor";
-        startStep = 0;
-        state.blobs.erase("vq_optimizer");
-        LS_TRY(saveCheckpoint("predictor", 0, nullptr));
+    state.blobs.clear();
+    if (optimizer)
+        state.blobs[stageName + "_optimizer"] = saveOptimizer(*optimizer);
+    if (!run.best.empty()) {
+        state.training["best_validation"] = run.bestValidation;
+        state.blobs["predictor_best"] = saveTensors(run.best);
     }
+    return run.bundle->save(run.checkpointPath);
+}
 
-    // Stage 2: the predictor, VQ-VAE frozen.
-    if (stage == "predictor") {
-        state.vq->eval();
-        for (auto& p : state.vq->parameters())
-            p.set_requires_grad(false);
-        torch::Tensor tokens;
-        {
-            torch::NoGradGuard noGrad;
-            std::vector<torch::Tensor> parts;
-            for (int64_t s = 0; s + span <= frames; s += span)
-                parts.push_back(state.vq->encodeIndices(data.listener.narrow(1, s, span)));
-            tokens = torch::cat(parts, 1);  // [N, windows]
+// Ends a cancelled run: the checkpoint is written, the summary says where it stopped.
+TrainSummary interrupted(Run& run) {
+    run.summary.interrupted = true;
+    run.summary.wallSeconds = run.seconds();
+    return run.summary;
+}
+
+// Stage 1: the VQ-VAE on listener motion. False when cancelled (checkpoint written).
+Result<bool> trainVq(Run& run) {
+    const ModelConfig& config = run.config;
+    nn::ModelState& state = run.state();
+    const Data& data = run.data;
+    const int batch = config.train.batchSize;
+    const int64_t span = config.vq.spanFrames, frames = data.listener.size(1);
+    const int reportEvery = std::max(1, config.train.validateEvery / 10);
+    state.vq->train();
+    nn::FusedAdamW optimizer(
+        state.vq->parameters(),
+        torch::optim::AdamWOptions(config.train.vqPeakLr).betas({0.9, 0.98}).eps(1e-9));
+    if (auto it = state.blobs.find("vq_optimizer"); it != state.blobs.end())
+        loadOptimizer(optimizer, it->second);
+    Reporter reporter("vq", run.vqTotal, batch, run.onReport);
+    torch::Tensor usage = torch::zeros({config.vq.codebookSize}, torch::kLong);
+    const torch::Tensor lossWeights = nn::vqLossWeights(config.vq, state.listenerStats.std);
+    const double stageBudget = run.budgetSeconds > 0 ? run.budgetSeconds / 2 : -1;
+    int step = run.startStep;
+    bool stop = false;
+    while (step < run.vqTotal && !stop) {
+        Rng rng(mixSeed(config.train.seed, uint64_t(step)));
+        const size_t n = static_cast<size_t>(batch);
+        std::vector<int64_t> seq(n), start(n);
+        for (int b = 0; b < batch; ++b) {
+            seq[size_t(b)] = data.train[size_t(rng.uniformInt(0, int64_t(data.train.size()) - 1))];
+            start[size_t(b)] = rng.uniformInt(0, frames - span);
         }
-        const int64_t windows = tokens.size(1);
-        const PredictorConfig& pc = config.predictor;
-        if (windows <= pc.pastTokens)
-            return makeError(ErrorCode::Shape, options.dataDir + ": sequences too short for " +
-                                                   std::to_string(pc.pastTokens) + " past windows");
-        state.predictor->train();
-        torch::optim::Adam optimizer(
-            state.predictor->parameters(),
-            torch::optim::AdamOptions(config.train.predictorPeakLr).betas({0.9, 0.98}).eps(1e-9));
-        if (auto it = state.blobs.find("predictor_optimizer"); it != state.blobs.end())
-            loadOptimizer(optimizer, it->second);
-        Reporter reporter("predictor", predTotal, batch, onReport);
-        const double elapsedSoFar = std::chrono::duration<double>(Clock::now() - runStart).count();
-        const double stageBudget = budgetSeconds > 0 ? budgetSeconds - elapsedSoFar : -1;
-        // The predictor overfits small corpora: keep the weights of the best validation loss.
-        double bestValidation = std::numeric_limits<double>::infinity();
-        std::vector<torch::Tensor> best;
-        auto snapshot = [&]() {
-            best.clear();
-            for (const auto& [name, t] : nn::namedTensors(*state.predictor))
-                best.push_back(t.detach().clone());
-        };
-        int step = startStep;
-        while (step < predTotal) {
-            Rng rng(mixSeed(config.train.seed ^ 0x5eedull, uint64_t(step)));
-            const size_t n = static_cast<size_t>(batch);
-            std::vector<int64_t> seq(n), k(n);
-            for (int b = 0; b < batch; ++b) {
-                seq[size_t(b)] =
-                    data.train[size_t(rng.uniformInt(0, int64_t(data.train.size()) - 1))];
-                k[size_t(b)] = rng.uniformInt(pc.pastTokens, windows - 1);
+        setRate<torch::optim::AdamWOptions>(
+            optimizer, noamRate(config.train.vqPeakLr, config.train.vqWarmupSteps, step + 1));
+        const torch::Tensor x = gatherCrops(data.listener, seq, start, span);
+        const nn::VqOutput out = state.vq(x);
+        const torch::Tensor loss = nn::vqTrainingLoss(config.vq, out, x, lossWeights);
+        nn::clearGradients(optimizer);
+        loss.backward();
+        optimizer.step();
+        reporter.add(loss.item<double>());
+        ++step;
+        if (config.vq.restartEvery > 0) {
+            usage.index_add_(0, out.indices.flatten(),
+                             torch::ones({out.indices.numel()}, torch::kLong));
+            if (step % config.vq.restartEvery == 0) {
+                state.vq->quantizer()->restartDeadCodes(
+                    usage, out.latents.detach().reshape({-1, config.vq.codeDim}));
+                usage.zero_();
             }
-            const int mask = int(rng.uniformInt(0, 20));
-            Batch examples = makeBatch(data, tokens, pc, seq, k, mask);
-            if (pc.speakerDropout > 0) {
-                std::vector<float> keep(n);
-                for (float& x : keep)
-                    x = rng.bernoulli(pc.speakerDropout) ? 0.0f : 1.0f;
-                examples.speakerKeep = torch::tensor(keep).view({int64_t(n), 1, 1});
-            }
-            setRate<torch::optim::AdamOptions>(
-                optimizer, noamRate(config.train.predictorPeakLr, config.train.predictorWarmupSteps,
-                                    step + 1));
-            const torch::Tensor loss = predictorLoss(state.predictor, examples, pc, nullptr);
-            nn::clearGradients(optimizer);
-            loss.backward();
-            optimizer.step();
-            reporter.add(loss.item<double>());
-            ++step;
-            progress.update(vqTotal + step, vqTotal + predTotal, "predictor");
-            const bool cancelled = progress.isCancelled();
-            const bool outOfTime = stageBudget > 0 && reporter.elapsed() > stageBudget;
-            const bool validate = step % config.train.validateEvery == 0 || step == predTotal ||
-                                  cancelled || outOfTime;
-            const bool checkpoint = step % config.train.checkpointEvery == 0 || cancelled;
-            double validation = -1;
-            if (validate) {
-                auto [loss, accuracy] = validatePredictor(state.predictor, data, tokens, pc);
-                validation = summary.predictorValidationLoss = loss;
-                summary.predictorValidationAccuracy = accuracy;
-                if (loss < bestValidation) {
-                    bestValidation = loss;
-                    snapshot();
-                }
-            }
-            if (checkpoint)
-                LS_TRY(saveCheckpoint("predictor", step, &optimizer));
-            if (validate || checkpoint || step % reportEvery == 0)
-                reporter.emit(step, validation, checkpoint);
-            if (cancelled) {
-                summary.interrupted = true;
-                summary.predictorSteps = step;
-                summary.wallSeconds =
-                    std::chrono::duration<double>(Clock::now() - runStart).count();
-                return summary;
-            }
-            if (outOfTime)
-                break;
         }
-        summary.predictorSteps = step;
-        if (!best.empty()) {
-            torch::NoGradGuard noGrad;
-            size_t i = 0;
-            for (auto& [name, t] : nn::namedTensors(*state.predictor))
-                t.copy_(best[i++]);
+        run.progress.update(step, run.vqTotal + run.predictorTotal, "vq");
+        const bool cancelled = run.progress.isCancelled();
+        const bool outOfTime = stageBudget > 0 && reporter.elapsed() > stageBudget;
+        const bool validate =
+            step % config.train.validateEvery == 0 || step == run.vqTotal || cancelled || outOfTime;
+        const bool checkpoint = step % config.train.checkpointEvery == 0 || cancelled;
+        double validation = -1;
+        if (validate)
+            validation = run.summary.vqValidationLoss =
+                validateVq(state.vq, data, int(span), nullptr);
+        if (checkpoint)
+            LS_TRY(saveCheckpoint(run, "vq", step, &optimizer));
+        if (validate || checkpoint || step % reportEvery == 0)
+            reporter.emit(step, validation, checkpoint);
+        if (cancelled) {
+            run.summary.vqSteps = step;
+            return false;
         }
-        auto [loss, accuracy] = validatePredictor(state.predictor, data, tokens, pc);
-        summary.predictorValidationLoss = loss;
-        summary.predictorValidationAccuracy = accuracy;
+        stop = outOfTime;
     }
+    run.summary.vqSteps = step;
+    std::set<int64_t> codes;
+    run.summary.vqValidationLoss = validateVq(state.vq, data, int(span), &codes);
+    run.summary.codesUsed = int(codes.size());
+    state.predictorPairedWith = nn::tensorHash(*state.vq);
+    run.stage = "predictor";
+    run.startStep = 0;
+    state.blobs.erase("vq_optimizer");
+    LS_TRY(saveCheckpoint(run, "predictor", 0, nullptr));
+    return true;
+}
 
-    summary.wallSeconds = std::chrono::duration<double>(Clock::now() - runStart).count();
+// The listener tokens of every sequence under the frozen VQ-VAE: [N, windows].
+torch::Tensor encodeTokens(nn::VqVae& vq, const torch::Tensor& listener, int64_t span) {
+    torch::NoGradGuard noGrad;
+    std::vector<torch::Tensor> parts;
+    for (int64_t s = 0; s + span <= listener.size(1); s += span)
+        parts.push_back(vq->encodeIndices(listener.narrow(1, s, span)));
+    return torch::cat(parts, 1);
+}
+
+// Stage 2: the predictor, the VQ-VAE frozen; ends with the weights of the best validation
+// loss. False when cancelled (checkpoint written).
+Result<bool> trainPredictor(Run& run) {
+    const ModelConfig& config = run.config;
+    const PredictorConfig& pc = config.predictor;
+    nn::ModelState& state = run.state();
+    const Data& data = run.data;
+    const int batch = config.train.batchSize;
+    const int reportEvery = std::max(1, config.train.validateEvery / 10);
+    state.vq->eval();
+    for (auto& p : state.vq->parameters())
+        p.set_requires_grad(false);
+    const torch::Tensor tokens = encodeTokens(state.vq, data.listener, config.vq.spanFrames);
+    const int64_t windows = tokens.size(1);
+    if (windows <= pc.pastTokens)
+        return makeError(ErrorCode::Shape, run.options.dataDir + ": sequences too short for " +
+                                               std::to_string(pc.pastTokens) + " past windows");
+    state.predictor->train();
+    torch::optim::Adam optimizer(
+        state.predictor->parameters(),
+        torch::optim::AdamOptions(config.train.predictorPeakLr).betas({0.9, 0.98}).eps(1e-9));
+    if (auto it = state.blobs.find("predictor_optimizer"); it != state.blobs.end())
+        loadOptimizer(optimizer, it->second);
+    Reporter reporter("predictor", run.predictorTotal, batch, run.onReport);
+    const double stageBudget = run.budgetSeconds > 0 ? run.budgetSeconds - run.seconds() : -1;
+    int step = run.startStep;
+    while (step < run.predictorTotal) {
+        Rng rng(mixSeed(config.train.seed ^ 0x5eedull, uint64_t(step)));
+        const size_t n = static_cast<size_t>(batch);
+        std::vector<int64_t> seq(n), k(n);
+        for (int b = 0; b < batch; ++b) {
+            seq[size_t(b)] = data.train[size_t(rng.uniformInt(0, int64_t(data.train.size()) - 1))];
+            k[size_t(b)] = rng.uniformInt(pc.pastTokens, windows - 1);
+        }
+        const int mask = int(rng.uniformInt(0, 20));
+        Batch examples = makeBatch(data, tokens, pc, seq, k, mask);
+        if (pc.speakerDropout > 0) {
+            std::vector<float> keep(n);
+            for (float& x : keep)
+                x = rng.bernoulli(pc.speakerDropout) ? 0.0f : 1.0f;
+            examples.speakerKeep = torch::tensor(keep).view({int64_t(n), 1, 1});
+        }
+        setRate<torch::optim::AdamOptions>(
+            optimizer,
+            noamRate(config.train.predictorPeakLr, config.train.predictorWarmupSteps, step + 1));
+        const torch::Tensor loss = predictorLoss(state.predictor, examples, pc, nullptr);
+        nn::clearGradients(optimizer);
+        loss.backward();
+        optimizer.step();
+        reporter.add(loss.item<double>());
+        ++step;
+        run.progress.update(run.vqTotal + step, run.vqTotal + run.predictorTotal, "predictor");
+        const bool cancelled = run.progress.isCancelled();
+        const bool outOfTime = stageBudget > 0 && reporter.elapsed() > stageBudget;
+        const bool validate = step % config.train.validateEvery == 0 ||
+                              step == run.predictorTotal || cancelled || outOfTime;
+        const bool checkpoint = step % config.train.checkpointEvery == 0 || cancelled;
+        double validation = -1;
+        if (validate) {
+            auto [loss, accuracy] = validatePredictor(state.predictor, data, tokens, pc);
+            validation = run.summary.predictorValidationLoss = loss;
+            run.summary.predictorValidationAccuracy = accuracy;
+            if (loss < run.bestValidation) {
+                run.bestValidation = loss;
+                run.best.clear();
+                for (const auto& [name, t] : nn::namedTensors(*state.predictor))
+                    run.best.push_back(t.detach().clone());
+            }
+        }
+        if (checkpoint)
+            LS_TRY(saveCheckpoint(run, "predictor", step, &optimizer));
+        if (validate || checkpoint || step % reportEvery == 0)
+            reporter.emit(step, validation, checkpoint);
+        if (cancelled) {
+            run.summary.predictorSteps = step;
+            return false;
+        }
+        if (outOfTime)
+            break;
+    }
+    run.summary.predictorSteps = step;
+    if (!run.best.empty()) {
+        torch::NoGradGuard noGrad;
+        size_t i = 0;
+        for (auto& [name, t] : nn::namedTensors(*state.predictor))
+            t.copy_(run.best[i++]);
+    }
+    auto [loss, accuracy] = validatePredictor(state.predictor, data, tokens, pc);
+    run.summary.predictorValidationLoss = loss;
+    run.summary.predictorValidationAccuracy = accuracy;
+    return true;
+}
+
+// The finished bundle at options.outPath, with its provenance; the checkpoint goes.
+Status writeBundle(Run& run) {
+    const TrainOptions& options = run.options;
+    TrainSummary& summary = run.summary;
+    nn::ModelState& state = run.state();
+    summary.wallSeconds = run.seconds();
     state.provenance = {{"data", options.dataDir},
                         {"command", options.command},
-                        {"config", config.name},
+                        {"config", run.config.name},
                         {"vq_steps", summary.vqSteps},
                         {"predictor_steps", summary.predictorSteps},
-                        {"wall_seconds", summary.wallSeconds + previousWall},
+                        {"wall_seconds", summary.wallSeconds + run.previousWall},
                         {"codes_used", summary.codesUsed},
                         {"vq_validation_l1", summary.vqValidationLoss},
                         {"predictor_validation_loss", summary.predictorValidationLoss},
                         {"predictor_validation_accuracy", summary.predictorValidationAccuracy},
                         {"commit", LS_GIT_COMMIT},
-                        {"vq_from", vqSource.is_null() ? Json() : vqSource},
-                        {"threads", config.train.threads},
-                        {"seed", config.train.seed}};
+                        {"vq_from", run.vqSource.is_null() ? Json() : run.vqSource},
+                        {"threads", run.config.train.threads},
+                        {"seed", run.config.train.seed}};
     state.training = {{"stage", "done"}, {"step", summary.predictorSteps}};
     state.blobs.clear();
     state.vq->eval();
     state.predictor->eval();
-    LS_TRY(bundle->save(options.outPath));
-    std::error_code ec;
-    std::remove(checkpointPath.c_str());
-    return summary;
+    LS_TRY(run.bundle->save(options.outPath));
+    std::remove(run.checkpointPath.c_str());
+    return {};
+}
+
+}  // namespace
+
+Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
+                                const std::function<void(const TrainReport&)>& onReport) {
+    Run run(options, progress, onReport);
+    LS_TRY(run.config.validate("config"));
+    LS_TRY(checkWritable(options.outPath));
+    torch::set_num_threads(run.config.train.threads);
+    torch::manual_seed(run.config.train.seed);
+    LS_TRY(openBundle(run));
+    run.reuseVq = options.resumePath.empty() && !options.vqFromPath.empty();
+    if (run.reuseVq)
+        LS_TRY(reuseVq(run));
+    LS_TRY(prepareData(run));
+    if (run.stage == "vq") {
+        LS_ASSIGN_OR_RETURN(const bool finished, trainVq(run));
+        if (!finished)
+            return interrupted(run);
+    }
+    if (run.stage == "predictor") {
+        LS_ASSIGN_OR_RETURN(const bool finished, trainPredictor(run));
+        if (!finished)
+            return interrupted(run);
+    }
+    LS_TRY(writeBundle(run));
+    return run.summary;
 }
 
 }  // namespace ls
