@@ -9,9 +9,7 @@
 
 namespace ls {
 
-inline constexpr int kL2LFrames = 64;           // T: frames per released sequence
-inline constexpr int kAudioPerMotionFrame = 4;  // mel frames per motion frame (120 Hz)
-inline constexpr int kMelBins = 128;
+inline constexpr int kL2LFrames = 64;  // T: frames per released sequence
 
 // One split (train or test) of one listener channel, paired listener-wise: row i of
 // `listener` responds to row i of `speaker` / `audio`. Motion keeps only the 56 used columns.

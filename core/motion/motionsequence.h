@@ -5,16 +5,12 @@
 #include <Eigen/Core>
 
 #include "core/base/result.h"
+#include "core/types/sizes.h"
 
 namespace ls {
 
-// Column layout of one motion frame, as in the released L2L data.
-inline constexpr int kMotionDims = 56;
-inline constexpr int kExpressionDims = 50;
-inline constexpr int kRotationOffset = 50;  // global head rotation, axis-angle (rad), 50:53
-inline constexpr int kJawOffset = 53;       // jaw rotation, axis-angle (rad), 53:56
-inline constexpr int kDecaDims = 184;       // width of the released arrays (56 + 128 detail)
-inline constexpr double kDefaultFps = 30.0;
+// Column layout of one motion frame: core/types/sizes.h.
+inline constexpr int kDecaDims = 184;  // width of the released arrays (56 + 128 detail)
 
 using MotionMatrix = Eigen::Matrix<float, Eigen::Dynamic, kMotionDims, Eigen::RowMajor>;
 

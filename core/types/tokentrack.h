@@ -6,10 +6,9 @@
 #include <cstdint>
 
 #include "core/base/rng.h"
+#include "core/types/sizes.h"
 
 namespace ls {
-
-inline constexpr int kWindowFrames = 8;  // w: motion frames per codebook token (one window)
 
 // Where a window's token came from.
 enum class TokenOrigin { Sampled, Take, Manual };

@@ -10,11 +10,6 @@ namespace ls::nn {
 
 namespace F = torch::nn::functional;
 
-namespace {
-constexpr int64_t kMelBins = 128;
-constexpr int64_t kAudioPerFrame = 4;
-}  // namespace
-
 SpeakerEncoderImpl::SpeakerEncoderImpl(const PredictorConfig& c) : m_config(c) {
     const int64_t h = c.speakerHidden, frames = c.speakerFrames();
     const bool audio = c.speakerInput != SpeakerInput::Motion;
@@ -51,9 +46,10 @@ torch::Tensor SpeakerEncoderImpl::forward(const torch::Tensor& audio, const torc
     torch::Tensor pooledAudio;
     if (audio.defined())  // [B, 4F, 128] -> [B, F, 128]: max over the 4 mel frames of each motion
                           // frame
-        pooledAudio = F::max_pool1d(audio.transpose(1, 2), F::MaxPool1dFuncOptions(kAudioPerFrame))
-                          .transpose(1, 2)
-                          .contiguous();
+        pooledAudio =
+            F::max_pool1d(audio.transpose(1, 2), F::MaxPool1dFuncOptions(kAudioPerMotionFrame))
+                .transpose(1, 2)
+                .contiguous();
     torch::Tensor x;
     switch (m_config.speakerInput) {
         case SpeakerInput::Concat:

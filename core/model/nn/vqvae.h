@@ -4,10 +4,11 @@
 
 #include "core/model/modelconfig.h"
 #include "core/model/nn/layers.h"
+#include "core/types/sizes.h"
 
 namespace ls::nn {
 
-inline constexpr int64_t kMotionChannels = 56;
+inline constexpr int64_t kMotionChannels = kMotionDims;
 
 // Motion -> one latent vector per 8-frame window.
 class MotionEncoderImpl : public torch::nn::Module {
