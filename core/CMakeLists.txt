@@ -1,5 +1,6 @@
 # Layers, bottom up; each may depend only on those listed before it (ARCHITECTURE.md).
 add_subdirectory(base)
+add_subdirectory(plot)
 add_subdirectory(types)
 add_subdirectory(motion)
 add_subdirectory(audio)

@@ -13,6 +13,7 @@ set(LS_GL_GTEST_ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 
 add_subdirectory(base)
 add_subdirectory(types)
+add_subdirectory(plot)
 add_subdirectory(motion)
 add_subdirectory(audio)
 add_subdirectory(synth)

@@ -8,6 +8,7 @@
 
 #include "core/base/fileio.h"
 #include "core/eval/lineplot.h"
+#include "core/plot/png.h"
 
 namespace ls {
 
@@ -368,7 +369,7 @@ Status writeReport(const EvalReport& report, const std::string& dir) {
         else if (m.name == "Mirror")
             add(m, m.name, {31, 119, 180});
     }
-    LS_TRY(writePlotPng((d / "tlcc.png").string(), renderLinePlot(panels)));
+    LS_TRY(writePng((d / "tlcc.png").string(), renderLinePlot(panels)));
     LS_TRY(writeFileAtomic((d / "tlcc.svg").string(), linePlotSvg(panels)));
     return {};
 }

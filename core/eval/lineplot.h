@@ -6,13 +6,11 @@
 #include <vector>
 
 #include "core/base/image.h"
-#include "core/base/result.h"
 
 namespace ls {
 
-// A minimal line chart rasteriser for report figures (no plotting library in the stack): axes
-// with tick labels, any number of panels side by side, one polyline per series, a legend, text
-// in a built-in 5x7 pixel font (upper case, digits, a few symbols).
+// Line charts for report figures (core/plot's canvas): axes with tick labels, any number of
+// panels side by side, one polyline per series (non-finite values break it), a legend.
 struct PlotSeries {
     std::string label;
     std::vector<double> y;  // y[i] at x = i
@@ -25,14 +23,11 @@ struct PlotPanel {
     std::vector<PlotSeries> series;
 };
 
-// Renders the panels left to right into an RGBA image of about `panelWidth` x `height` each.
+// Renders the panels left to right into an RGBA image, `panelWidth` x `height` each.
 RgbaImage renderLinePlot(const std::vector<PlotPanel>& panels, int panelWidth = 480,
                          int height = 360);
 
-// Writes an RGBA image as an 8-bit RGBA PNG (zlib-compressed). Io error naming the file.
-Status writePlotPng(const std::string& path, const RgbaImage& image);
-
-// The same panels as a standalone SVG document (vector, with real text).
+// The same drawing as a standalone SVG document.
 std::string linePlotSvg(const std::vector<PlotPanel>& panels, int panelWidth = 480,
                         int height = 360);
 

@@ -8,9 +8,9 @@
 
 #include "core/base/fileio.h"
 #include "core/base/json.h"
-#include "core/inspect/plotcanvas.h"
 #include "core/model/codebook.h"
-#include "core/render/facerenderer.h"
+#include "core/plot/canvas.h"
+#include "core/plot/png.h"
 
 namespace fs = std::filesystem;
 

@@ -16,8 +16,6 @@
 #include <vtkImageData.h>
 #include <vtkLight.h>
 #include <vtkNew.h>
-#include <vtkPNGReader.h>
-#include <vtkPNGWriter.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
@@ -241,84 +239,6 @@ Result<RgbaImage> FaceRenderer::render(const Vertices& vertices) {
 Result<RgbaImage> FaceRenderer::renderFrame(const float* frame) {
     m_impl->face->pose(frame, m_impl->posed);
     return render(m_impl->posed);
-}
-
-Status writePng(const std::string& path, const RgbaImage& image) {
-    if (image.width <= 0 || image.height <= 0 ||
-        image.pixels.size() != size_t(image.width) * size_t(image.height) * 4)
-        return makeError(ErrorCode::InvalidArgument,
-                         path + ": the image is empty or its pixel count does not match " +
-                             std::to_string(image.width) + "x" + std::to_string(image.height));
-    vtkNew<vtkImageData> data;
-    data->SetDimensions(image.width, image.height, 1);
-    data->AllocateScalars(VTK_UNSIGNED_CHAR, 4);
-    auto* dst = static_cast<unsigned char*>(data->GetScalarPointer());
-    const size_t rowBytes = size_t(image.width) * 4;
-    for (int y = 0; y < image.height; ++y)
-        std::memcpy(dst + size_t(image.height - 1 - y) * rowBytes,
-                    image.pixels.data() + size_t(y) * rowBytes, rowBytes);
-    const std::filesystem::path target(path);
-    std::error_code dirError;
-    const std::filesystem::path parent = target.parent_path();
-    if (!parent.empty() && !std::filesystem::is_directory(parent, dirError))
-        return makeError(ErrorCode::Io,
-                         path + ": cannot write the PNG file (no folder " + parent.string() + ")");
-    const std::string tmp = path + ".tmp.png";
-    vtkNew<vtkPNGWriter> writer;
-    writer->SetFileName(tmp.c_str());
-    writer->SetInputData(data);
-    writer->Write();
-    std::error_code ec;
-    if (writer->GetErrorCode() != 0 || !std::filesystem::exists(tmp, ec)) {
-        std::filesystem::remove(tmp, ec);
-        return makeError(ErrorCode::Io, path + ": cannot write the PNG file");
-    }
-    std::filesystem::rename(tmp, target, ec);
-    if (ec) {
-        std::filesystem::remove(tmp, ec);
-        return makeError(ErrorCode::Io,
-                         path + ": cannot write the PNG file (" + ec.message() + ")");
-    }
-    return {};
-}
-
-Result<RgbaImage> readPng(const std::string& path) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec))
-        return makeError(ErrorCode::Io, path + ": no such file");
-    vtkNew<vtkPNGReader> reader;
-    if (!reader->CanReadFile(path.c_str()))
-        return makeError(ErrorCode::Format, path + ": not a PNG file");
-    reader->SetFileName(path.c_str());
-    reader->Update();
-    vtkImageData* data = reader->GetOutput();
-    int dims[3] = {0, 0, 0};
-    data->GetDimensions(dims);
-    const int comps = data->GetNumberOfScalarComponents();
-    if (dims[0] <= 0 || dims[1] <= 0 || data->GetScalarType() != VTK_UNSIGNED_CHAR || comps < 1 ||
-        comps > 4)
-        return makeError(ErrorCode::Format,
-                         path + ": unsupported PNG (expected 8-bit gray, RGB or RGBA)");
-    RgbaImage image;
-    image.width = dims[0];
-    image.height = dims[1];
-    image.pixels.resize(size_t(dims[0]) * size_t(dims[1]) * 4);
-    const auto* src = static_cast<const unsigned char*>(data->GetScalarPointer());
-    for (int y = 0; y < dims[1]; ++y)
-        for (int x = 0; x < dims[0]; ++x) {
-            const unsigned char* s =
-                src + (size_t(dims[1] - 1 - y) * size_t(dims[0]) + size_t(x)) * size_t(comps);
-            uint8_t* d = image.pixels.data() + (size_t(y) * size_t(dims[0]) + size_t(x)) * 4;
-            if (comps >= 3) {
-                d[0] = s[0];
-                d[1] = s[1];
-                d[2] = s[2];
-            } else {
-                d[0] = d[1] = d[2] = s[0];
-            }
-            d[3] = comps == 4 ? s[3] : (comps == 2 ? s[1] : 255);
-        }
-    return image;
 }
 
 }  // namespace ls

@@ -43,8 +43,6 @@ private:
     std::unique_ptr<Impl> m_impl;
 };
 
-// PNG I/O for renders and test baselines (VTK's PNG reader/writer); errors name the file.
-Status writePng(const std::string& path, const RgbaImage& image);
-Result<RgbaImage> readPng(const std::string& path);
+// PNG files of renders: core/plot/png.h.
 
 }  // namespace ls

@@ -13,6 +13,8 @@
 #include <dlib/image_processing/frontal_face_detector.h>
 #include <dlib/image_transforms.h>
 
+#include "core/plot/png.h"
+
 namespace ls {
 
 namespace {
@@ -223,18 +225,15 @@ Status writePngFile(const std::string& path, const VideoFrame& frame) {
     if (frame.width <= 0 || frame.height <= 0 ||
         frame.rgb.size() != size_t(frame.width) * size_t(frame.height) * 3)
         return makeError(ErrorCode::InvalidArgument, path + ": frame has no pixels");
-    dlib::array2d<dlib::rgb_pixel> img(frame.height, frame.width);
-    for (long y = 0; y < img.nr(); ++y)
-        for (long x = 0; x < img.nc(); ++x) {
-            const uint8_t* p = &frame.rgb[(size_t(y) * size_t(frame.width) + size_t(x)) * 3];
-            img[y][x] = dlib::rgb_pixel(p[0], p[1], p[2]);
-        }
-    try {
-        dlib::save_png(img, path);
-    } catch (const std::exception& e) {
-        return makeError(ErrorCode::Io, path + ": cannot write PNG: " + e.what());
+    RgbaImage image;
+    image.width = frame.width;
+    image.height = frame.height;
+    image.pixels.resize(size_t(frame.width) * size_t(frame.height) * 4);
+    for (size_t i = 0; i < size_t(frame.width) * size_t(frame.height); ++i) {
+        std::copy_n(&frame.rgb[i * 3], 3, &image.pixels[i * 4]);
+        image.pixels[i * 4 + 3] = 255;
     }
-    return {};
+    return writePng(path, image);
 }
 
 }  // namespace ls

@@ -71,7 +71,7 @@ private:
 // Reads a PNG or JPEG file (dlib's loaders) into a packed RGB frame (index 0).
 // Errors: Io when missing, Format when it cannot be decoded; messages name the file.
 Result<VideoFrame> readImageFile(const std::string& path);
-// Writes a packed RGB frame as PNG (dlib's writer). Io error naming the file on failure.
+// Writes a packed RGB frame as an opaque PNG (core/plot/png.h). Errors name the file.
 Status writePngFile(const std::string& path, const VideoFrame& frame);
 
 }  // namespace ls

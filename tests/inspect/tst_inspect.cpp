@@ -13,7 +13,6 @@
 #include "core/inspect/codesummary.h"
 #include "core/inspect/codeusage.h"
 #include "core/inspect/inspectreport.h"
-#include "core/inspect/plotcanvas.h"
 #include "core/inspect/speakercontext.h"
 #include "core/inspect/vqroundtrip.h"
 #include "core/model/codebook.h"
@@ -21,6 +20,7 @@
 #include "core/model/modelbundle.h"
 #include "core/model/trainer.h"
 #include "core/motion/l2ldataset.h"
+#include "core/plot/canvas.h"
 #include "tests/model/tinyconfig.h"
 #include "tests/testutil.h"
 
@@ -368,13 +368,4 @@ TEST(Inspect, VqRoundTripComparesEveryChannel) {
     ASSERT_FALSE(bad.ok());
     EXPECT_EQ(bad.error().code, ErrorCode::InvalidArgument);
     EXPECT_NE(bad.error().message.find("3 token rows"), std::string::npos);
-}
-
-TEST(Inspect, CanvasDrawsText) {
-    PlotCanvas c(40, 10, {0, 0, 0});
-    EXPECT_EQ(PlotCanvas::textWidth("12", 1), 7);
-    c.text(0, 0, "8", {255, 255, 255});
-    const RgbaImage& im = c.image();
-    EXPECT_EQ(im.pixels[0], 255);               // top left of "8" is lit
-    EXPECT_EQ(im.pixels[(1 * 40 + 1) * 4], 0);  // its upper hole is not
 }

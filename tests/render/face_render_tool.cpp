@@ -15,6 +15,7 @@
 
 #include "core/base/rng.h"
 #include "core/face/proxyhead.h"
+#include "core/plot/png.h"
 #include "core/render/facerenderer.h"
 #include "tests/render/renderposes.h"
 

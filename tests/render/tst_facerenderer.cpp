@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "core/face/proxyhead.h"
+#include "core/plot/png.h"
 #include "core/render/facerenderer.h"
 #include "tests/render/renderposes.h"
 #include "tests/testutil.h"
@@ -151,37 +152,6 @@ TEST(FaceRenderer, MatchesTheBaselines) {
                           << 100 * kMaxDifferingFraction << "%); actual image: " << actualPath;
         }
     }
-}
-
-TEST(Png, RoundTripAndNamedErrors) {
-    const std::string dir = test::scratchDir("png");
-    RgbaImage img;
-    img.width = 3;
-    img.height = 2;
-    img.pixels = {255, 0,  0,  255, 0,  255, 0,  255, 0,  0,   255, 255,
-                  10,  20, 30, 40,  50, 60,  70, 80,  90, 100, 110, 120};
-    ASSERT_TRUE(writePng(dir + "/a.png", img).ok());
-    auto back = readPng(dir + "/a.png");
-    ASSERT_TRUE(back.ok()) << back.error().message;
-    EXPECT_EQ(back->width, 3);
-    EXPECT_EQ(back->height, 2);
-    EXPECT_EQ(back->pixels, img.pixels);
-
-    auto missing = readPng(dir + "/missing.png");
-    ASSERT_FALSE(missing.ok());
-    EXPECT_EQ(missing.error().code, ErrorCode::Io);
-    EXPECT_NE(missing.error().message.find("missing.png"), std::string::npos);
-    {
-        std::FILE* f = std::fopen((dir + "/text.png").c_str(), "wb");
-        std::fputs("not a png", f);
-        std::fclose(f);
-    }
-    auto text = readPng(dir + "/text.png");
-    ASSERT_FALSE(text.ok());
-    EXPECT_EQ(text.error().code, ErrorCode::Format);
-    RgbaImage empty;
-    EXPECT_FALSE(writePng(dir + "/empty.png", empty).ok());
-    EXPECT_FALSE(writePng(dir + "/no/such/dir/x.png", img).ok());
 }
 
 }  // namespace

@@ -33,5 +33,5 @@ set_tests_properties(widget_gallery PROPERTIES LABELS studio
 # The Codebook dock and heatmap screenshots (docs/images/codebook-dock.png, heatmap.png) from
 # models/studio.lsm: xvfb-run -a build/tests/widgets/codebook-gallery docs/images
 add_executable(codebook-gallery codebook_gallery.cpp ${PROJECT_SOURCE_DIR}/app/studio/studiostyle.cpp)
-target_link_libraries(codebook-gallery PRIVATE ls_widgets ls_inspect ls_synth ls_warnings)
+target_link_libraries(codebook-gallery PRIVATE ls_widgets ls_inspect ls_render ls_synth ls_warnings)
 target_compile_definitions(codebook-gallery PRIVATE LS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
