@@ -19,13 +19,10 @@ namespace ls::widgets {
 
 // The studio's 3D listener view: VTK rendering through vtkGenericOpenGLRenderWindow (STACK.md
 // pitfall 1; docs/rendering.md) into a native child window: a QOpenGLWindow embedded with
-// QWidget::createWindowContainer, not a QOpenGLWidget. A QOpenGLWidget turns its whole
-// top-level window into a GL-composited one: every 3D frame then redraws and swaps the entire
-// studio window through software GL (~5 ms of a frame at 1440x900) and every repaint of any
-// other widget costs one more composition. The native window swaps only its own pixels and the
-// rest of the window stays plain raster. VTK renders into its own framebuffer with the
-// window's context current and the result is blitted into the window. Needs a GLX context
-// (QT_XCB_GL_INTEGRATION=xcb_glx, an X display: Xvfb in tests).
+// QWidget::createWindowContainer, not a QOpenGLWidget, so that only its own pixels are swapped
+// and the rest of the window stays plain raster (why: docs/rendering.md). VTK renders into its own
+// framebuffer with the window's context current and the result is blitted into the window. Needs a
+// GLX context (QT_XCB_GL_INTEGRATION=xcb_glx, an X display: Xvfb in tests).
 //
 // Like any native child window it does not show in QWidget::grab() of an ancestor: use
 // grabFramebuffer() for its pixels.
