@@ -96,32 +96,30 @@ void ProjectFiles::rebuildRecentMenu() {
     m_recentMenu->setEnabled(!recent.isEmpty());
 }
 
-void ProjectFiles::exportFlame() {
+void ProjectFiles::exportFile(const QString& title, const QString& suffix, const QString& filter,
+                              const std::function<Status(const QString&)>& write) {
     if (!m_doc->hasSession())
         return;
-    const QString path = QFileDialog::getSaveFileName(
-        m_window, tr("Export FLAME JSON"), suggestedName(QStringLiteral("_listener.json")),
-        tr("FLAME sequence JSON (*.json)"));
+    const QString path =
+        QFileDialog::getSaveFileName(m_window, title, suggestedName(suffix), filter);
     if (path.isEmpty())
         return;
-    const Status s = m_doc->exportFlameJson(path);
+    const Status s = write(path);
     if (!s.ok())
         m_status->reportProblem(tr("Cannot export"), QString::fromStdString(s.error().message));
     else
         m_status->showMessage(tr("Exported %1").arg(path), 5000);
 }
 
+void ProjectFiles::exportFlame() {
+    exportFile(tr("Export FLAME JSON"), QStringLiteral("_listener.json"),
+               tr("FLAME sequence JSON (*.json)"),
+               [this](const QString& path) { return m_doc->exportFlameJson(path); });
+}
+
 void ProjectFiles::exportNpy() {
-    if (!m_doc->hasSession())
-        return;
-    const QString path = QFileDialog::getSaveFileName(
-        m_window, tr("Export L2L npy"), suggestedName(QStringLiteral("_listener.npy")),
-        tr("NumPy array (*.npy)"));
-    if (path.isEmpty())
-        return;
-    const Status s = m_doc->exportNpy(path);
-    if (!s.ok())
-        m_status->reportProblem(tr("Cannot export"), QString::fromStdString(s.error().message));
+    exportFile(tr("Export L2L npy"), QStringLiteral("_listener.npy"), tr("NumPy array (*.npy)"),
+               [this](const QString& path) { return m_doc->exportNpy(path); });
 }
 
 void ProjectFiles::exportVideo() {

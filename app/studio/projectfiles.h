@@ -1,7 +1,11 @@
 #pragma once
 
+#include <functional>
+
 #include <QObject>
 #include <QString>
+
+#include "core/base/result.h"
 
 class QMenu;
 class QWidget;
@@ -15,7 +19,7 @@ class StudioStatusBar;
 
 // What the studio writes: the project (Save, Save As, the question before unsaved edits are
 // discarded), the recent-files list, and the exports (FLAME JSON, L2L .npy, MP4 video on the
-// worker). A new export format is one more method here and one menu entry.
+// worker). A new file export is one method here over exportFile and one menu entry.
 class ProjectFiles final : public QObject {
     Q_OBJECT
 public:
@@ -45,6 +49,10 @@ Q_SIGNALS:
 
 private:
     void rebuildRecentMenu();
+    // Asks for a path (suggested: the clip's name + `suffix`), writes it with `write`, and says
+    // where it went or what went wrong.
+    void exportFile(const QString& title, const QString& suffix, const QString& filter,
+                    const std::function<Status(const QString&)>& write);
     QString suggestedName(const QString& suffix) const;
 
     StudioDocument* m_doc;
