@@ -5,7 +5,7 @@
 
 namespace ls {
 
-Eigen::MatrixXf clipDistributionMatrix(const Generator& generator) {
+Eigen::MatrixXf clipDistributionMatrix(Generator& generator) {
     const int windows = generator.windowCount();
     const int k = generator.bundle().config().vq.codebookSize;
     Eigen::MatrixXf m = Eigen::MatrixXf::Zero(windows, k);

@@ -76,8 +76,9 @@ public:
     // Sets window k to `code` by hand (pinned) and re-derives what follows. Returns changed
     // windows.
     std::vector<int> setToken(int k, int code);
-    // n candidates for window k under its current context, each from its own seed; nothing changes.
-    std::vector<Take> takes(int k, int n, uint64_t salt = 1) const;
+    // n candidates for window k under its current context, each from its own seed; the track
+    // does not change (the predictor runs: not const).
+    std::vector<Take> takes(int k, int n, uint64_t salt = 1);
     // Commits a take: window k gets its seed and code (pinned), later windows re-derive.
     std::vector<int> applyTake(int k, const Take& take);
     // Sampling settings for windows [begin, end); re-derives from `begin`. Returns changed windows.
@@ -87,8 +88,8 @@ public:
     void restoreWindow(int k, const TokenEntry& entry);
 
     // The full distribution of window k (guided, after temperature, before top-p), K values
-    // summing to 1.
-    std::vector<float> distribution(int k) const;
+    // summing to 1; computed by the predictor unless cached (not const).
+    std::vector<float> distribution(int k);
 
     // The decoded listener motion (denormalised, frameCount() frames at the model's 30 fps).
     // Decodes overlapping spans of tokens and cross-fades them; only spans touched since the

@@ -26,15 +26,50 @@ double msSince(Clock::time_point start) {
 }
 }  // namespace
 
-struct Generator::Impl {
+// What a generator runs: the loaded bundle and the settings its config implies. Shared by a
+// generator and its tail, and never changed after create().
+struct GeneratorModel {
     std::shared_ptr<const ModelBundle> bundle;
-    // Module handles are called from const queries (takes, distribution): forward is logically
-    // const.
-    mutable nn::VqVae vq{nullptr};
-    mutable nn::Predictor predictor{nullptr};
     ModelConfig config;
+    int past = 4, codes = 0;
+    // Decoding: spans of `span` tokens every `stride` tokens.
+    int span = 4, stride = 3;
+
+    explicit GeneratorModel(std::shared_ptr<const ModelBundle> b)
+        : bundle(std::move(b)),
+          config(bundle->config()),
+          past(config.predictor.pastTokens),
+          codes(config.vq.codebookSize),
+          span(config.vq.tokensPerSpan()),
+          // Spans overlap by one window: enough to cross-fade the seam, at 4/3 of the decoding
+          // work of back-to-back spans.
+          stride(std::max(1, span - 1)) {}
+};
+
+// One clip's generation state over a shared GeneratorModel: the speaker context, the token
+// track, the caches of distributions and decoded spans, the per-clip runners and the profile.
+// Queries that run the network (logits, distribution) change the profile and the stepper's
+// buffers, so they are not const.
+struct Generator::Impl {
+    explicit Impl(std::shared_ptr<const GeneratorModel> m)
+        : model(std::move(m)),
+          config(model->config),
+          past(model->past),
+          codes(model->codes),
+          span(model->span),
+          stride(model->stride),
+          vq(model->bundle->state().vq),
+          predictor(model->bundle->state().predictor) {}
+
+    const std::shared_ptr<const GeneratorModel> model;
+    const ModelConfig& config;
+    const int past, codes, span, stride;
+    // Handles to the bundle's modules (libtorch's forward is not const; inference leaves the
+    // weights as they are).
+    nn::VqVae vq;
+    nn::Predictor predictor;
     uint64_t projectSeed = 0;
-    int frames = 0, windows = 0, past = 4, codes = 0;
+    int frames = 0, windows = 0;
     // Windows [0, ready) have their speaker context; the rest wait for a tail (GeneratorTail).
     int ready = 0;
     // The normalised, zero-padded speaker input of each encoder batch not encoded yet (audio
@@ -47,15 +82,14 @@ struct Generator::Impl {
     std::vector<PendingBatch> pending;
     torch::Tensor speakerTokens;  // [K, P+1, Df]; models without a stepper only
     // The per-window step of token predictors (NoVQ models run the module itself).
-    mutable std::unique_ptr<nn::PredictorStepper> stepper;
+    std::unique_ptr<nn::PredictorStepper> stepper;
     // The VQ decoder's transformer stack for inference (token models).
     std::unique_ptr<nn::TransformerRunner> decoderRunner;
-    mutable GeneratorProfile profile;
+    GeneratorProfile profile;
     std::vector<TokenEntry> entries;
     std::vector<SamplingParams> params;
     std::vector<std::vector<float>> probabilities;  // per window, after temperature
-    // Decoding cache: spans of `span` tokens every `stride` tokens.
-    int span = 4, stride = 3;
+    // Decoding cache: the spans' first windows, their motion and whether it is stale.
     std::vector<int> spanStarts;
     std::vector<torch::Tensor> spanMotion;  // [span * 8, 56] normalised
     std::vector<char> spanDirty;
@@ -69,7 +103,7 @@ struct Generator::Impl {
     // Logits for window k from the current tokens ([K] codes, or NoVQ window motion); with
     // `withNull` (token models only) [2, K]: the clip's speaker, then the null speaker the
     // predictor was trained with (classifier-free guidance).
-    torch::Tensor logits(int k, bool withNull = false) const {
+    torch::Tensor logits(int k, bool withNull = false) {
         c10::InferenceMode inference;
         const auto start = Clock::now();
         ++profile.steps;
@@ -156,7 +190,7 @@ struct Generator::Impl {
     }
 
     // Window k's distribution over codes: guided logits, then temperature.
-    std::vector<float> distribution(int k) const {
+    std::vector<float> distribution(int k) {
         if (!guided(k))
             return distributionFromLogits(logits(k), params[size_t(k)].temperature);
         const torch::Tensor pair = logits(k, true);
@@ -165,7 +199,7 @@ struct Generator::Impl {
                                       params[size_t(k)].temperature);
     }
 
-    std::vector<float> distributionFromLogits(const torch::Tensor& l, double temperature) const {
+    static std::vector<float> distributionFromLogits(const torch::Tensor& l, double temperature) {
         const torch::Tensor p =
             torch::softmax(l.to(torch::kFloat64) / std::max(temperature, 1e-4), 0)
                 .to(torch::kFloat32)
@@ -372,7 +406,7 @@ struct Generator::Impl {
     }
 
     void rebuildMotion() {
-        const NormStats& stats = bundle->listenerStats();
+        const NormStats& stats = model->bundle->listenerStats();
         const int paddedFrames = windows * kWindowFrames;
         MotionMatrix m = MotionMatrix::Zero(paddedFrames, kMotionDims);
         if (config.predictor.noVq) {
@@ -459,21 +493,10 @@ Result<Generator> Generator::create(std::shared_ptr<const ModelBundle> bundle,
     if (speakerMotion)
         LS_TRY(speakerMotion->checkFinite("speaker motion"));
 
-    auto impl = std::make_unique<Impl>();
-    impl->bundle = bundle;
-    const nn::ModelState& state = bundle->state();
-    impl->vq = state.vq;
-    impl->predictor = state.predictor;
-    impl->config = config;
+    auto impl = std::make_unique<Impl>(std::make_shared<const GeneratorModel>(bundle));
     impl->projectSeed = projectSeed;
     impl->frames = frames;
     impl->windows = (frames + kWindowFrames - 1) / kWindowFrames;
-    impl->past = config.predictor.pastTokens;
-    impl->codes = config.vq.codebookSize;
-    impl->span = config.vq.tokensPerSpan();
-    // Spans overlap by one window: enough to cross-fade the seam, at 4/3 of the decoding work
-    // of back-to-back spans.
-    impl->stride = std::max(1, impl->span - 1);
 
     // Speaker context, normalised and zero-padded (= the training mean) before the clip start
     // and after its end, so every window has `past` windows of history and one of lookahead:
@@ -565,7 +588,7 @@ const std::vector<TokenEntry>& Generator::tokens() const {
     return m_impl->entries;
 }
 const ModelBundle& Generator::bundle() const {
-    return *m_impl->bundle;
+    return *m_impl->model->bundle;
 }
 
 Status Generator::generate(Progress& progress) {
@@ -601,7 +624,7 @@ std::vector<int> Generator::setToken(int k, int code) {
     return m_impl->commit(k, code, TokenOrigin::Manual, m_impl->entries[size_t(k)].seed);
 }
 
-std::vector<Take> Generator::takes(int k, int n, uint64_t salt) const {
+std::vector<Take> Generator::takes(int k, int n, uint64_t salt) {
     std::vector<Take> out;
     if (k < 0 || k >= m_impl->ready || m_impl->config.predictor.noVq)
         return out;
@@ -649,7 +672,7 @@ void Generator::restoreWindow(int k, const TokenEntry& entry) {
         m_impl->probabilities[size_t(w)].clear();
 }
 
-std::vector<float> Generator::distribution(int k) const {
+std::vector<float> Generator::distribution(int k) {
     if (k < 0 || k >= m_impl->ready)
         return {};
     if (m_impl->probabilities[size_t(k)].empty() && !m_impl->config.predictor.noVq)
@@ -675,8 +698,8 @@ const MotionSequence& Generator::motion() {
 
 struct GeneratorTail::Impl {
     int begin = 0;  // the generator's readyWindows() when the tail was taken
-    // A copy of the generator's small state (tokens, seeds, sampling), sharing its modules and
-    // pending input; its own stepper and decoder runner, built in run().
+    // A copy of the generator's small state (tokens, seeds, sampling) over the same
+    // GeneratorModel, with its pending input; its own stepper and decoder runner, built in run().
     std::unique_ptr<Generator::Impl> shadow;
 };
 
@@ -692,25 +715,17 @@ std::unique_ptr<GeneratorTail> Generator::takeTail() {
     Impl& g = *m_impl;
     if (g.ready >= g.windows)
         return nullptr;
-    auto shadow = std::make_unique<Impl>();
+    auto shadow = std::make_unique<Impl>(g.model);
     Impl& t = *shadow;
-    t.bundle = g.bundle;
-    t.vq = g.vq;
-    t.predictor = g.predictor;
-    t.config = g.config;
     t.projectSeed = g.projectSeed;
     t.frames = g.frames;
     t.windows = g.windows;
-    t.past = g.past;
-    t.codes = g.codes;
     t.ready = g.ready;
     t.pending = std::move(g.pending);  // the tail encodes (and releases) them
     g.pending.assign(t.pending.size(), {});
     t.entries = g.entries;
     t.params = g.params;
     t.probabilities.assign(size_t(g.windows), {});
-    t.span = g.span;
-    t.stride = g.stride;
     t.spanStarts = g.spanStarts;
     t.spanMotion.assign(g.spanStarts.size(), torch::Tensor());
     t.spanDirty.assign(g.spanStarts.size(), 0);
