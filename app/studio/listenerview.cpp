@@ -41,7 +41,8 @@ ListenerView::ListenerView(StudioDocument* document, Playback* playback, StudioS
         m_mesh->frameHead();
     });
     connect(m_doc, &StudioDocument::faceChanged, this, &ListenerView::onFaceChanged);
-    connect(m_doc, &StudioDocument::tokensChanged, this, [this]() { poseAt(m_playback->frame()); });
+    // An edit shows the new motion at the play position, even over a preview of the old one.
+    connect(m_doc, &StudioDocument::tokensChanged, this, [this]() { pose(m_playback->frame()); });
     connect(m_playback, &Playback::positionChanged, this, &ListenerView::poseAt);
     connect(m_playback, &Playback::frameChanged, this, [this](int frame) {
         // While playing, positionChanged poses at the display rate.
@@ -117,6 +118,8 @@ bool ListenerView::useFace(const QString& path, bool quiet) {
             return false;
         }
         installFace(*face, path);
+        if (m_doc->hasSession())
+            onFaceReplaced();
     }
     // The document records it; its faceChanged finds this face already shown.
     m_doc->setFace(m_faceName);
@@ -157,8 +160,11 @@ void ListenerView::onFaceChanged(const QString& face) {
     showFace(face);
     if (!m_faceProblem.isEmpty())
         m_status->reportProblem(tr("Cannot use face"), m_faceProblem, true);
-    if (m_faceName == shown || !m_doc->hasSession())
-        return;
+    if (m_faceName != shown && m_doc->hasSession())
+        onFaceReplaced();
+}
+
+void ListenerView::onFaceReplaced() {
     Q_EMIT faceReplaced();
     pose(m_playback->frame());
     m_mesh->frameHead();

@@ -64,6 +64,8 @@ private:
     void showFace(const QString& face);
     void installFace(std::shared_ptr<FaceModel> face, const QString& name);
     void onFaceChanged(const QString& face);
+    // The face shown changed under an open session: re-measure (faceReplaced) and re-pose.
+    void onFaceReplaced();
 
     StudioDocument* m_doc;
     Playback* m_playback;

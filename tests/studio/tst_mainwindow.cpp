@@ -4,6 +4,7 @@
 #include <QDockWidget>
 #include <QDoubleSpinBox>
 #include <QDropEvent>
+#include <QLineSeries>
 #include <QMenuBar>
 #include <QMimeData>
 #include <QProcess>
@@ -476,8 +477,17 @@ private Q_SLOTS:
             QVERIFY(!w.useFace(dir.path() + "/take.lsproj", true));
             QVERIFY2(w.lastError().contains("take.lsproj"), qPrintable(w.lastError()));
             QCOMPARE(w.faceName(), QStringLiteral("proxy"));
-            // Choosing a face is an undoable edit of the project.
+            // Choosing a face is an undoable edit of the project, and what is measured on the
+            // face (the listener's lip curvature) is measured again on it.
+            auto listenerLip = [&w]() {
+                return w.synchronyPlots()
+                    ->lineSeries(widgets::SynchronyPlots::LipCurvature)
+                    .at(1)
+                    ->points();
+            };
+            const auto lipOnProxy = listenerLip();
             QVERIFY2(w.useFace(facePath, true), qPrintable(w.lastError()));
+            QVERIFY(listenerLip() != lipOnProxy);
             QCOMPARE(w.faceName(), facePath);
             QCOMPARE(w.document()->face(), facePath);
             QCOMPARE(w.meshView()->vertexCount(), test::kV);
