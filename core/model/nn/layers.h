@@ -13,10 +13,8 @@ struct LayerWeights;
 // Batched matrix product for float32 CPU tensors, with its gradient: a [N, M, K] times b
 // [N, K, P] (or, with transposeB, b [N, P, K], multiplied as its transpose), giving [N, M, P].
 // The same values as torch::matmul, computed as one sgemm per matrix straight from the tensors'
-// memory, in parallel over N. libtorch 1.13 without MKL runs such a product (when it is not
-// tiny) as a loop that dispatches select + addmm per matrix: for attention's many small
-// matrices (e.g. 256 of 32 x 32 per call) that dispatch cost 5x the arithmetic. Other dtypes
-// and devices fall back to torch::matmul.
+// memory, in parallel over N (why: docs/model.md, "Benchmark"). Other dtypes and devices fall
+// back to torch::matmul.
 torch::Tensor batchedMatmul(const torch::Tensor& a, const torch::Tensor& b, bool transposeB);
 
 // A linear layer: y = x W^T + b over x's last dimension, with its gradient: x [..., in], weight
@@ -131,9 +129,8 @@ struct LayerWeights {
 // operations: per layer and sequence, four oneDNN products on the module's weights (Q, K and V
 // stacked once, at construction; output; the two FFN layers) plus two per head, the residuals as
 // plain loops, and LayerNorm, softmax and GELU as libtorch's vectorised kernels on the work
-// buffers: 4 dispatched operations per layer and sequence instead of ~40, which for one 32-frame
-// span cost more than its arithmetic. The same mathematics as the module (equal up to float
-// rounding). Each sequence of a batch runs by itself, on the shapes it has alone, so its result
+// buffers (why: docs/model.md, "Generation"). The same mathematics as the module (equal up to
+// float rounding). Each sequence of a batch runs by itself, on the shapes it has alone, so its result
 // never depends on the others (batched products round differently by batch size; this also
 // assumes the kernels' results do not depend on where in memory a sequence sits, which the tests
 // check, with sequences at unaligned offsets too). It keeps the module's weights (the stacked
