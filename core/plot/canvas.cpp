@@ -54,10 +54,41 @@ RgbaImage toRgba(cairo_surface_t* surface) {
     return out;
 }
 
-// RGBA bytes as a new premultiplied ARGB32 image surface; the caller destroys it.
+// Text Cairo can draw: valid UTF-8 (it refuses anything else and stops drawing altogether);
+// bytes of an invalid sequence become '?'.
+std::string drawable(const std::string& s) {
+    std::string out;
+    out.reserve(s.size());
+    for (size_t i = 0; i < s.size();) {
+        const auto c = static_cast<unsigned char>(s[i]);
+        const size_t n = c < 0x80         ? 1
+                         : (c >> 5) == 6  ? 2
+                         : (c >> 4) == 14 ? 3
+                         : (c >> 3) == 30 ? 4
+                                          : 0;
+        bool ok = n > 0 && i + n <= s.size();
+        for (size_t k = 1; ok && k < n; ++k)
+            ok = (static_cast<unsigned char>(s[i + k]) >> 6) == 2;
+        if (ok) {
+            out.append(s, i, n);
+            i += n;
+        } else {
+            out.push_back('?');
+            ++i;
+        }
+    }
+    return out;
+}
+
+// RGBA bytes as a new premultiplied ARGB32 image surface (null when Cairo cannot make one of
+// that size); the caller destroys it.
 cairo_surface_t* imageSurfaceFrom(const RgbaImage& image) {
     cairo_surface_t* surface =
         cairo_image_surface_create(CAIRO_FORMAT_ARGB32, image.width, image.height);
+    if (cairo_surface_status(surface) != CAIRO_STATUS_SUCCESS) {
+        cairo_surface_destroy(surface);
+        return nullptr;
+    }
     cairo_surface_flush(surface);
     unsigned char* data = cairo_image_surface_get_data(surface);
     const int stride = cairo_image_surface_get_stride(surface);
@@ -96,6 +127,8 @@ PlotCanvas::PlotCanvas(int width, int height, Colour background, Kind kind)
         kind == Kind::Svg
             ? cairo_svg_surface_create_for_stream(appendTo, &m_impl->svg, m_width, m_height)
             : cairo_image_surface_create(CAIRO_FORMAT_ARGB32, m_width, m_height);
+    if (kind == Kind::Svg)  // sizes in pixels, as the raster canvas (Cairo's default is pt)
+        cairo_svg_surface_set_document_unit(m_impl->surface, CAIRO_SVG_UNIT_PX);
     m_impl->cr = cairo_create(m_impl->surface);
     setColour(m_impl->cr, background);
     cairo_paint(m_impl->cr);
@@ -149,8 +182,9 @@ void PlotCanvas::polyline(const double* x, const double* y, size_t count, Colour
     cairo_stroke(cr);
 }
 
-double PlotCanvas::text(double x, double y, const std::string& s, Colour c, int scale,
+double PlotCanvas::text(double x, double y, const std::string& utf8, Colour c, int scale,
                         Align align) {
+    const std::string s = drawable(utf8);
     cairo_t* cr = m_impl->cr;
     setFont(cr, scale);
     cairo_font_extents_t font;
@@ -174,7 +208,7 @@ double PlotCanvas::textWidth(const std::string& s, int scale) {
     cairo_t* cr = cairo_create(surface);
     setFont(cr, scale);
     cairo_text_extents_t ext;
-    cairo_text_extents(cr, s.c_str(), &ext);
+    cairo_text_extents(cr, drawable(s).c_str(), &ext);
     cairo_destroy(cr);
     cairo_surface_destroy(surface);
     return ext.x_advance;
@@ -185,12 +219,16 @@ void PlotCanvas::blit(const RgbaImage& image, double x, double y) {
         image.pixels.size() != size_t(image.width) * size_t(image.height) * 4)
         return;
     cairo_surface_t* source = imageSurfaceFrom(image);
+    if (!source)
+        return;
     cairo_set_source_surface(m_impl->cr, source, x, y);
     cairo_paint(m_impl->cr);
     cairo_surface_destroy(source);
 }
 
 RgbaImage PlotCanvas::image() const {
+    if (cairo_surface_status(m_impl->surface) != CAIRO_STATUS_SUCCESS)
+        return {};
     if (cairo_surface_get_type(m_impl->surface) == CAIRO_SURFACE_TYPE_IMAGE)
         return toRgba(m_impl->surface);
     cairo_surface_t* raster = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, m_width, m_height);

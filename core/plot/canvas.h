@@ -31,17 +31,20 @@ public:
     void dot(double cx, double cy, double radius, Colour c);
     // A polyline through (x[i], y[i]); a non-finite y breaks it.
     void polyline(const double* x, const double* y, size_t count, Colour c, double lineWidth = 1.0);
-    // Text whose top is at `y`, `x` at its left, centre or right end; `scale` 1 is the small
-    // label size (9 px), 2 a title. Returns the width drawn.
+    // UTF-8 text whose top is at `y`, `x` at its left, centre or right end (bytes of invalid
+    // UTF-8 are drawn as '?'); `scale` 1 is the small label size (9 px), 2 a title. Returns the
+    // width drawn.
     double text(double x, double y, const std::string& s, Colour c, int scale = 1,
                 Align align = Align::Left);
     static double textWidth(const std::string& s, int scale = 1);
     // Copies `image` with its top left at (x, y).
     void blit(const RgbaImage& image, double x, double y);
 
-    // The pixels drawn so far (Raster), or the surface rasterised (Svg).
+    // The pixels drawn so far (Raster), or the surface rasterised (Svg, before svg()). Empty
+    // when Cairo could not make a surface of this size (over 32767 pixels a side).
     RgbaImage image() const;
-    // The SVG document (Svg canvases; ends the drawing). Empty for a raster canvas.
+    // The SVG document (Svg canvases; ends the drawing: later calls draw nothing). Empty for a
+    // raster canvas.
     std::string svg();
 
     // A distinct colour per code (golden-angle hue walk, as the studio palette).

@@ -46,6 +46,13 @@ Result<RgbaImage> readPng(const std::string& path) {
         png_image_free(&png);
         return makeError(ErrorCode::Format, path + ": not a PNG file");
     }
+    // A header may declare any size: refuse more than 2^28 pixels (1 GiB of RGBA) up front.
+    if (uint64_t(png.width) * uint64_t(png.height) > (uint64_t(1) << 28)) {
+        png_image_free(&png);
+        return makeError(ErrorCode::Format, path + ": declares " + std::to_string(png.width) +
+                                                " x " + std::to_string(png.height) +
+                                                " pixels, more than a PNG here may hold");
+    }
     png.format = PNG_FORMAT_RGBA;
     RgbaImage image;
     image.width = int(png.width);

@@ -13,7 +13,7 @@ namespace ls {
 Status writePng(const std::string& path, const RgbaImage& image);
 
 // Reads a PNG as RGBA (grey, grey + alpha and RGB are widened). Errors: Io when the file is
-// missing, Format when it is not a PNG; each names the file.
+// missing, Format when it is not a PNG or declares over 2^28 pixels; each names the file.
 Result<RgbaImage> readPng(const std::string& path);
 
 }  // namespace ls

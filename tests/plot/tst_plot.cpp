@@ -55,10 +55,19 @@ TEST(Canvas, SvgFromTheSameCalls) {
     c.text(2, 2, "LAG", {0, 0, 0});
     const std::string svg = c.svg();
     EXPECT_NE(svg.find("<svg"), std::string::npos);
-    EXPECT_NE(svg.find("width=\"50"), std::string::npos);
+    EXPECT_NE(svg.find("width=\"50px\""), std::string::npos);  // pixels, as the raster
     EXPECT_NE(svg.find("</svg>"), std::string::npos);
     EXPECT_EQ(c.svg(), svg);  // finished once
     EXPECT_EQ(PlotCanvas(5, 5, {0, 0, 0}).svg(), "");
+}
+
+TEST(Canvas, TextThatIsNotUtf8DoesNotStopTheDrawing) {
+    PlotCanvas c(40, 20, {0, 0, 0});
+    c.text(2, 2, std::string("bad \xff\xfe utf-8"), {255, 255, 255});
+    c.fillRect(30, 10, 5, 5, {0, 200, 0});
+    const RgbaImage im = c.image();
+    EXPECT_EQ(im.pixels[(12 * 40 + 32) * 4 + 1], 200);
+    EXPECT_GT(PlotCanvas::textWidth("\xff"), 0.0);
 }
 
 TEST(Canvas, BlitsAnImage) {

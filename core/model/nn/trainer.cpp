@@ -353,7 +353,20 @@ Status openBundle(Run& run) {
     run.previousWall = numberOr(progress, "wall_seconds", 0.0);
     if (auto it = run.state().blobs.find("predictor_best"); it != run.state().blobs.end()) {
         run.bestValidation = numberOr(training, "best_validation", run.bestValidation);
-        run.best = loadTensors(it->second, nn::namedTensors(*run.state().predictor).size());
+        const auto names = nn::namedTensors(*run.state().predictor);
+        try {
+            run.best = loadTensors(it->second, names.size());
+        } catch (const std::exception&) {
+            run.best.clear();
+        }
+        bool fits = run.best.size() == names.size();
+        for (size_t i = 0; fits && i < names.size(); ++i)
+            fits = run.best[i].defined() && run.best[i].sizes().equals(names[i].second.sizes());
+        if (!fits)
+            return makeError(ErrorCode::Format,
+                             options.resumePath +
+                                 ": its best predictor weights (predictor_best) do not match the "
+                                 "model; the checkpoint is damaged");
     }
     return {};
 }
