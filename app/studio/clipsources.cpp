@@ -40,18 +40,20 @@ QString modelsDirectory() {
     return QStringLiteral(LS_MODELS_DIR);
 }
 
-ClipSources siblingSources(const QString& mediaPath) {
+namespace {
+
+// siblingSources for a file already probed (`media` null when it could not be).
+ClipSources siblingSourcesOf(const QString& mediaPath, const MediaInfo* media) {
     const QFileInfo info(mediaPath);
     const QString dir = info.absolutePath();
     const QString stem = info.completeBaseName();
     ClipSources s;
-    auto media = probeMedia(mediaPath.toStdString());
-    if (media.ok() && media->hasVideo)
+    if (media && media->hasVideo)
         s.video = info.absoluteFilePath().toStdString();
     else
         s.audio = info.absoluteFilePath().toStdString();
     // A sibling wav holds the same audio as a video without its own track.
-    if (media.ok() && media->hasVideo && !media->hasAudio) {
+    if (media && media->hasVideo && !media->hasAudio) {
         const QString wav = firstExisting(dir, {stem + ".wav", "speech.wav", "speaker.wav"});
         if (!wav.isEmpty())
             s.audio = wav.toStdString();
@@ -65,9 +67,16 @@ ClipSources siblingSources(const QString& mediaPath) {
     return s;
 }
 
+}  // namespace
+
+ClipSources siblingSources(const QString& mediaPath) {
+    const auto media = probeMedia(mediaPath.toStdString());
+    return siblingSourcesOf(mediaPath, media.ok() ? &*media : nullptr);
+}
+
 Result<ClipSources> sourcesForMedia(const QString& mediaPath) {
     LS_ASSIGN_OR_RETURN(const MediaInfo info, probeMedia(mediaPath.toStdString()));
-    ClipSources sources = siblingSources(mediaPath);
+    ClipSources sources = siblingSourcesOf(mediaPath, &info);
     if (!info.hasAudio && sources.audio.empty())
         return makeError(
             ErrorCode::NotFound,

@@ -264,7 +264,6 @@ void MainWindow::connectWidgets() {
     });
     connect(m_doc, &StudioDocument::modifiedChanged, this, &MainWindow::updateTitle);
     connect(m_doc, &StudioDocument::busyChanged, this, &MainWindow::updateActions);
-    connect(m_doc->undoStack(), &QUndoStack::indexChanged, this, &MainWindow::updateTitle);
     connect(m_files, &ProjectFiles::saved, this, &MainWindow::updateTitle);
     connect(m_files, &ProjectFiles::openRequested, this, [this](const QString& p) { openClip(p); });
     connect(m_recovery, &Recovery::recovered, m_listener, &ListenerView::reportFaceProblem);

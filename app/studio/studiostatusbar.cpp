@@ -46,7 +46,6 @@ StudioStatusBar::StudioStatusBar(StudioDocument* document, QWidget* parent)
             });
     connect(m_doc, &StudioDocument::modifiedChanged, this, &StudioStatusBar::updateSaveState);
     connect(m_doc, &StudioDocument::sessionReplaced, this, &StudioStatusBar::updateSaveState);
-    connect(m_doc->undoStack(), &QUndoStack::indexChanged, this, &StudioStatusBar::updateSaveState);
 
     // A 10 ms timer that notes how late it fires.
     m_logStalls = qEnvironmentVariableIsSet("LS_PROFILE");
