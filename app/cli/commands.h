@@ -1,6 +1,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -8,6 +9,8 @@ namespace ls::cli {
 
 // The command line as typed (program name + quoted arguments), for provenance records.
 const std::string& invocation();
+// The arguments after the program name, as given (the local launcher re-runs them per rank).
+const std::vector<std::string>& arguments();
 
 // Each subcommand registers its options on `app` and runs through the callback it sets. The
 // callback stores the process exit code in `exitCode` (0 success, 1 failure, 2 usage).

@@ -6,10 +6,15 @@
 
 namespace {
 std::string g_invocation;
-}
+std::vector<std::string> g_arguments;
+}  // namespace
 
 const std::string& ls::cli::invocation() {
     return g_invocation;
+}
+
+const std::vector<std::string>& ls::cli::arguments() {
+    return g_arguments;
 }
 
 int main(int argc, char** argv) {
@@ -23,6 +28,7 @@ int main(int argc, char** argv) {
     g_invocation = "listener-cli";
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
+        g_arguments.push_back(arg);
         const bool plain = arg.find_first_of(" \t'\"\\$") == std::string::npos && !arg.empty();
         g_invocation += plain ? " " + arg : " '" + arg + "'";
     }

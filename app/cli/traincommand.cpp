@@ -1,8 +1,12 @@
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 
 #include "app/cli/cliprogress.h"
 #include "app/cli/commands.h"
+#include "app/cli/launcher.h"
+#include "core/base/fileio.h"
+#include "core/base/json.h"
 #include "core/model/trainer.h"
 
 namespace ls::cli {
@@ -16,7 +20,54 @@ struct TrainCliOptions {
     uint64_t seed = 0;
     bool seedGiven = false;
     std::string command;
+    // Data parallelism: local ranks, or this process' place in a job across machines.
+    int nproc = 1, rank = -1, worldSize = -1;
+    std::string master;
+    double timeout = 60;
+    std::string stepLog, reportJson;
 };
+
+// "host:port" into its parts; false when it is not that.
+bool parseMaster(const std::string& text, std::string& host, int& port) {
+    const size_t colon = text.rfind(':');
+    if (colon == std::string::npos || colon == 0 || colon + 1 >= text.size())
+        return false;
+    host = text.substr(0, colon);
+    try {
+        size_t used = 0;
+        port = std::stoi(text.substr(colon + 1), &used);
+        return used == text.size() - colon - 1 && port > 0 && port < 65536;
+    } catch (const std::exception&) {
+        return false;
+    }
+}
+
+Json summaryJson(const TrainSummary& s) {
+    return {{"world_size", s.worldSize},
+            {"batch", s.batchSize},
+            {"wall_seconds", s.wallSeconds},
+            {"vq", {{"steps", s.vqStepsRun},
+                    {"step_seconds", s.vqStepSeconds},
+                    {"communication_seconds", s.vqCommunicationSeconds},
+                    {"bytes_per_step", s.vqBytesPerStep}}},
+            {"predictor", {{"steps", s.predictorStepsRun},
+                           {"step_seconds", s.predictorStepSeconds},
+                           {"communication_seconds", s.predictorCommunicationSeconds},
+                           {"bytes_per_step", s.predictorBytesPerStep}}}};
+}
+
+// --nproc N: N local ranks of this same command.
+int runLocalTrain(const TrainCliOptions& o, const ModelConfig& config) {
+    LocalJob job;
+    job.ranks = o.nproc;
+    job.threadsPerRank = o.threads > 0 ? o.threads : std::max(1, config.train.threads / o.nproc);
+    job.timeoutSeconds = o.timeout;
+    job.arguments = withoutOptions(arguments(), {"--nproc", "--threads", "--timeout"});
+    std::fprintf(stderr, "training config '%s' on %s with %d local ranks x %d threads -> %s\n",
+                 config.name.c_str(), o.data.c_str(), o.nproc, job.threadsPerRank,
+                 o.out.c_str());
+    return runLocalJob(job, "train");
+}
 
 int runTrain(const TrainCliOptions& o) {
     auto config = ModelConfig::load(o.config);
@@ -24,7 +75,28 @@ int runTrain(const TrainCliOptions& o) {
         std::fprintf(stderr, "listener-cli train: %s\n", config.error().message.c_str());
         return 2;
     }
+    if (o.nproc > 1)
+        return runLocalTrain(o, *config);
     TrainOptions options;
+    if (o.rank >= 0) {
+        options.world.rank = o.rank;
+        options.world.size = o.worldSize;
+        options.world.timeoutSeconds = o.timeout;
+        if (!parseMaster(o.master, options.world.masterHost, options.world.masterPort)) {
+            std::fprintf(stderr, "listener-cli train: --master %s: expected HOST:PORT\n",
+                         o.master.c_str());
+            return 2;
+        }
+        if (o.rank >= o.worldSize) {
+            std::fprintf(stderr, "listener-cli train: --rank %d is outside --world-size %d\n",
+                         o.rank, o.worldSize);
+            return 2;
+        }
+    }
+    const int rank = options.world.rank;
+    const std::string who =
+        options.world.size > 1 ? " (rank " + std::to_string(rank) + ")" : std::string();
+    options.stepLogPath = o.stepLog;
     options.dataDir = o.data;
     options.config = *config;
     if (o.threads > 0)
@@ -37,9 +109,10 @@ int runTrain(const TrainCliOptions& o) {
     options.maxSteps = o.maxSteps;
     options.maxMinutes = o.maxMinutes;
     options.command = o.command;
-    std::fprintf(stderr, "training config '%s' on %s with %d threads -> %s\n",
-                 options.config.name.c_str(), o.data.c_str(), options.config.train.threads,
-                 o.out.c_str());
+    if (rank == 0 && options.world.size == 1)
+        std::fprintf(stderr, "training config '%s' on %s with %d threads -> %s\n",
+                     options.config.name.c_str(), o.data.c_str(), options.config.train.threads,
+                     o.out.c_str());
     // Progress lines come from the reports; CliProgress only supplies Ctrl-C cancellation.
     class Quiet final : public Progress {
     public:
@@ -56,8 +129,18 @@ int runTrain(const TrainCliOptions& o) {
                      r.sequencesPerSecond, r.etaSeconds, r.checkpointSaved ? "  [checkpoint]" : "");
     });
     if (!summary.ok()) {
-        std::fprintf(stderr, "listener-cli train: %s\n", summary.error().message.c_str());
+        std::fprintf(stderr, "listener-cli train%s: %s\n", who.c_str(),
+                     summary.error().message.c_str());
         return 1;
+    }
+    if (rank != 0)
+        return summary->interrupted ? 130 : 0;
+    if (!o.reportJson.empty()) {
+        const Status written = writeFileAtomic(o.reportJson, summaryJson(*summary).dump(2) + "\n");
+        if (!written.ok()) {
+            std::fprintf(stderr, "listener-cli train: %s\n", written.error().message.c_str());
+            return 1;
+        }
     }
     if (summary->interrupted) {
         std::fprintf(stderr,
@@ -71,6 +154,15 @@ int runTrain(const TrainCliOptions& o) {
         o.out.c_str(), summary->vqSteps, summary->vqValidationLoss, summary->codesUsed,
         summary->predictorSteps, summary->predictorValidationLoss,
         summary->predictorValidationAccuracy, summary->wallSeconds);
+    if (summary->worldSize > 1) {
+        const double steps = summary->vqStepSeconds + summary->predictorStepSeconds;
+        const double talk =
+            summary->vqCommunicationSeconds + summary->predictorCommunicationSeconds;
+        std::printf("%d ranks: %.2f MB (vq) and %.2f MB (predictor) all-reduced per step and "
+                    "rank; %.0f%% of the step time in communication\n",
+                    summary->worldSize, summary->vqBytesPerStep / 1e6,
+                    summary->predictorBytesPerStep / 1e6, steps > 0 ? 100 * talk / steps : 0.0);
+    }
     return 0;
 }
 
@@ -104,6 +196,40 @@ void addTrainCommand(CLI::App& app, int& exitCode) {
         ->check(CLI::PositiveNumber);
     CLI::Option* seed =
         cmd->add_option("--seed", o->seed, "Seed for initialisation, split and batches");
+    const char* parallel = "Data parallelism (docs/model.md, \"Distributed training\")";
+    CLI::Option* nproc =
+        cmd->add_option("--nproc", o->nproc,
+                        "Train with N local processes (ranks) over the loopback interface, each "
+                        "with --threads threads (default: the config's threads / N)")
+            ->check(CLI::Range(1, 256))
+            ->group(parallel);
+    CLI::Option* rank = cmd->add_option("--rank", o->rank,
+                                        "This process' rank in a job across machines (0 hosts "
+                                        "the rendezvous at --master and writes the bundle)")
+                            ->check(CLI::NonNegativeNumber)
+                            ->group(parallel);
+    CLI::Option* world =
+        cmd->add_option("--world-size", o->worldSize, "The job's number of ranks (with --rank)")
+            ->check(CLI::Range(1, 4096))
+            ->group(parallel);
+    CLI::Option* master =
+        cmd->add_option("--master", o->master,
+                        "HOST:PORT of rank 0's rendezvous, the same on every rank (with --rank)")
+            ->group(parallel);
+    cmd->add_option("--timeout", o->timeout,
+                    "Seconds to wait for the other ranks to join, and for any one exchange")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str()
+        ->group(parallel);
+    cmd->add_option("--step-log", o->stepLog,
+                    "Diagnostics: append each step's loss and parameter hash to <path>.rank<R>")
+        ->group(parallel);
+    cmd->add_option("--report-json", o->reportJson,
+                    "Write the run's step throughput and communication figures as JSON")
+        ->group(parallel);
+    rank->needs(world)->needs(master)->excludes(nproc);
+    world->needs(rank);
+    master->needs(rank);
     cmd->callback([o, seed, &exitCode]() {
         o->seedGiven = seed->count() > 0;
         o->command = invocation();

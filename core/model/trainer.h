@@ -9,6 +9,16 @@
 
 namespace ls {
 
+// This process' place in a data-parallel run (docs/model.md, "Distributed training"). Every
+// rank passes the same options but its rank; rank 0 hosts the rendezvous at masterHost:
+// masterPort and alone writes progress, checkpoints and the bundle. size 1: training alone.
+struct WorldOptions {
+    int rank = 0, size = 1;
+    std::string masterHost = "127.0.0.1";
+    int masterPort = 29500;
+    double timeoutSeconds = 60;  // to join, and for any one collective operation
+};
+
 struct TrainOptions {
     std::string dataDir;  // an L2L channel folder (train/ is used; seeded train/val split)
     ModelConfig config;
@@ -22,6 +32,10 @@ struct TrainOptions {
     double maxMinutes = -1;  // wall-clock budget for the whole run, split evenly between stages
     std::string command;     // recorded in provenance
     bool quiet = false;
+    WorldOptions world;
+    // Diagnostics: each rank appends "<stage> <step> <loss> <parameter hash>" per step to
+    // <stepLogPath>.rank<R> (the tests compare ranks and runs with it).
+    std::string stepLogPath;
 };
 
 // One line of training progress.
@@ -43,6 +57,14 @@ struct TrainSummary {
     double wallSeconds = 0;
     int codesUsed = 0;  // distinct codes the VQ-VAE assigns to the validation set
     bool interrupted = false;
+    // Throughput of the steps this run made (validation and checkpoints excluded), per stage:
+    // seconds in steps, and of those, seconds waiting in collectives (data-parallel runs).
+    int worldSize = 1;
+    int batchSize = 0;  // the global batch
+    int vqStepsRun = 0, predictorStepsRun = 0;
+    double vqStepSeconds = 0, predictorStepSeconds = 0;
+    double vqCommunicationSeconds = 0, predictorCommunicationSeconds = 0;
+    int64_t vqBytesPerStep = 0, predictorBytesPerStep = 0;  // all-reduced by each rank
 };
 
 // Two-stage training: stage 1 the VQ-VAE on listener motion, stage 2 the predictor with the

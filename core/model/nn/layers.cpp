@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include "core/base/rng.h"
+
 namespace ls::nn {
 
 namespace F = torch::nn::functional;
@@ -277,11 +279,11 @@ torch::Tensor TransformerLayerImpl::forward(const torch::Tensor& x, const torch:
     const bool drop = m_dropout > 0 && is_training();
     torch::Tensor a = m_attention(h, h, keyMask);
     if (drop)
-        a = torch::dropout(a, m_dropout, true);
+        a = nn::dropout(a, m_dropout);
     torch::Tensor y = x + a;
     torch::Tensor f = dense(m_ff2, F::gelu(dense(m_ff1, m_norm2(y))));
     if (drop)
-        f = torch::dropout(f, m_dropout, true);
+        f = nn::dropout(f, m_dropout);
     return y + f;
 }
 
@@ -314,6 +316,89 @@ torch::Tensor TransformerImpl::forward(torch::Tensor x, const torch::Tensor& key
     return x;
 }
 
+namespace {
+
+thread_local TrainingStep* t_step = nullptr;
+
+// y = the sum of x over the processes; its gradient is the sum of y's gradients over them (each
+// process' loss depends on y, the total loss is their sum).
+class AllReduceSum : public torch::autograd::Function<AllReduceSum> {
+public:
+    static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x,
+                                 int64_t reducer) {
+        ctx->saved_data["reducer"] = reducer;
+        torch::Tensor y = x.detach().clone();
+        reinterpret_cast<BatchReducer*>(reducer)->allReduceSum(y);
+        return y;
+    }
+    static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                   torch::autograd::variable_list grads) {
+        auto* reducer = reinterpret_cast<BatchReducer*>(ctx->saved_data["reducer"].toInt());
+        torch::Tensor g = grads[0].contiguous().clone();
+        reducer->allReduceSum(g);
+        return {g, torch::Tensor()};
+    }
+};
+
+}  // namespace
+
+TrainingStepScope::TrainingStepScope(TrainingStep& step) : m_previous(t_step) {
+    t_step = &step;
+}
+
+TrainingStepScope::~TrainingStepScope() {
+    t_step = m_previous;
+}
+
+torch::Tensor dropout(const torch::Tensor& x, double p) {
+    if (!t_step || p <= 0)
+        return torch::dropout(x, p, true);
+    const uint64_t callSeed = mixSeed(t_step->dropoutSeed, uint64_t(t_step->dropoutCalls++));
+    const int64_t samples = x.size(0), perSample = samples > 0 ? x.numel() / samples : 0;
+    torch::Tensor mask = torch::empty({samples, perSample}, torch::kFloat32);
+    const float keep = float(1.0 / (1.0 - p));
+    float* m = mask.data_ptr<float>();
+    for (int64_t b = 0; b < samples; ++b) {
+        Rng rng(mixSeed(callSeed, uint64_t(t_step->firstSample + b)));
+        for (int64_t i = 0; i < perSample; ++i)
+            m[b * perSample + i] = rng.uniform() < p ? 0.0f : keep;
+    }
+    return x * mask.view(x.sizes()).to(x.dtype());
+}
+
+torch::Tensor batchNorm(torch::nn::BatchNorm1d& norm, const torch::Tensor& x) {
+    if (!t_step || !t_step->reducer || !norm->is_training())
+        return norm(x);
+    // Sums in double: the variance comes from E[x^2] - E[x]^2 over the global batch.
+    const int64_t channels = x.size(1);
+    const std::vector<int64_t> dims = x.dim() == 3 ? std::vector<int64_t>{0, 2}
+                                                   : std::vector<int64_t>{0};
+    const torch::Tensor xd = x.to(torch::kFloat64);
+    const double localCount = double(x.numel() / std::max<int64_t>(channels, 1));
+    torch::Tensor stats = torch::cat(
+        {xd.sum(dims), (xd * xd).sum(dims), torch::full({1}, localCount, torch::kFloat64)});
+    stats = AllReduceSum::apply(stats, reinterpret_cast<int64_t>(t_step->reducer));
+    const torch::Tensor count = stats.narrow(0, 2 * channels, 1);
+    const torch::Tensor mean = stats.narrow(0, 0, channels) / count;
+    const torch::Tensor var = stats.narrow(0, channels, channels) / count - mean * mean;
+    const double eps = norm->options.eps();
+    std::vector<int64_t> shape(size_t(x.dim()), 1);
+    shape[1] = channels;
+    const torch::Tensor scale = (torch::rsqrt(var + eps) * norm->weight.to(torch::kFloat64));
+    torch::Tensor y = (xd - mean.view(shape)) * scale.view(shape) +
+                      norm->bias.to(torch::kFloat64).view(shape);
+    {
+        torch::NoGradGuard noGrad;
+        const double n = count.item<double>();
+        const double momentum = norm->options.momentum().value_or(0.1);
+        norm->running_mean.mul_(1 - momentum).add_(mean.detach().to(torch::kFloat32), momentum);
+        norm->running_var.mul_(1 - momentum)
+            .add_((var.detach() * (n / std::max(n - 1, 1.0))).to(torch::kFloat32), momentum);
+        norm->num_batches_tracked.add_(1);
+    }
+    return y.to(x.dtype());
+}
+
 ConvBlockImpl::ConvBlockImpl(int64_t in, int64_t out, int64_t stride, bool replicatePad) {
     auto options = torch::nn::Conv1dOptions(in, out, 5).stride(stride).padding(2);
     if (replicatePad)
@@ -323,7 +408,7 @@ ConvBlockImpl::ConvBlockImpl(int64_t in, int64_t out, int64_t stride, bool repli
 }
 
 torch::Tensor ConvBlockImpl::forward(const torch::Tensor& x) {
-    return m_norm(F::leaky_relu(m_conv(x), F::LeakyReLUFuncOptions().negative_slope(0.2)));
+    return batchNorm(m_norm, F::leaky_relu(m_conv(x), F::LeakyReLUFuncOptions().negative_slope(0.2)));
 }
 
 LayerWeights::LayerWeights(TransformerLayerImpl& layer) {

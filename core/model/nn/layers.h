@@ -150,6 +150,48 @@ private:
     int64_t m_dim = 0, m_heads = 1, m_ffn = 0;
 };
 
+// Sums a tensor across the processes of a data-parallel training run, in place, with the same
+// bits on every process (nn::Collective). Throws when a process is lost.
+class BatchReducer {
+public:
+    virtual ~BatchReducer() = default;
+    virtual void allReduceSum(torch::Tensor& t) = 0;
+};
+
+// What a training step tells the layers for its scope (the trainer sets it; thread-local), so
+// that one batch split across processes trains as the whole batch in one process would
+// (docs/model.md, "Distributed training"):
+// - dropout masks are drawn per sample from (dropoutSeed, call, global sample index), not from
+//   libtorch's generator, so a sample gets the same mask whichever process holds it;
+// - with a reducer, batch norms in training mode normalise with the statistics of the global
+//   batch (summed across processes, with the gradient through them), and update their running
+//   statistics from it.
+struct TrainingStep {
+    uint64_t dropoutSeed = 0;
+    int64_t firstSample = 0;  // this process' first sample in the global batch
+    BatchReducer* reducer = nullptr;
+    int64_t dropoutCalls = 0;  // advanced by each dropout
+};
+
+class TrainingStepScope {
+public:
+    explicit TrainingStepScope(TrainingStep& step);
+    ~TrainingStepScope();
+    TrainingStepScope(const TrainingStepScope&) = delete;
+    TrainingStepScope& operator=(const TrainingStepScope&) = delete;
+
+private:
+    TrainingStep* m_previous;
+};
+
+// Inverted dropout with probability p (training only; callers check): keyed masks inside a
+// TrainingStepScope, torch::dropout outside one.
+torch::Tensor dropout(const torch::Tensor& x, double p);
+
+// norm(x) for [B, C] or [B, C, T], with global-batch statistics inside a TrainingStepScope
+// that has a reducer (training mode only).
+torch::Tensor batchNorm(torch::nn::BatchNorm1d& norm, const torch::Tensor& x);
+
 // Conv1d -> LeakyReLU(0.2) -> BatchNorm over [B, C, T].
 class ConvBlockImpl : public torch::nn::Module {
 public:

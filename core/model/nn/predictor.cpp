@@ -103,7 +103,7 @@ torch::Tensor PredictorImpl::forward(const torch::Tensor& speaker, const torch::
     listener =
         listener * visible.unsqueeze(-1).to(listener.dtype());  // masked windows: zero features
     if (m_config.dropout > 0 && is_training())
-        listener = torch::dropout(listener, m_config.dropout, true);
+        listener = nn::dropout(listener, m_config.dropout);
     torch::Tensor x = torch::cat({listener, speaker}, 1) + m_position;  // [B, 2P+1, Df]
     x = m_norm(m_fusion(x));
     // The last speaker token covers the window being predicted; its output carries the logits.

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -12,6 +13,7 @@
 #include "core/base/rng.h"
 #include "core/model/modelbundle.h"
 #include "core/model/nn/adamw.h"
+#include "core/model/nn/collective.h"
 #include "core/model/nn/modelstate.h"
 #include "core/motion/l2ldataset.h"
 
@@ -281,8 +283,26 @@ struct Run {
     // checkpoints so that a resumed run ends with the same weights as an uninterrupted one.
     double bestValidation = std::numeric_limits<double>::infinity();
     std::vector<torch::Tensor> best;
+    // Data-parallel runs: the other processes; null when training alone.
+    std::unique_ptr<nn::Collective> collective;
+    std::unique_ptr<std::ofstream> stepLog;
 
     nn::ModelState& state() { return bundle->state(); }
+    int rank() const { return collective ? collective->rank() : 0; }
+    int worldSize() const { return collective ? collective->size() : 1; }
+    // Rank 0 (or the only process) validates, reports, checkpoints and writes the bundle.
+    bool leader() const { return rank() == 0; }
+    double communicationSeconds() const {
+        return collective ? collective->communicationSeconds() : 0.0;
+    }
+    void logStep(const char* stage, int step, double loss, torch::nn::Module& module) {
+        if (!stepLog)
+            return;
+        char text[64];
+        std::snprintf(text, sizeof(text), "%.9g", loss);
+        *stepLog << stage << ' ' << step << ' ' << text << ' ' << nn::tensorHash(module) << '\n';
+        stepLog->flush();
+    }
     double seconds() const { return std::chrono::duration<double>(Clock::now() - start).count(); }
 };
 
@@ -465,12 +485,42 @@ TrainSummary interrupted(Run& run) {
     return run.summary;
 }
 
+// A data-parallel run lost a process during `stage`: rank 0 keeps the steps completed so far.
+Error collectiveFailed(Run& run, const char* stage, int step, torch::optim::Optimizer* optimizer,
+                        const nn::CollectiveFailure& failure) {
+    std::string message = failure.what();
+    if (run.leader()) {
+        const Status saved = saveCheckpoint(run, stage, step, optimizer);
+        message += saved.ok() ? "; the " + std::string(stage) + " stage's " +
+                                    std::to_string(step) + " completed steps are saved in " +
+                                    run.checkpointPath + " (continue with --resume " +
+                                    run.checkpointPath + ")"
+                              : "; saving a checkpoint failed too: " + saved.error().message;
+    }
+    return makeError(ErrorCode::Io, message);
+}
+
+// This process' share of a global batch of `batch`: [first, first + count).
+struct Shard {
+    int first = 0, count = 0;
+};
+Shard shardOf(const Run& run, int batch) {
+    const int count = batch / run.worldSize();
+    return {run.rank() * count, count};
+}
+
+template <typename T>
+std::vector<T> slice(const std::vector<T>& all, Shard shard) {
+    return std::vector<T>(all.begin() + shard.first, all.begin() + shard.first + shard.count);
+}
+
 // Stage 1: the VQ-VAE on listener motion. False when cancelled (checkpoint written).
 Result<bool> trainVq(Run& run) {
     const ModelConfig& config = run.config;
     nn::ModelState& state = run.state();
     const Data& data = run.data;
     const int batch = config.train.batchSize;
+    const Shard shard = shardOf(run, batch);
     const int64_t span = config.vq.spanFrames, frames = data.listener.size(1);
     const int reportEvery = std::max(1, config.train.validateEvery / 10);
     state.vq->train();
@@ -485,62 +535,113 @@ Result<bool> trainVq(Run& run) {
     const double stageBudget = run.budgetSeconds > 0 ? run.budgetSeconds / 2 : -1;
     int step = run.startStep;
     bool stop = false;
-    while (step < run.vqTotal && !stop) {
-        Rng rng(mixSeed(config.train.seed, uint64_t(step)));
-        const size_t n = static_cast<size_t>(batch);
-        std::vector<int64_t> seq(n), start(n);
-        for (int b = 0; b < batch; ++b) {
-            seq[size_t(b)] = data.train[size_t(rng.uniformInt(0, int64_t(data.train.size()) - 1))];
-            start[size_t(b)] = rng.uniformInt(0, frames - span);
+    std::unique_ptr<nn::GradientSync> sync;
+    try {
+        if (run.collective) {
+            run.collective->setActivity("vq stage");
+            nn::broadcastModule(*run.collective, *state.vq, 0, "sharing rank 0's VQ-VAE");
+            sync = std::make_unique<nn::GradientSync>(*run.collective, state.vq->parameters());
+            run.summary.vqBytesPerStep = sync->bytesPerStep();
         }
-        setRate<torch::optim::AdamWOptions>(
-            optimizer, noamRate(config.train.vqPeakLr, config.train.vqWarmupSteps, step + 1));
-        const torch::Tensor x = gatherCrops(data.listener, seq, start, span);
-        const nn::VqOutput out = state.vq(x);
-        const torch::Tensor loss = nn::vqTrainingLoss(config.vq, out, x, lossWeights);
-        nn::clearGradients(optimizer);
-        loss.backward();
-        optimizer.step();
-        reporter.add(loss.item<double>());
-        ++step;
-        if (config.vq.restartEvery > 0) {
-            usage.index_add_(0, out.indices.flatten(),
-                             torch::ones({out.indices.numel()}, torch::kLong));
-            if (step % config.vq.restartEvery == 0) {
-                state.vq->quantizer()->restartDeadCodes(
-                    usage, out.latents.detach().reshape({-1, config.vq.codeDim}));
-                usage.zero_();
+        while (step < run.vqTotal && !stop) {
+            const auto stepStart = Clock::now();
+            const double communicationBefore = run.communicationSeconds();
+            Rng rng(mixSeed(config.train.seed, uint64_t(step)));
+            const size_t n = static_cast<size_t>(batch);
+            std::vector<int64_t> seq(n), start(n);
+            for (int b = 0; b < batch; ++b) {
+                seq[size_t(b)] =
+                    data.train[size_t(rng.uniformInt(0, int64_t(data.train.size()) - 1))];
+                start[size_t(b)] = rng.uniformInt(0, frames - span);
             }
+            setRate<torch::optim::AdamWOptions>(
+                optimizer, noamRate(config.train.vqPeakLr, config.train.vqWarmupSteps, step + 1));
+            const torch::Tensor x =
+                gatherCrops(data.listener, slice(seq, shard), slice(start, shard), span);
+            nn::TrainingStep context;
+            context.dropoutSeed = mixSeed(config.train.seed ^ 0xd0d0ull, uint64_t(step));
+            context.firstSample = shard.first;
+            context.reducer = run.collective.get();
+            nn::VqOutput out;
+            torch::Tensor loss;
+            {
+                nn::TrainingStepScope scope(context);
+                out = state.vq(x);
+                loss = nn::vqTrainingLoss(config.vq, out, x, lossWeights);
+                nn::clearGradients(optimizer);
+                (sync ? loss / double(run.worldSize()) : loss).backward();
+            }
+            double lossValue = loss.item<double>();
+            bool cancelled = run.progress.isCancelled();
+            bool outOfTime = stageBudget > 0 && reporter.elapsed() > stageBudget;
+            if (sync) {
+                const auto agreed =
+                    sync->reduce(lossValue / run.worldSize(), {cancelled, outOfTime},
+                                 "the gradients of vq step " + std::to_string(step + 1));
+                lossValue = agreed.loss;
+                cancelled = agreed.stop.cancel;
+                outOfTime = agreed.stop.outOfTime;
+            }
+            optimizer.step();
+            reporter.add(lossValue);
+            ++step;
+            if (config.vq.restartEvery > 0) {
+                usage.index_add_(0, out.indices.flatten(),
+                                 torch::ones({out.indices.numel()}, torch::kLong));
+                if (step % config.vq.restartEvery == 0) {
+                    torch::Tensor latents =
+                        out.latents.detach().reshape({-1, config.vq.codeDim}).contiguous();
+                    if (run.collective) {
+                        std::vector<torch::Tensor> counts{usage};
+                        run.collective->allReduceSum(counts, "the code usage of vq step " +
+                                                                 std::to_string(step));
+                        latents = run.collective->allGather(
+                            latents, "the latents of vq step " + std::to_string(step));
+                    }
+                    state.vq->quantizer()->restartDeadCodes(usage, latents);
+                    usage.zero_();
+                }
+            }
+            run.summary.vqStepsRun++;
+            run.summary.vqStepSeconds +=
+                std::chrono::duration<double>(Clock::now() - stepStart).count();
+            run.summary.vqCommunicationSeconds += run.communicationSeconds() - communicationBefore;
+            run.logStep("vq", step, lossValue, *state.vq);
+            if (run.leader())
+                run.progress.update(step, run.vqTotal + run.predictorTotal, "vq");
+            const bool validate = run.leader() && (step % config.train.validateEvery == 0 ||
+                                                   step == run.vqTotal || cancelled || outOfTime);
+            const bool checkpoint =
+                run.leader() && (step % config.train.checkpointEvery == 0 || cancelled);
+            double validation = -1;
+            if (validate)
+                validation = run.summary.vqValidationLoss =
+                    validateVq(state.vq, data, int(span), nullptr);
+            if (checkpoint)
+                LS_TRY(saveCheckpoint(run, "vq", step, &optimizer));
+            if (run.leader() && (validate || checkpoint || step % reportEvery == 0))
+                reporter.emit(step, validation, checkpoint);
+            if (cancelled) {
+                run.summary.vqSteps = step;
+                return false;
+            }
+            stop = outOfTime;
         }
-        run.progress.update(step, run.vqTotal + run.predictorTotal, "vq");
-        const bool cancelled = run.progress.isCancelled();
-        const bool outOfTime = stageBudget > 0 && reporter.elapsed() > stageBudget;
-        const bool validate =
-            step % config.train.validateEvery == 0 || step == run.vqTotal || cancelled || outOfTime;
-        const bool checkpoint = step % config.train.checkpointEvery == 0 || cancelled;
-        double validation = -1;
-        if (validate)
-            validation = run.summary.vqValidationLoss =
-                validateVq(state.vq, data, int(span), nullptr);
-        if (checkpoint)
-            LS_TRY(saveCheckpoint(run, "vq", step, &optimizer));
-        if (validate || checkpoint || step % reportEvery == 0)
-            reporter.emit(step, validation, checkpoint);
-        if (cancelled) {
-            run.summary.vqSteps = step;
-            return false;
-        }
-        stop = outOfTime;
+    } catch (const nn::CollectiveFailure& failure) {
+        return collectiveFailed(run, "vq", step, &optimizer, failure);
     }
     run.summary.vqSteps = step;
-    std::set<int64_t> codes;
-    run.summary.vqValidationLoss = validateVq(state.vq, data, int(span), &codes);
-    run.summary.codesUsed = int(codes.size());
+    if (run.leader()) {
+        std::set<int64_t> codes;
+        run.summary.vqValidationLoss = validateVq(state.vq, data, int(span), &codes);
+        run.summary.codesUsed = int(codes.size());
+    }
     state.predictorPairedWith = nn::tensorHash(*state.vq);
     run.stage = "predictor";
     run.startStep = 0;
     state.blobs.erase("vq_optimizer");
-    LS_TRY(saveCheckpoint(run, "predictor", 0, nullptr));
+    if (run.leader())
+        LS_TRY(saveCheckpoint(run, "predictor", 0, nullptr));
     return true;
 }
 
@@ -561,6 +662,7 @@ Result<bool> trainPredictor(Run& run) {
     nn::ModelState& state = run.state();
     const Data& data = run.data;
     const int batch = config.train.batchSize;
+    const Shard shard = shardOf(run, batch);
     const int reportEvery = std::max(1, config.train.validateEvery / 10);
     state.vq->eval();
     for (auto& p : state.vq->parameters())
@@ -579,61 +681,107 @@ Result<bool> trainPredictor(Run& run) {
     Reporter reporter("predictor", run.predictorTotal, batch, run.onReport);
     const double stageBudget = run.budgetSeconds > 0 ? run.budgetSeconds - run.seconds() : -1;
     int step = run.startStep;
-    while (step < run.predictorTotal) {
-        Rng rng(mixSeed(config.train.seed ^ 0x5eedull, uint64_t(step)));
-        const size_t n = static_cast<size_t>(batch);
-        std::vector<int64_t> seq(n), k(n);
-        for (int b = 0; b < batch; ++b) {
-            seq[size_t(b)] = data.train[size_t(rng.uniformInt(0, int64_t(data.train.size()) - 1))];
-            k[size_t(b)] = rng.uniformInt(pc.pastTokens, windows - 1);
+    std::unique_ptr<nn::GradientSync> sync;
+    try {
+        if (run.collective) {
+            run.collective->setActivity("predictor stage");
+            nn::broadcastModule(*run.collective, *state.predictor, 0,
+                                "sharing rank 0's predictor");
+            sync = std::make_unique<nn::GradientSync>(*run.collective,
+                                                      state.predictor->parameters());
+            run.summary.predictorBytesPerStep = sync->bytesPerStep();
         }
-        const int mask = int(rng.uniformInt(0, 20));
-        Batch examples = makeBatch(data, tokens, pc, seq, k, mask);
-        if (pc.speakerDropout > 0) {
-            std::vector<float> keep(n);
-            for (float& x : keep)
-                x = rng.bernoulli(pc.speakerDropout) ? 0.0f : 1.0f;
-            examples.speakerKeep = torch::tensor(keep).view({int64_t(n), 1, 1});
-        }
-        setRate<torch::optim::AdamOptions>(
-            optimizer,
-            noamRate(config.train.predictorPeakLr, config.train.predictorWarmupSteps, step + 1));
-        const torch::Tensor loss = predictorLoss(state.predictor, examples, pc, nullptr);
-        nn::clearGradients(optimizer);
-        loss.backward();
-        optimizer.step();
-        reporter.add(loss.item<double>());
-        ++step;
-        run.progress.update(run.vqTotal + step, run.vqTotal + run.predictorTotal, "predictor");
-        const bool cancelled = run.progress.isCancelled();
-        const bool outOfTime = stageBudget > 0 && reporter.elapsed() > stageBudget;
-        const bool validate = step % config.train.validateEvery == 0 ||
-                              step == run.predictorTotal || cancelled || outOfTime;
-        const bool checkpoint = step % config.train.checkpointEvery == 0 || cancelled;
-        double validation = -1;
-        if (validate) {
-            auto [loss, accuracy] = validatePredictor(state.predictor, data, tokens, pc);
-            validation = run.summary.predictorValidationLoss = loss;
-            run.summary.predictorValidationAccuracy = accuracy;
-            if (loss < run.bestValidation) {
-                run.bestValidation = loss;
-                run.best.clear();
-                for (const auto& [name, t] : nn::namedTensors(*state.predictor))
-                    run.best.push_back(t.detach().clone());
+        while (step < run.predictorTotal) {
+            const auto stepStart = Clock::now();
+            const double communicationBefore = run.communicationSeconds();
+            Rng rng(mixSeed(config.train.seed ^ 0x5eedull, uint64_t(step)));
+            const size_t n = static_cast<size_t>(batch);
+            std::vector<int64_t> seq(n), k(n);
+            for (int b = 0; b < batch; ++b) {
+                seq[size_t(b)] =
+                    data.train[size_t(rng.uniformInt(0, int64_t(data.train.size()) - 1))];
+                k[size_t(b)] = rng.uniformInt(pc.pastTokens, windows - 1);
             }
+            const int mask = int(rng.uniformInt(0, 20));
+            Batch examples = makeBatch(data, tokens, pc, slice(seq, shard), slice(k, shard), mask);
+            if (pc.speakerDropout > 0) {
+                std::vector<float> keep(n);
+                for (float& x : keep)
+                    x = rng.bernoulli(pc.speakerDropout) ? 0.0f : 1.0f;
+                examples.speakerKeep =
+                    torch::tensor(slice(keep, shard)).view({int64_t(shard.count), 1, 1});
+            }
+            setRate<torch::optim::AdamOptions>(
+                optimizer,
+                noamRate(config.train.predictorPeakLr, config.train.predictorWarmupSteps, step + 1));
+            nn::TrainingStep context;
+            context.dropoutSeed = mixSeed(config.train.seed ^ 0xd20ull, uint64_t(step));
+            context.firstSample = shard.first;
+            context.reducer = run.collective.get();
+            torch::Tensor loss;
+            {
+                nn::TrainingStepScope scope(context);
+                loss = predictorLoss(state.predictor, examples, pc, nullptr);
+                nn::clearGradients(optimizer);
+                (sync ? loss / double(run.worldSize()) : loss).backward();
+            }
+            double lossValue = loss.item<double>();
+            bool cancelled = run.progress.isCancelled();
+            bool outOfTime = stageBudget > 0 && reporter.elapsed() > stageBudget;
+            if (sync) {
+                const auto agreed =
+                    sync->reduce(lossValue / run.worldSize(), {cancelled, outOfTime},
+                                 "the gradients of predictor step " + std::to_string(step + 1));
+                lossValue = agreed.loss;
+                cancelled = agreed.stop.cancel;
+                outOfTime = agreed.stop.outOfTime;
+            }
+            optimizer.step();
+            reporter.add(lossValue);
+            ++step;
+            run.summary.predictorStepsRun++;
+            run.summary.predictorStepSeconds +=
+                std::chrono::duration<double>(Clock::now() - stepStart).count();
+            run.summary.predictorCommunicationSeconds +=
+                run.communicationSeconds() - communicationBefore;
+            run.logStep("predictor", step, lossValue, *state.predictor);
+            if (run.leader())
+                run.progress.update(run.vqTotal + step, run.vqTotal + run.predictorTotal,
+                                    "predictor");
+            const bool validate = run.leader() && (step % config.train.validateEvery == 0 ||
+                                                   step == run.predictorTotal || cancelled ||
+                                                   outOfTime);
+            const bool checkpoint =
+                run.leader() && (step % config.train.checkpointEvery == 0 || cancelled);
+            double validation = -1;
+            if (validate) {
+                auto [loss, accuracy] = validatePredictor(state.predictor, data, tokens, pc);
+                validation = run.summary.predictorValidationLoss = loss;
+                run.summary.predictorValidationAccuracy = accuracy;
+                if (loss < run.bestValidation) {
+                    run.bestValidation = loss;
+                    run.best.clear();
+                    for (const auto& [name, t] : nn::namedTensors(*state.predictor))
+                        run.best.push_back(t.detach().clone());
+                }
+            }
+            if (checkpoint)
+                LS_TRY(saveCheckpoint(run, "predictor", step, &optimizer));
+            if (run.leader() && (validate || checkpoint || step % reportEvery == 0))
+                reporter.emit(step, validation, checkpoint);
+            if (cancelled) {
+                run.summary.predictorSteps = step;
+                return false;
+            }
+            if (outOfTime)
+                break;
         }
-        if (checkpoint)
-            LS_TRY(saveCheckpoint(run, "predictor", step, &optimizer));
-        if (validate || checkpoint || step % reportEvery == 0)
-            reporter.emit(step, validation, checkpoint);
-        if (cancelled) {
-            run.summary.predictorSteps = step;
-            return false;
-        }
-        if (outOfTime)
-            break;
+    } catch (const nn::CollectiveFailure& failure) {
+        return collectiveFailed(run, "predictor", step, &optimizer, failure);
     }
     run.summary.predictorSteps = step;
+    if (!run.leader())
+        return true;
     if (!run.best.empty()) {
         torch::NoGradGuard noGrad;
         size_t i = 0;
@@ -665,6 +813,7 @@ Status writeBundle(Run& run) {
                         {"commit", LS_GIT_COMMIT},
                         {"vq_from", run.vqSource.is_null() ? Json() : run.vqSource},
                         {"threads", run.config.train.threads},
+                        {"world_size", run.worldSize()},
                         {"seed", run.config.train.seed}};
     state.training = {{"stage", "done"}, {"step", summary.predictorSteps}};
     state.blobs.clear();
@@ -681,9 +830,27 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
                                 const std::function<void(const TrainReport&)>& onReport) {
     Run run(options, progress, onReport);
     LS_TRY(run.config.validate("config"));
-    LS_TRY(checkWritable(options.outPath));
+    const WorldOptions& world = options.world;
+    if (world.size > 1 && run.config.train.batchSize % world.size != 0)
+        return makeError(ErrorCode::InvalidArgument,
+                         "the batch of " + std::to_string(run.config.train.batchSize) +
+                             " sequences does not divide among " + std::to_string(world.size) +
+                             " ranks; choose a world size that divides it");
+    if (world.rank == 0)
+        LS_TRY(checkWritable(options.outPath));
     torch::set_num_threads(run.config.train.threads);
     torch::manual_seed(run.config.train.seed);
+    if (world.size > 1) {
+        LS_ASSIGN_OR_RETURN(run.collective, nn::Collective::join(world));
+    }
+    if (!options.stepLogPath.empty()) {
+        const std::string path = options.stepLogPath + ".rank" + std::to_string(world.rank);
+        run.stepLog = std::make_unique<std::ofstream>(path, std::ios::app);
+        if (!*run.stepLog)
+            return makeError(ErrorCode::Io, path + ": cannot write the step log");
+    }
+    run.summary.worldSize = run.worldSize();
+    run.summary.batchSize = run.config.train.batchSize;
     LS_TRY(openBundle(run));
     run.reuseVq = options.resumePath.empty() && !options.vqFromPath.empty();
     if (run.reuseVq)
@@ -699,7 +866,10 @@ Result<TrainSummary> trainModel(const TrainOptions& options, Progress& progress,
         if (!finished)
             return interrupted(run);
     }
-    LS_TRY(writeBundle(run));
+    if (run.leader())
+        LS_TRY(writeBundle(run));
+    else
+        run.summary.wallSeconds = run.seconds();
     return run.summary;
 }
 

@@ -1,0 +1,192 @@
+#include "app/cli/launcher.h"
+
+#include <netinet/in.h>
+#include <sys/prctl.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <thread>
+
+namespace ls::cli {
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+
+void onStop(int) {
+    g_stop = 1;
+}
+
+std::string describeStatus(int status) {
+    if (WIFEXITED(status))
+        return "exited with status " + std::to_string(WEXITSTATUS(status));
+    if (WIFSIGNALED(status))
+        return "was killed by signal " + std::to_string(WTERMSIG(status)) + " (" +
+               strsignal(WTERMSIG(status)) + ")";
+    return "stopped";
+}
+
+bool succeededOrInterrupted(int status) {
+    return WIFEXITED(status) && (WEXITSTATUS(status) == 0 || WEXITSTATUS(status) == 130);
+}
+
+}  // namespace
+
+std::vector<std::string> withoutOptions(const std::vector<std::string>& arguments,
+                                        const std::vector<std::string>& drop) {
+    std::vector<std::string> out;
+    for (size_t i = 0; i < arguments.size(); ++i) {
+        bool skip = false;
+        for (const std::string& name : drop) {
+            if (arguments[i] == name) {
+                skip = true;
+                ++i;  // its value
+                break;
+            }
+            if (arguments[i].rfind(name + "=", 0) == 0) {
+                skip = true;
+                break;
+            }
+        }
+        if (!skip)
+            out.push_back(arguments[i]);
+    }
+    return out;
+}
+
+int freeLoopbackPort() {
+    const int fd = socket(AF_INET, SOCK_STREAM, 0);
+    if (fd < 0)
+        return 0;
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    address.sin_port = 0;
+    socklen_t length = sizeof(address);
+    int port = 0;
+    if (bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) == 0 &&
+        getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) == 0)
+        port = ntohs(address.sin_port);
+    close(fd);
+    return port;
+}
+
+int runLocalJob(const LocalJob& job, const char* command) {
+    const int port = freeLoopbackPort();
+    if (port == 0) {
+        std::fprintf(stderr, "listener-cli %s: no free port on 127.0.0.1 for the job\n", command);
+        return 1;
+    }
+    struct sigaction stop {}, oldInt {}, oldTerm {};
+    stop.sa_handler = onStop;
+    sigemptyset(&stop.sa_mask);
+    g_stop = 0;
+    sigaction(SIGINT, &stop, &oldInt);
+    sigaction(SIGTERM, &stop, &oldTerm);
+
+    const pid_t launcher = getpid();
+    std::vector<pid_t> pids(size_t(job.ranks), -1);
+    std::vector<int> statuses(size_t(job.ranks), 0);
+    for (int r = 0; r < job.ranks; ++r) {
+        std::vector<std::string> args{"listener-cli"};
+        args.insert(args.end(), job.arguments.begin(), job.arguments.end());
+        for (const std::string& a :
+             {std::string("--rank"), std::to_string(r), std::string("--world-size"),
+              std::to_string(job.ranks), std::string("--master"),
+              "127.0.0.1:" + std::to_string(port), std::string("--threads"),
+              std::to_string(job.threadsPerRank), std::string("--timeout"),
+              std::to_string(job.timeoutSeconds)})
+            args.push_back(a);
+        std::vector<char*> argv;
+        for (std::string& a : args)
+            argv.push_back(a.data());
+        argv.push_back(nullptr);
+        const pid_t pid = fork();
+        if (pid == 0) {
+            // Its own process group: a Ctrl-C at the terminal reaches the launcher, which passes
+            // it on once; and it goes when the launcher goes.
+            setpgid(0, 0);
+            prctl(PR_SET_PDEATHSIG, SIGTERM);
+            if (getppid() != launcher)
+                _exit(1);
+            signal(SIGINT, SIG_DFL);
+            signal(SIGTERM, SIG_DFL);
+            execv("/proc/self/exe", argv.data());
+            std::fprintf(stderr, "listener-cli %s: cannot start rank %d: %s\n", command, r,
+                         std::strerror(errno));
+            _exit(127);
+        }
+        if (pid < 0) {
+            std::fprintf(stderr, "listener-cli %s: cannot start rank %d: %s\n", command, r,
+                         std::strerror(errno));
+            for (pid_t p : pids)
+                if (p > 0)
+                    kill(p, SIGKILL);
+            for (pid_t p : pids)
+                if (p > 0)
+                    waitpid(p, nullptr, 0);
+            sigaction(SIGINT, &oldInt, nullptr);
+            sigaction(SIGTERM, &oldTerm, nullptr);
+            return 1;
+        }
+        pids[size_t(r)] = pid;
+    }
+
+    using Clock = std::chrono::steady_clock;
+    int alive = job.ranks, failed = -1;
+    bool forwarded = false, killed = false;
+    Clock::time_point deadline{};
+    while (alive > 0) {
+        if (g_stop && !forwarded) {
+            for (int r = 0; r < job.ranks; ++r)
+                if (pids[size_t(r)] > 0)
+                    kill(pids[size_t(r)], SIGINT);
+            forwarded = true;
+        }
+        int status = 0;
+        const pid_t done = waitpid(-1, &status, WNOHANG);
+        if (done > 0) {
+            for (int r = 0; r < job.ranks; ++r) {
+                if (pids[size_t(r)] != done)
+                    continue;
+                pids[size_t(r)] = -1;
+                statuses[size_t(r)] = status;
+                --alive;
+                if (failed < 0 && !succeededOrInterrupted(status)) {
+                    failed = r;
+                    std::fprintf(stderr, "listener-cli %s: rank %d (pid %d) %s%s\n", command, r,
+                                 int(done), describeStatus(status).c_str(),
+                                 alive > 0 ? "; stopping the other ranks" : "");
+                    deadline = Clock::now() + std::chrono::milliseconds(
+                                                  int64_t((job.timeoutSeconds + 5) * 1000));
+                }
+            }
+            continue;
+        }
+        if (done < 0 && errno == ECHILD)
+            break;
+        if (failed >= 0 && !killed && Clock::now() > deadline) {
+            for (int r = 0; r < job.ranks; ++r)
+                if (pids[size_t(r)] > 0) {
+                    std::fprintf(stderr, "listener-cli %s: rank %d did not stop; killing it\n",
+                                 command, r);
+                    kill(pids[size_t(r)], SIGKILL);
+                }
+            killed = true;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    sigaction(SIGINT, &oldInt, nullptr);
+    sigaction(SIGTERM, &oldTerm, nullptr);
+    if (failed >= 0)
+        return 1;
+    const int first = statuses[0];
+    return WIFEXITED(first) ? WEXITSTATUS(first) : 1;
+}
+
+}  // namespace ls::cli

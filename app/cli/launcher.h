@@ -1,0 +1,36 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace ls::cli {
+
+// Local data-parallel jobs: `listener-cli <command> --nproc N` runs N copies of itself on this
+// machine, one per rank, joined over the loopback interface (docs/model.md, "Distributed
+// training").
+struct LocalJob {
+    int ranks = 2;
+    int threadsPerRank = 1;
+    double timeoutSeconds = 60;
+    // The command line to run per rank (arguments after the program name), without the
+    // launcher's own options; each rank gets --rank R --world-size N --master 127.0.0.1:PORT
+    // --threads T appended.
+    std::vector<std::string> arguments;
+};
+
+// Runs the job and waits for it. Ctrl-C (SIGINT or SIGTERM to the launcher) is passed to every
+// rank, which stop together after the same step (rank 0 leaves a checkpoint). A rank that
+// fails or dies stops the others: the launcher names it, gives the rest the timeout to stop on
+// their own and then kills them. Returns rank 0's exit status when every rank succeeded or was
+// interrupted, else 1.
+int runLocalJob(const LocalJob& job, const char* command);
+
+// `arguments` without the options named in `drop` (each with its value, as "--x v" or
+// "--x=v").
+std::vector<std::string> withoutOptions(const std::vector<std::string>& arguments,
+                                        const std::vector<std::string>& drop);
+
+// A TCP port on 127.0.0.1 that was free a moment ago; 0 if none could be found.
+int freeLoopbackPort();
+
+}  // namespace ls::cli
