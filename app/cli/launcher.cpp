@@ -31,6 +31,12 @@ std::string describeStatus(int status) {
     return "stopped";
 }
 
+std::string seconds(double s) {
+    char text[32];
+    std::snprintf(text, sizeof(text), "%g", s);
+    return text;
+}
+
 bool succeededOrInterrupted(int status) {
     return WIFEXITED(status) && (WEXITSTATUS(status) == 0 || WEXITSTATUS(status) == 130);
 }
@@ -100,7 +106,7 @@ int runLocalJob(const LocalJob& job, const char* command) {
               std::to_string(job.ranks), std::string("--master"),
               "127.0.0.1:" + std::to_string(port), std::string("--threads"),
               std::to_string(job.threadsPerRank), std::string("--timeout"),
-              std::to_string(job.timeoutSeconds)})
+              seconds(job.timeoutSeconds)})
             args.push_back(a);
         std::vector<char*> argv;
         for (std::string& a : args)

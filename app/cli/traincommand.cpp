@@ -58,6 +58,13 @@ Json summaryJson(const TrainSummary& s) {
 
 // --nproc N: N local ranks of this same command.
 int runLocalTrain(const TrainCliOptions& o, const ModelConfig& config) {
+    if (config.train.batchSize % o.nproc != 0) {
+        std::fprintf(stderr,
+                     "listener-cli train: the batch of %d sequences does not divide among %d "
+                     "ranks; choose a --nproc that divides it\n",
+                     config.train.batchSize, o.nproc);
+        return 2;
+    }
     LocalJob job;
     job.ranks = o.nproc;
     job.threadsPerRank = o.threads > 0 ? o.threads : std::max(1, config.train.threads / o.nproc);

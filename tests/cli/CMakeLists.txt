@@ -53,3 +53,10 @@ set_tests_properties(cli_recorded_speech PROPERTIES LABELS cli TIMEOUT 600)
 ls_add_gtest(tst_malformed SOURCES tst_malformed.cpp LIBS ls_motion ls_audio ls_base LABEL cli)
 target_compile_definitions(tst_malformed PRIVATE LS_CLI="$<TARGET_FILE:listener-cli>")
 add_dependencies(tst_malformed listener-cli)
+
+# Data-parallel training over c10d/Gloo on the loopback interface (issue 19): ranks agree bit
+# for bit and follow one process, a dead rank or a missing master is named, checkpoints resume
+# with another world size. The cases start several processes each, so they run alone.
+ls_add_gtest(tst_distributed SOURCES tst_distributed.cpp LIBS ls_base LABEL cli SERIAL)
+target_compile_definitions(tst_distributed PRIVATE LS_CLI="$<TARGET_FILE:listener-cli>")
+add_dependencies(tst_distributed listener-cli)

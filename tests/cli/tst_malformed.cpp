@@ -4,12 +4,6 @@
 // output file. One table; one ctest entry per case.
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -27,10 +21,10 @@
 #include "core/base/npyarray.h"
 #include "core/base/npz.h"
 #include "core/motion/flamejson.h"
+#include "tests/cliprocess.h"
 #include "tests/flametestutil.h"
 #include "tests/testutil.h"
 
-extern char** environ;
 
 namespace ls {
 namespace {
@@ -41,48 +35,8 @@ const std::string kModel = LS_SOURCE_DIR "/models/studio.lsm";
 const std::string kAudioModel = LS_SOURCE_DIR "/models/studio-audio.lsm";
 constexpr double kSeconds = 3.0;
 
-struct CliRun {
-    bool exited = false;
-    int code = -1;
-    bool timedOut = false;
-    std::string output;  // stdout and stderr
-};
-
-CliRun runCli(const std::vector<std::string>& args, const std::string& logPath,
-              int timeoutS = 120) {
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, logPath.c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-    std::vector<std::string> all = {LS_CLI};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& a : all)
-        argv.push_back(a.data());
-    argv.push_back(nullptr);
-    pid_t pid = -1;
-    CliRun run;
-    if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0)
-        return run;
-    posix_spawn_file_actions_destroy(&actions);
-    int status = 0;
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(timeoutS);
-    while (::waitpid(pid, &status, WNOHANG) == 0) {
-        if (std::chrono::steady_clock::now() > deadline) {
-            ::kill(pid, SIGKILL);
-            ::waitpid(pid, &status, 0);
-            run.timedOut = true;
-            break;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    run.exited = !run.timedOut && WIFEXITED(status);
-    run.code = run.exited ? WEXITSTATUS(status) : -1;
-    auto text = readFileText(logPath);
-    run.output = text.ok() ? *text : std::string();
-    return run;
-}
+using test::CliRun;
+using test::runCli;
 
 // --- valid inputs, then the ways each can be broken ---------------------------------------
 

@@ -285,12 +285,13 @@ int64_t GradientSync::bytesPerStep() const {
 }
 
 GradientSync::Agreed GradientSync::reduce(double lossShare, Requests requests,
-                                          const std::string& during) {
+                                          const std::string& during, const torch::Tensor& extra) {
     torch::NoGradGuard noGrad;
     const size_t n = m_parameters.size();
-    // The last bucket carries [loss share, cancel, out of time, has-gradient flags] after its
-    // gradients.
-    const int64_t control = kControl + int64_t(n);
+    const int64_t extras = extra.defined() ? extra.numel() : 0;
+    // The last bucket carries [loss share, cancel, out of time, has-gradient flags, extra]
+    // after its gradients.
+    const int64_t control = kControl + int64_t(n) + extras;
     std::vector<torch::Tensor> flats;
     for (size_t b = 0; b < m_buckets.size(); ++b) {
         const auto [first, last] = m_buckets[b];
@@ -315,6 +316,9 @@ GradientSync::Agreed GradientSync::reduce(double lossShare, Requests requests,
             c[2] = requests.outOfTime ? 1.0f : 0.0f;
             for (size_t i = 0; i < n; ++i)
                 c[kControl + i] = m_parameters[i].grad().defined() ? 1.0f : 0.0f;
+            if (extras > 0)
+                flat.narrow(0, offset + kControl + int64_t(n), extras)
+                    .copy_(extra.reshape({-1}).to(torch::kFloat32));
         }
         flats.push_back(flat);
     }
@@ -325,6 +329,8 @@ GradientSync::Agreed GradientSync::reduce(double lossShare, Requests requests,
     agreed.loss = double(c[0]);
     agreed.stop.cancel = c[1] > 0;
     agreed.stop.outOfTime = c[2] > 0;
+    if (extras > 0)
+        agreed.extra = last.narrow(0, last.numel() - extras, extras).clone();
     for (size_t b = 0; b < m_buckets.size(); ++b) {
         int64_t offset = 0;
         for (size_t i = m_buckets[b].first; i < m_buckets[b].second; ++i) {

@@ -81,10 +81,13 @@ public:
     struct Agreed {
         double loss = 0;  // the sum of the processes' loss shares: the global batch's loss
         Requests stop;    // what some process asked for, to happen after this step everywhere
+        torch::Tensor extra;  // the sum of the processes' `extra` values
     };
     // After backward: replaces every gradient with the sum over the processes (a parameter
-    // without a gradient on any process keeps none). Throws CollectiveFailure.
-    Agreed reduce(double lossShare, Requests requests, const std::string& during);
+    // without a gradient on any process keeps none). `extra` (float32, the same length on every
+    // process, optional) is summed in the same exchange. Throws CollectiveFailure.
+    Agreed reduce(double lossShare, Requests requests, const std::string& during,
+                  const torch::Tensor& extra = {});
 
     int64_t bytesPerStep() const;
     int buckets() const { return int(m_buckets.size()); }

@@ -283,6 +283,10 @@ struct Run {
     // checkpoints so that a resumed run ends with the same weights as an uninterrupted one.
     double bestValidation = std::numeric_limits<double>::infinity();
     std::vector<torch::Tensor> best;
+    // How often each code was chosen since the last dead-code restart (of the global batches),
+    // and libtorch's generator (the restarts draw from it): kept in checkpoints so that a
+    // resumed run restarts the same codes as an uninterrupted one.
+    torch::Tensor vqUsage;
     // Data-parallel runs: the other processes; null when training alone.
     std::unique_ptr<nn::Collective> collective;
     std::unique_ptr<std::ofstream> stepLog;
@@ -371,6 +375,23 @@ Status openBundle(Run& run) {
     run.summary.vqValidationLoss = numberOr(progress, "vq_validation_l1", 0.0);
     run.summary.codesUsed = int(integerOr(progress, "codes_used", 0));
     run.previousWall = numberOr(progress, "wall_seconds", 0.0);
+    try {
+        if (auto it = run.state().blobs.find("vq_usage"); it != run.state().blobs.end())
+            run.vqUsage = loadTensors(it->second, 1)[0];
+        if (auto it = run.state().blobs.find("torch_rng"); it != run.state().blobs.end()) {
+            auto generator = at::detail::getDefaultCPUGenerator();
+            std::lock_guard<std::mutex> lock(generator.mutex());
+            generator.set_state(loadTensors(it->second, 1)[0]);
+        }
+    } catch (const std::exception&) {
+        return makeError(ErrorCode::Format, options.resumePath +
+                                                ": its code usage or generator state is "
+                                                "damaged; the checkpoint cannot resume");
+    }
+    if (run.vqUsage.defined() &&
+        (run.vqUsage.dim() != 1 || run.vqUsage.size(0) != run.config.vq.codebookSize))
+        return makeError(ErrorCode::Format,
+                         options.resumePath + ": its code usage does not match the codebook");
     if (auto it = run.state().blobs.find("predictor_best"); it != run.state().blobs.end()) {
         run.bestValidation = numberOr(training, "best_validation", run.bestValidation);
         const auto names = nn::namedTensors(*run.state().predictor);
@@ -475,6 +496,13 @@ Status saveCheckpoint(Run& run, const std::string& stageName, int step,
         state.training["best_validation"] = run.bestValidation;
         state.blobs["predictor_best"] = saveTensors(run.best);
     }
+    if (stageName == "vq" && run.vqUsage.defined())
+        state.blobs["vq_usage"] = saveTensors({run.vqUsage});
+    {
+        auto generator = at::detail::getDefaultCPUGenerator();
+        std::lock_guard<std::mutex> lock(generator.mutex());
+        state.blobs["torch_rng"] = saveTensors({generator.get_state()});
+    }
     return run.bundle->save(run.checkpointPath);
 }
 
@@ -530,7 +558,9 @@ Result<bool> trainVq(Run& run) {
     if (auto it = state.blobs.find("vq_optimizer"); it != state.blobs.end())
         loadOptimizer(optimizer, it->second);
     Reporter reporter("vq", run.vqTotal, batch, run.onReport);
-    torch::Tensor usage = torch::zeros({config.vq.codebookSize}, torch::kLong);
+    if (!run.vqUsage.defined())
+        run.vqUsage = torch::zeros({config.vq.codebookSize}, torch::kLong);
+    torch::Tensor& usage = run.vqUsage;
     const torch::Tensor lossWeights = nn::vqLossWeights(config.vq, state.listenerStats.std);
     const double stageBudget = run.budgetSeconds > 0 ? run.budgetSeconds / 2 : -1;
     int step = run.startStep;
@@ -574,30 +604,31 @@ Result<bool> trainVq(Run& run) {
             double lossValue = loss.item<double>();
             bool cancelled = run.progress.isCancelled();
             bool outOfTime = stageBudget > 0 && reporter.elapsed() > stageBudget;
+            torch::Tensor used;  // this step's code counts
+            if (config.vq.restartEvery > 0)
+                used = torch::bincount(out.indices.flatten(), {}, config.vq.codebookSize);
             if (sync) {
-                const auto agreed =
-                    sync->reduce(lossValue / run.worldSize(), {cancelled, outOfTime},
-                                 "the gradients of vq step " + std::to_string(step + 1));
+                const auto agreed = sync->reduce(
+                    lossValue / run.worldSize(), {cancelled, outOfTime},
+                    "the gradients of vq step " + std::to_string(step + 1),
+                    used.defined() ? used.to(torch::kFloat32) : torch::Tensor());
                 lossValue = agreed.loss;
                 cancelled = agreed.stop.cancel;
                 outOfTime = agreed.stop.outOfTime;
+                if (used.defined())
+                    used = agreed.extra.round().to(torch::kLong);
             }
             optimizer.step();
             reporter.add(lossValue);
             ++step;
             if (config.vq.restartEvery > 0) {
-                usage.index_add_(0, out.indices.flatten(),
-                                 torch::ones({out.indices.numel()}, torch::kLong));
+                usage.add_(used);
                 if (step % config.vq.restartEvery == 0) {
                     torch::Tensor latents =
                         out.latents.detach().reshape({-1, config.vq.codeDim}).contiguous();
-                    if (run.collective) {
-                        std::vector<torch::Tensor> counts{usage};
-                        run.collective->allReduceSum(counts, "the code usage of vq step " +
-                                                                 std::to_string(step));
+                    if (run.collective)
                         latents = run.collective->allGather(
                             latents, "the latents of vq step " + std::to_string(step));
-                    }
                     state.vq->quantizer()->restartDeadCodes(usage, latents);
                     usage.zero_();
                 }
