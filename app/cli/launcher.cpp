@@ -1,5 +1,6 @@
 #include "app/cli/launcher.h"
 
+#include <fcntl.h>
 #include <netinet/in.h>
 #include <sys/prctl.h>
 #include <sys/socket.h>
@@ -88,7 +89,8 @@ int runLocalJob(const LocalJob& job, const char* command) {
         std::fprintf(stderr, "listener-cli %s: no free port on 127.0.0.1 for the job\n", command);
         return 1;
     }
-    struct sigaction stop {}, oldInt {}, oldTerm {};
+    struct sigaction stop {
+    }, oldInt{}, oldTerm{};
     stop.sa_handler = onStop;
     sigemptyset(&stop.sa_mask);
     g_stop = 0;
@@ -101,12 +103,11 @@ int runLocalJob(const LocalJob& job, const char* command) {
     for (int r = 0; r < job.ranks; ++r) {
         std::vector<std::string> args{"listener-cli"};
         args.insert(args.end(), job.arguments.begin(), job.arguments.end());
-        for (const std::string& a :
-             {std::string("--rank"), std::to_string(r), std::string("--world-size"),
-              std::to_string(job.ranks), std::string("--master"),
-              "127.0.0.1:" + std::to_string(port), std::string("--threads"),
-              std::to_string(job.threadsPerRank), std::string("--timeout"),
-              seconds(job.timeoutSeconds)})
+        for (const std::string& a : {std::string("--rank"), std::to_string(r),
+                                     std::string("--world-size"), std::to_string(job.ranks),
+                                     std::string("--master"), "127.0.0.1:" + std::to_string(port),
+                                     std::string("--threads"), std::to_string(job.threadsPerRank),
+                                     std::string("--timeout"), seconds(job.timeoutSeconds)})
             args.push_back(a);
         std::vector<char*> argv;
         for (std::string& a : args)
@@ -122,6 +123,14 @@ int runLocalJob(const LocalJob& job, const char* command) {
                 _exit(1);
             signal(SIGINT, SIG_DFL);
             signal(SIGTERM, SIG_DFL);
+            if (!job.logPath.empty()) {
+                const int log = open(job.logPath.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+                if (log >= 0) {
+                    dup2(log, STDOUT_FILENO);
+                    dup2(log, STDERR_FILENO);
+                    close(log);
+                }
+            }
             execv("/proc/self/exe", argv.data());
             std::fprintf(stderr, "listener-cli %s: cannot start rank %d: %s\n", command, r,
                          std::strerror(errno));
@@ -168,8 +177,8 @@ int runLocalJob(const LocalJob& job, const char* command) {
                     std::fprintf(stderr, "listener-cli %s: rank %d (pid %d) %s%s\n", command, r,
                                  int(done), describeStatus(status).c_str(),
                                  alive > 0 ? "; stopping the other ranks" : "");
-                    deadline = Clock::now() + std::chrono::milliseconds(
-                                                  int64_t((job.timeoutSeconds + 5) * 1000));
+                    deadline = Clock::now() +
+                               std::chrono::milliseconds(int64_t((job.timeoutSeconds + 5) * 1000));
                 }
             }
             continue;

@@ -16,6 +16,8 @@ struct LocalJob {
     // launcher's own options; each rank gets --rank R --world-size N --master 127.0.0.1:PORT
     // --threads T appended.
     std::vector<std::string> arguments;
+    // Where the ranks' stdout and stderr go (empty: the launcher's own).
+    std::string logPath;
 };
 
 // Runs the job and waits for it. Ctrl-C (SIGINT or SIGTERM to the launcher) is passed to every

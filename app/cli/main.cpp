@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
     ls::cli::addEvaluateCommand(app, exitCode);
     ls::cli::addBenchEvalCommand(app, exitCode);
     ls::cli::addBenchCommand(app, exitCode);
+    ls::cli::addBenchDistCommand(app, exitCode);
     ls::cli::addRenderCommand(app, exitCode);
     ls::cli::addTrackCommand(app, exitCode);
     ls::cli::addInspectCommand(app, exitCode);

@@ -46,14 +46,16 @@ Json summaryJson(const TrainSummary& s) {
     return {{"world_size", s.worldSize},
             {"batch", s.batchSize},
             {"wall_seconds", s.wallSeconds},
-            {"vq", {{"steps", s.vqStepsRun},
-                    {"step_seconds", s.vqStepSeconds},
-                    {"communication_seconds", s.vqCommunicationSeconds},
-                    {"bytes_per_step", s.vqBytesPerStep}}},
-            {"predictor", {{"steps", s.predictorStepsRun},
-                           {"step_seconds", s.predictorStepSeconds},
-                           {"communication_seconds", s.predictorCommunicationSeconds},
-                           {"bytes_per_step", s.predictorBytesPerStep}}}};
+            {"vq",
+             {{"steps", s.vqStepsRun},
+              {"step_seconds", s.vqStepSeconds},
+              {"communication_seconds", s.vqCommunicationSeconds},
+              {"bytes_per_step", s.vqBytesPerStep}}},
+            {"predictor",
+             {{"steps", s.predictorStepsRun},
+              {"step_seconds", s.predictorStepSeconds},
+              {"communication_seconds", s.predictorCommunicationSeconds},
+              {"bytes_per_step", s.predictorBytesPerStep}}}};
 }
 
 // --nproc N: N local ranks of this same command.
@@ -71,8 +73,7 @@ int runLocalTrain(const TrainCliOptions& o, const ModelConfig& config) {
     job.timeoutSeconds = o.timeout;
     job.arguments = withoutOptions(arguments(), {"--nproc", "--threads", "--timeout"});
     std::fprintf(stderr, "training config '%s' on %s with %d local ranks x %d threads -> %s\n",
-                 config.name.c_str(), o.data.c_str(), o.nproc, job.threadsPerRank,
-                 o.out.c_str());
+                 config.name.c_str(), o.data.c_str(), o.nproc, job.threadsPerRank, o.out.c_str());
     return runLocalJob(job, "train");
 }
 
@@ -165,10 +166,11 @@ int runTrain(const TrainCliOptions& o) {
         const double steps = summary->vqStepSeconds + summary->predictorStepSeconds;
         const double talk =
             summary->vqCommunicationSeconds + summary->predictorCommunicationSeconds;
-        std::printf("%d ranks: %.2f MB (vq) and %.2f MB (predictor) all-reduced per step and "
-                    "rank; %.0f%% of the step time in communication\n",
-                    summary->worldSize, summary->vqBytesPerStep / 1e6,
-                    summary->predictorBytesPerStep / 1e6, steps > 0 ? 100 * talk / steps : 0.0);
+        std::printf(
+            "%d ranks: %.2f MB (vq) and %.2f MB (predictor) all-reduced per step and "
+            "rank; %.0f%% of the step time in communication\n",
+            summary->worldSize, summary->vqBytesPerStep / 1e6, summary->predictorBytesPerStep / 1e6,
+            steps > 0 ? 100 * talk / steps : 0.0);
     }
     return 0;
 }

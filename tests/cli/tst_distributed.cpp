@@ -95,10 +95,9 @@ class Distributed : public ::testing::Test {
 protected:
     static void SetUpTestSuite() {
         s_dir = test::processScratchDir("distributed");
-        const CliRun synth =
-            runCli({"synth", "--out", s_dir + "/corpus", "--seed", "3", "--train-conversations",
-                    "6", "--test-conversations", "1"},
-                   s_dir + "/synth.log");
+        const CliRun synth = runCli({"synth", "--out", s_dir + "/corpus", "--seed", "3",
+                                     "--train-conversations", "6", "--test-conversations", "1"},
+                                    s_dir + "/synth.log");
         ASSERT_EQ(synth.code, 0) << synth.output;
     }
     static std::string corpus() { return s_dir + "/corpus"; }
@@ -176,12 +175,10 @@ TEST_F(Distributed, ARankThatDiesStopsTheOtherWithANamedError) {
 TEST_F(Distributed, ATwoRankCheckpointResumesWithOneRank) {
     const std::string long_ = writeConfig(dir(), 100000, "long");
     const std::string out = dir() + "/resumed.lsm";
-    const test::CliProcess job =
-        startCli({"train", "-d", corpus(), "-c", long_, "-o", out, "--nproc", "2", "--step-log",
-                  dir() + "/first"},
-                 dir() + "/first.log");
-    ASSERT_TRUE(waitForSteps(dir() + "/first.rank0", 10, 120))
-        << readFileText(job.logPath).value();
+    const test::CliProcess job = startCli({"train", "-d", corpus(), "-c", long_, "-o", out,
+                                           "--nproc", "2", "--step-log", dir() + "/first"},
+                                          dir() + "/first.log");
+    ASSERT_TRUE(waitForSteps(dir() + "/first.rank0", 10, 120)) << readFileText(job.logPath).value();
     ::kill(job.pid, SIGINT);  // Ctrl-C on the launcher
     const CliRun first = waitCli(job, 60);
     ASSERT_EQ(first.code, 130) << first.output;
@@ -191,11 +188,10 @@ TEST_F(Distributed, ATwoRankCheckpointResumesWithOneRank) {
     EXPECT_EQ(before.size(), readStepLog(dir() + "/first.rank1").size());  // stopped together
 
     const int steps = 30;
-    const CliRun resumed =
-        runCli({"train", "-d", corpus(), "-c", long_, "-o", out, "--resume", out + ".ckpt",
-                "--threads", "1", "--max-steps", std::to_string(steps), "--step-log",
-                dir() + "/second"},
-               dir() + "/second.log");
+    const CliRun resumed = runCli(
+        {"train", "-d", corpus(), "-c", long_, "-o", out, "--resume", out + ".ckpt", "--threads",
+         "1", "--max-steps", std::to_string(steps), "--step-log", dir() + "/second"},
+        dir() + "/second.log");
     ASSERT_EQ(resumed.code, 0) << resumed.output;
     EXPECT_TRUE(fs::exists(out));
     const auto after = readStepLog(dir() + "/second.rank0");
@@ -204,10 +200,10 @@ TEST_F(Distributed, ATwoRankCheckpointResumesWithOneRank) {
     EXPECT_EQ(after.front().step, before.back().step + 1);
 
     // The interrupted 2-rank run and its 1-rank continuation follow one uninterrupted run.
-    const CliRun whole = runCli({"train", "-d", corpus(), "-c", long_, "-o", dir() + "/whole.lsm",
-                                 "--threads", "1", "--max-steps", std::to_string(steps),
-                                 "--step-log", dir() + "/whole"},
-                                dir() + "/whole.log");
+    const CliRun whole =
+        runCli({"train", "-d", corpus(), "-c", long_, "-o", dir() + "/whole.lsm", "--threads", "1",
+                "--max-steps", std::to_string(steps), "--step-log", dir() + "/whole"},
+               dir() + "/whole.log");
     ASSERT_EQ(whole.code, 0) << whole.output;
     const auto reference = readStepLog(dir() + "/whole.rank0");
     std::vector<StepLine> joined = before;
@@ -239,10 +235,10 @@ TEST_F(Distributed, APortInUseIsAClearError) {
     ASSERT_EQ(listen(fd, 1), 0);
     getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n);
     const std::string master = "127.0.0.1:" + std::to_string(ntohs(a.sin_port));
-    const CliRun run = runCli({"train", "-d", corpus(), "-c", writeConfig(dir(), 12, "tiny"), "-o",
-                               dir() + "/port.lsm", "--rank", "0", "--world-size", "2",
-                               "--master", master, "--timeout", "5"},
-                              dir() + "/port.log", 30);
+    const CliRun run = runCli(
+        {"train", "-d", corpus(), "-c", writeConfig(dir(), 12, "tiny"), "-o", dir() + "/port.lsm",
+         "--rank", "0", "--world-size", "2", "--master", master, "--timeout", "5"},
+        dir() + "/port.log", 30);
     close(fd);
     EXPECT_EQ(run.code, 1) << run.output;
     EXPECT_NE(run.output.find(master + ": the port is in use"), std::string::npos) << run.output;
@@ -251,25 +247,25 @@ TEST_F(Distributed, APortInUseIsAClearError) {
 TEST_F(Distributed, AMissingRankOrMasterIsNamedWithinTheTimeout) {
     const std::string config = writeConfig(dir(), 12, "tiny");
     const std::string master = "127.0.0.1:" + std::to_string(freePort());
-    const CliRun alone = runCli({"train", "-d", corpus(), "-c", config, "-o", dir() + "/a.lsm",
-                                 "--rank", "0", "--world-size", "2", "--master", master,
-                                 "--timeout", "2"},
-                                dir() + "/alone.log", 30);
+    const CliRun alone =
+        runCli({"train", "-d", corpus(), "-c", config, "-o", dir() + "/a.lsm", "--rank", "0",
+                "--world-size", "2", "--master", master, "--timeout", "2"},
+               dir() + "/alone.log", 30);
     EXPECT_EQ(alone.code, 1) << alone.output;
     EXPECT_NE(alone.output.find("rank 1 did not join the job at " + master + " within 2 s"),
               std::string::npos)
         << alone.output;
-    const CliRun orphan = runCli({"train", "-d", corpus(), "-c", config, "-o", dir() + "/b.lsm",
-                                  "--rank", "1", "--world-size", "2", "--master", master,
-                                  "--timeout", "2"},
-                                 dir() + "/orphan.log", 30);
+    const CliRun orphan =
+        runCli({"train", "-d", corpus(), "-c", config, "-o", dir() + "/b.lsm", "--rank", "1",
+                "--world-size", "2", "--master", master, "--timeout", "2"},
+               dir() + "/orphan.log", 30);
     EXPECT_EQ(orphan.code, 1) << orphan.output;
     EXPECT_NE(orphan.output.find("rank 1 cannot reach the job's master at " + master),
               std::string::npos)
         << orphan.output;
-    const CliRun odd = runCli({"train", "-d", corpus(), "-c", config, "-o", dir() + "/c.lsm",
-                               "--nproc", "3"},
-                              dir() + "/odd.log", 30);
+    const CliRun odd =
+        runCli({"train", "-d", corpus(), "-c", config, "-o", dir() + "/c.lsm", "--nproc", "3"},
+               dir() + "/odd.log", 30);
     EXPECT_NE(odd.code, 0);
     EXPECT_NE(odd.output.find("does not divide among 3 ranks"), std::string::npos) << odd.output;
 }

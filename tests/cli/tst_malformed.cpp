@@ -25,7 +25,6 @@
 #include "tests/flametestutil.h"
 #include "tests/testutil.h"
 
-
 namespace ls {
 namespace {
 

@@ -3,9 +3,9 @@
 #include <arpa/inet.h>
 #include <netdb.h>
 #include <sys/socket.h>
+#include <unistd.h>
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
-#include <unistd.h>
 
 #include <chrono>
 #include <thread>
@@ -89,9 +89,9 @@ struct Collective::Impl {
 Result<std::unique_ptr<Collective>> Collective::join(const WorldOptions& world) {
     const std::string master = world.masterHost + ":" + std::to_string(world.masterPort);
     if (world.size < 1 || world.rank < 0 || world.rank >= world.size)
-        return makeError(ErrorCode::InvalidArgument,
-                         "rank " + std::to_string(world.rank) + " is outside a world of " +
-                             std::to_string(world.size));
+        return makeError(ErrorCode::InvalidArgument, "rank " + std::to_string(world.rank) +
+                                                         " is outside a world of " +
+                                                         std::to_string(world.size));
     if (world.masterPort < 1 || world.masterPort > 65535)
         return makeError(ErrorCode::InvalidArgument,
                          master + ": the master's port must be in 1-65535");
@@ -162,8 +162,8 @@ Result<std::unique_ptr<Collective>> Collective::join(const WorldOptions& world) 
         options->devices.push_back(c10d::ProcessGroupGloo::createDeviceForHostname(
             localAddressFor(world.masterHost, world.masterPort)));
         options->threads = 1;
-        c->m_impl->group = c10::make_intrusive<c10d::ProcessGroupGloo>(
-            c->m_impl->store, world.rank, world.size, options);
+        c->m_impl->group = c10::make_intrusive<c10d::ProcessGroupGloo>(c->m_impl->store, world.rank,
+                                                                       world.size, options);
     } catch (const std::exception& e) {
         return makeError(ErrorCode::Io,
                          me + " could not connect to the other ranks: " + errorText(e));

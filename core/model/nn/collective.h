@@ -79,8 +79,8 @@ public:
         bool outOfTime = false;  // the run's wall-clock budget is spent
     };
     struct Agreed {
-        double loss = 0;  // the sum of the processes' loss shares: the global batch's loss
-        Requests stop;    // what some process asked for, to happen after this step everywhere
+        double loss = 0;      // the sum of the processes' loss shares: the global batch's loss
+        Requests stop;        // what some process asked for, to happen after this step everywhere
         torch::Tensor extra;  // the sum of the processes' `extra` values
     };
     // After backward: replaces every gradient with the sum over the processes (a parameter

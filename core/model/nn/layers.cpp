@@ -371,8 +371,8 @@ torch::Tensor batchNorm(torch::nn::BatchNorm1d& norm, const torch::Tensor& x) {
         return norm(x);
     // Sums in double: the variance comes from E[x^2] - E[x]^2 over the global batch.
     const int64_t channels = x.size(1);
-    const std::vector<int64_t> dims = x.dim() == 3 ? std::vector<int64_t>{0, 2}
-                                                   : std::vector<int64_t>{0};
+    const std::vector<int64_t> dims =
+        x.dim() == 3 ? std::vector<int64_t>{0, 2} : std::vector<int64_t>{0};
     const torch::Tensor xd = x.to(torch::kFloat64);
     const double localCount = double(x.numel() / std::max<int64_t>(channels, 1));
     torch::Tensor stats = torch::cat(
@@ -385,8 +385,8 @@ torch::Tensor batchNorm(torch::nn::BatchNorm1d& norm, const torch::Tensor& x) {
     std::vector<int64_t> shape(size_t(x.dim()), 1);
     shape[1] = channels;
     const torch::Tensor scale = (torch::rsqrt(var + eps) * norm->weight.to(torch::kFloat64));
-    torch::Tensor y = (xd - mean.view(shape)) * scale.view(shape) +
-                      norm->bias.to(torch::kFloat64).view(shape);
+    torch::Tensor y =
+        (xd - mean.view(shape)) * scale.view(shape) + norm->bias.to(torch::kFloat64).view(shape);
     {
         torch::NoGradGuard noGrad;
         const double n = count.item<double>();
@@ -408,7 +408,8 @@ ConvBlockImpl::ConvBlockImpl(int64_t in, int64_t out, int64_t stride, bool repli
 }
 
 torch::Tensor ConvBlockImpl::forward(const torch::Tensor& x) {
-    return batchNorm(m_norm, F::leaky_relu(m_conv(x), F::LeakyReLUFuncOptions().negative_slope(0.2)));
+    return batchNorm(m_norm,
+                     F::leaky_relu(m_conv(x), F::LeakyReLUFuncOptions().negative_slope(0.2)));
 }
 
 LayerWeights::LayerWeights(TransformerLayerImpl& layer) {

@@ -130,8 +130,8 @@ struct LayerWeights {
 // stacked once, at construction; output; the two FFN layers) plus two per head, the residuals as
 // plain loops, and LayerNorm, softmax and GELU as libtorch's vectorised kernels on the work
 // buffers (why: docs/model.md, "Generation"). The same mathematics as the module (equal up to
-// float rounding). Each sequence of a batch runs by itself, on the shapes it has alone, so its result
-// never depends on the others (batched products round differently by batch size; this also
+// float rounding). Each sequence of a batch runs by itself, on the shapes it has alone, so its
+// result never depends on the others (batched products round differently by batch size; this also
 // assumes the kernels' results do not depend on where in memory a sequence sits, which the tests
 // check, with sequences at unaligned offsets too). It keeps the module's weights (the stacked
 // ones copied): rebuild it if they change. forward may run on several threads at once (its

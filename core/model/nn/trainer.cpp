@@ -515,14 +515,13 @@ TrainSummary interrupted(Run& run) {
 
 // A data-parallel run lost a process during `stage`: rank 0 keeps the steps completed so far.
 Error collectiveFailed(Run& run, const char* stage, int step, torch::optim::Optimizer* optimizer,
-                        const nn::CollectiveFailure& failure) {
+                       const nn::CollectiveFailure& failure) {
     std::string message = failure.what();
     if (run.leader()) {
         const Status saved = saveCheckpoint(run, stage, step, optimizer);
-        message += saved.ok() ? "; the " + std::string(stage) + " stage's " +
-                                    std::to_string(step) + " completed steps are saved in " +
-                                    run.checkpointPath + " (continue with --resume " +
-                                    run.checkpointPath + ")"
+        message += saved.ok() ? "; the " + std::string(stage) + " stage's " + std::to_string(step) +
+                                    " completed steps are saved in " + run.checkpointPath +
+                                    " (continue with --resume " + run.checkpointPath + ")"
                               : "; saving a checkpoint failed too: " + saved.error().message;
     }
     return makeError(ErrorCode::Io, message);
@@ -608,10 +607,10 @@ Result<bool> trainVq(Run& run) {
             if (config.vq.restartEvery > 0)
                 used = torch::bincount(out.indices.flatten(), {}, config.vq.codebookSize);
             if (sync) {
-                const auto agreed = sync->reduce(
-                    lossValue / run.worldSize(), {cancelled, outOfTime},
-                    "the gradients of vq step " + std::to_string(step + 1),
-                    used.defined() ? used.to(torch::kFloat32) : torch::Tensor());
+                const auto agreed =
+                    sync->reduce(lossValue / run.worldSize(), {cancelled, outOfTime},
+                                 "the gradients of vq step " + std::to_string(step + 1),
+                                 used.defined() ? used.to(torch::kFloat32) : torch::Tensor());
                 lossValue = agreed.loss;
                 cancelled = agreed.stop.cancel;
                 outOfTime = agreed.stop.outOfTime;
@@ -716,10 +715,9 @@ Result<bool> trainPredictor(Run& run) {
     try {
         if (run.collective) {
             run.collective->setActivity("predictor stage");
-            nn::broadcastModule(*run.collective, *state.predictor, 0,
-                                "sharing rank 0's predictor");
-            sync = std::make_unique<nn::GradientSync>(*run.collective,
-                                                      state.predictor->parameters());
+            nn::broadcastModule(*run.collective, *state.predictor, 0, "sharing rank 0's predictor");
+            sync =
+                std::make_unique<nn::GradientSync>(*run.collective, state.predictor->parameters());
             run.summary.predictorBytesPerStep = sync->bytesPerStep();
         }
         while (step < run.predictorTotal) {
@@ -743,8 +741,8 @@ Result<bool> trainPredictor(Run& run) {
                     torch::tensor(slice(keep, shard)).view({int64_t(shard.count), 1, 1});
             }
             setRate<torch::optim::AdamOptions>(
-                optimizer,
-                noamRate(config.train.predictorPeakLr, config.train.predictorWarmupSteps, step + 1));
+                optimizer, noamRate(config.train.predictorPeakLr, config.train.predictorWarmupSteps,
+                                    step + 1));
             nn::TrainingStep context;
             context.dropoutSeed = mixSeed(config.train.seed ^ 0xd20ull, uint64_t(step));
             context.firstSample = shard.first;
@@ -779,9 +777,9 @@ Result<bool> trainPredictor(Run& run) {
             if (run.leader())
                 run.progress.update(run.vqTotal + step, run.vqTotal + run.predictorTotal,
                                     "predictor");
-            const bool validate = run.leader() && (step % config.train.validateEvery == 0 ||
-                                                   step == run.predictorTotal || cancelled ||
-                                                   outOfTime);
+            const bool validate =
+                run.leader() && (step % config.train.validateEvery == 0 ||
+                                 step == run.predictorTotal || cancelled || outOfTime);
             const bool checkpoint =
                 run.leader() && (step % config.train.checkpointEvery == 0 || cancelled);
             double validation = -1;

@@ -57,8 +57,9 @@ MotionDecoderImpl::MotionDecoderImpl(const VqVaeConfig& c) {
 
 torch::Tensor MotionDecoderImpl::upsample(const torch::Tensor& codes) {
     torch::Tensor x = codes.transpose(1, 2);  // [B, d, N]
-    x = batchNorm(m_upNorm, F::leaky_relu(m_up(x), F::LeakyReLUFuncOptions().negative_slope(
-                                                       0.2)));  // [B, H, 2N]
+    x = batchNorm(
+        m_upNorm,
+        F::leaky_relu(m_up(x), F::LeakyReLUFuncOptions().negative_slope(0.2)));  // [B, H, 2N]
     x = repeatTwice(m_conv1(x));                                                 // [B, H, 4N]
     x = repeatTwice(m_conv2(x));                                                 // [B, H, 8N]
     x = dense(m_in, x.transpose(1, 2).contiguous());  // [B, 8N, H] (contiguous: see the encoder)
