@@ -2,6 +2,7 @@
 // of each config as local jobs (1 rank x 2 threads, 2 ranks x 1 thread, 1 rank x 1 thread) and
 // reports sequences per second, bytes all-reduced per step, the time in communication, the
 // scaling efficiency and a projection to more ranks (docs/model.md, "Distributed training").
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -25,6 +26,7 @@ struct Setting {
 
 struct StageFigures {
     double sequencesPerSecond = 0, stepSeconds = 0, communicationShare = 0;
+    double exchangesPerStep = 0;
     int64_t bytesPerStep = 0;
 };
 
@@ -40,6 +42,7 @@ StageFigures stageFigures(const Json& stage, int batch) {
         f.stepSeconds = seconds / steps;
         f.sequencesPerSecond = steps * batch / seconds;
         f.communicationShare = stage.value("communication_seconds", 0.0) / seconds;
+        f.exchangesPerStep = stage.value("exchanges", 0.0) / steps;
     }
     f.bytesPerStep = stage.value("bytes_per_step", int64_t(0));
     return f;
@@ -99,18 +102,21 @@ void printStage(const char* name, const Measured& two2, const Measured& two, con
                 const StageFigures Measured::*stage, int batch) {
     const StageFigures &a = two2.*stage, &b = two.*stage, &c = one.*stage;
     std::printf(
-        "| %s | %.0f | %.0f | %.0f | %.2fx | %.0f%% | %s | %.0f%% |\n", name, a.sequencesPerSecond,
-        b.sequencesPerSecond, c.sequencesPerSecond,
+        "| %s | %.0f | %.0f | %.0f | %.2fx | %.0f%% | %s in %.0f exchanges | %.0f%% |\n", name,
+        a.sequencesPerSecond, b.sequencesPerSecond, c.sequencesPerSecond,
         c.sequencesPerSecond > 0 ? b.sequencesPerSecond / c.sequencesPerSecond : 0.0,
         c.sequencesPerSecond > 0 ? 100 * b.sequencesPerSecond / (2 * c.sequencesPerSecond) : 0.0,
-        megabytes(b.bytesPerStep).c_str(), 100 * b.communicationShare);
+        megabytes(b.bytesPerStep).c_str(), b.exchangesPerStep, 100 * b.communicationShare);
     // Projection (weak scaling): each rank keeps the 2-rank run's shard of the batch and its
-    // compute time per step; the all-reduce is a ring over a plain cluster network (10 Gb/s,
-    // 50 us per hop).
+    // compute time per step; the gradients' all-reduce is a ring over a plain cluster network
+    // (10 Gb/s, 50 us per hop), and every other exchange of a step (the batch norms') costs the
+    // ring's hops.
     const double compute = b.stepSeconds * (1 - b.communicationShare);
     const int shard = batch / 2;
+    const double smallExchanges = std::max(0.0, b.exchangesPerStep - 1);
     for (int n : {8, 64}) {
-        const double net = ringSeconds(b.bytesPerStep, n, 1.25e9, 50e-6);
+        const double net =
+            ringSeconds(b.bytesPerStep, n, 1.25e9, 50e-6) + smallExchanges * 2 * (n - 1) * 50e-6;
         const double step = compute + net;
         std::printf(
             "| %s, projected: %d ranks x 1 thread, batch %d | | %.0f | | %.1fx | %.0f%% | "

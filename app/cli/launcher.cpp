@@ -17,10 +17,10 @@ namespace ls::cli {
 
 namespace {
 
-volatile std::sig_atomic_t g_stop = 0;
+volatile std::sig_atomic_t g_stop = 0;  // signals received
 
 void onStop(int) {
-    g_stop = 1;
+    g_stop = g_stop + 1;
 }
 
 std::string describeStatus(int status) {
@@ -154,14 +154,15 @@ int runLocalJob(const LocalJob& job, const char* command) {
 
     using Clock = std::chrono::steady_clock;
     int alive = job.ranks, failed = -1;
-    bool forwarded = false, killed = false;
+    std::sig_atomic_t forwarded = 0;
+    bool killed = false;
     Clock::time_point deadline{};
     while (alive > 0) {
-        if (g_stop && !forwarded) {
+        if (g_stop != forwarded) {  // each Ctrl-C once to every rank
+            forwarded = g_stop;
             for (int r = 0; r < job.ranks; ++r)
                 if (pids[size_t(r)] > 0)
                     kill(pids[size_t(r)], SIGINT);
-            forwarded = true;
         }
         int status = 0;
         const pid_t done = waitpid(-1, &status, WNOHANG);

@@ -11,7 +11,7 @@ namespace ls::cli {
 struct LocalJob {
     int ranks = 2;
     int threadsPerRank = 1;
-    double timeoutSeconds = 60;
+    double timeoutSeconds = 300;
     // The command line to run per rank (arguments after the program name), without the
     // launcher's own options; each rank gets --rank R --world-size N --master 127.0.0.1:PORT
     // --threads T appended.

@@ -23,7 +23,7 @@ struct TrainCliOptions {
     // Data parallelism: local ranks, or this process' place in a job across machines.
     int nproc = 1, rank = -1, worldSize = -1;
     std::string master;
-    double timeout = 60;
+    double timeout = 300;
     std::string stepLog, reportJson;
 };
 
@@ -50,12 +50,14 @@ Json summaryJson(const TrainSummary& s) {
              {{"steps", s.vqStepsRun},
               {"step_seconds", s.vqStepSeconds},
               {"communication_seconds", s.vqCommunicationSeconds},
-              {"bytes_per_step", s.vqBytesPerStep}}},
+              {"bytes_per_step", s.vqBytesPerStep},
+              {"exchanges", s.vqExchanges}}},
             {"predictor",
              {{"steps", s.predictorStepsRun},
               {"step_seconds", s.predictorStepSeconds},
               {"communication_seconds", s.predictorCommunicationSeconds},
-              {"bytes_per_step", s.predictorBytesPerStep}}}};
+              {"bytes_per_step", s.predictorBytesPerStep},
+              {"exchanges", s.predictorExchanges}}}};
 }
 
 // --nproc N: N local ranks of this same command.
@@ -226,7 +228,8 @@ void addTrainCommand(CLI::App& app, int& exitCode) {
                         "HOST:PORT of rank 0's rendezvous, the same on every rank (with --rank)")
             ->group(parallel);
     cmd->add_option("--timeout", o->timeout,
-                    "Seconds to wait for the other ranks to join, and for any one exchange")
+                    "Seconds to wait for the other ranks to join, and for any one exchange (also "
+                    "while rank 0 validates and checkpoints; a rank that dies is noticed at once)")
         ->check(CLI::PositiveNumber)
         ->capture_default_str()
         ->group(parallel);

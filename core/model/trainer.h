@@ -16,7 +16,9 @@ struct WorldOptions {
     int rank = 0, size = 1;
     std::string masterHost = "127.0.0.1";
     int masterPort = 29500;
-    double timeoutSeconds = 60;  // to join, and for any one collective operation
+    // To join, and for any one collective operation, which includes the other ranks' waits
+    // while rank 0 validates and checkpoints (a rank that dies is noticed at once).
+    double timeoutSeconds = 300;
 };
 
 struct TrainOptions {
@@ -64,7 +66,10 @@ struct TrainSummary {
     int vqStepsRun = 0, predictorStepsRun = 0;
     double vqStepSeconds = 0, predictorStepSeconds = 0;
     double vqCommunicationSeconds = 0, predictorCommunicationSeconds = 0;
-    int64_t vqBytesPerStep = 0, predictorBytesPerStep = 0;  // all-reduced by each rank
+    int64_t vqBytesPerStep = 0, predictorBytesPerStep = 0;  // gradients all-reduced per rank
+    // Collective operations in those steps (the gradient buckets, and each batch norm's
+    // exchanges in the forward and backward passes).
+    int64_t vqExchanges = 0, predictorExchanges = 0;
 };
 
 // Two-stage training: stage 1 the VQ-VAE on listener motion, stage 2 the predictor with the

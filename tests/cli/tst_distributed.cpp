@@ -6,6 +6,7 @@
 #include <netinet/in.h>
 #include <sys/socket.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -91,6 +92,17 @@ bool waitForSteps(const std::string& path, size_t lines, double timeoutS) {
     return false;
 }
 
+// Kills a background run when a test returns early (a failed ASSERT), so no rank outlives it.
+struct KillOnExit {
+    const test::CliProcess& process;
+    ~KillOnExit() {
+        if (process.pid > 0 && ::waitpid(process.pid, nullptr, WNOHANG) == 0) {
+            ::kill(process.pid, SIGKILL);
+            ::waitpid(process.pid, nullptr, 0);
+        }
+    }
+};
+
 class Distributed : public ::testing::Test {
 protected:
     static void SetUpTestSuite() {
@@ -158,6 +170,7 @@ TEST_F(Distributed, ARankThatDiesStopsTheOtherWithANamedError) {
                         dir() + "/killed" + std::to_string(r) + ".log");
     };
     const test::CliProcess r0 = rank(0), r1 = rank(1);
+    const KillOnExit guard0{r0}, guard1{r1};
     ASSERT_TRUE(waitForSteps(dir() + "/killed.rank1", 8, 120)) << readFileText(r1.logPath).value();
     ::kill(r1.pid, SIGKILL);
     waitCli(r1, 10);
@@ -178,6 +191,7 @@ TEST_F(Distributed, ATwoRankCheckpointResumesWithOneRank) {
     const test::CliProcess job = startCli({"train", "-d", corpus(), "-c", long_, "-o", out,
                                            "--nproc", "2", "--step-log", dir() + "/first"},
                                           dir() + "/first.log");
+    const KillOnExit guard{job};
     ASSERT_TRUE(waitForSteps(dir() + "/first.rank0", 10, 120)) << readFileText(job.logPath).value();
     ::kill(job.pid, SIGINT);  // Ctrl-C on the launcher
     const CliRun first = waitCli(job, 60);
@@ -187,7 +201,8 @@ TEST_F(Distributed, ATwoRankCheckpointResumesWithOneRank) {
     ASSERT_FALSE(before.empty());
     EXPECT_EQ(before.size(), readStepLog(dir() + "/first.rank1").size());  // stopped together
 
-    const int steps = 30;
+    // Past the interruption (a loaded machine may have run more steps before Ctrl-C).
+    const int steps = std::max(30, before.back().step + 10);
     const CliRun resumed = runCli(
         {"train", "-d", corpus(), "-c", long_, "-o", out, "--resume", out + ".ckpt", "--threads",
          "1", "--max-steps", std::to_string(steps), "--step-log", dir() + "/second"},

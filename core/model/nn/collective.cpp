@@ -1,6 +1,8 @@
 #include "core/model/nn/collective.h"
 
 #include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <net/if.h>
 #include <netdb.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -41,8 +43,31 @@ std::string hostName() {
     return name;
 }
 
-// The address of this machine's interface that reaches host:port (no packet is sent).
-std::string localAddressFor(const std::string& host, int port) {
+bool isLoopback(const std::string& address) {
+    return address.rfind("127.", 0) == 0;
+}
+
+// The first up, non-loopback IPv4 address of this machine ("" if none).
+std::string firstExternalAddress() {
+    ifaddrs* list = nullptr;
+    if (getifaddrs(&list) != 0)
+        return {};
+    std::string found;
+    for (ifaddrs* a = list; a && found.empty(); a = a->ifa_next) {
+        if (!a->ifa_addr || a->ifa_addr->sa_family != AF_INET || !(a->ifa_flags & IFF_UP) ||
+            (a->ifa_flags & IFF_LOOPBACK))
+            continue;
+        char text[INET_ADDRSTRLEN] = {};
+        if (inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(a->ifa_addr)->sin_addr, text,
+                      sizeof(text)))
+            found = text;
+    }
+    freeifaddrs(list);
+    return found;
+}
+
+// The address of the interface this machine would use to reach host:port (no packet is sent).
+std::string routeTo(const std::string& host, int port) {
     addrinfo hints{};
     hints.ai_family = AF_INET;
     hints.ai_socktype = SOCK_DGRAM;
@@ -63,6 +88,19 @@ std::string localAddressFor(const std::string& host, int port) {
         close(fd);
     }
     freeaddrinfo(found);
+    return address;
+}
+
+// The address of this machine's interface that reaches host:port (no packet is sent). A
+// master named by a host name that resolves to a loopback address here (Debian maps its own
+// host name to 127.0.1.1) means the job spans machines: then the first external interface.
+std::string localAddressFor(const std::string& host, int port) {
+    const std::string address = routeTo(host, port);
+    if (isLoopback(address) && host != "localhost" && !isLoopback(host)) {
+        const std::string external = firstExternalAddress();
+        if (!external.empty())
+            return external;
+    }
     return address;
 }
 
@@ -214,6 +252,7 @@ void Collective::allReduceSum(std::vector<torch::Tensor>& tensors, const std::st
             std::vector<at::Tensor> one{t};
             pending.push_back(m_impl->group->allreduce(one));
             m_bytes += int64_t(t.nbytes());
+            ++m_exchanges;
         }
         for (auto& work : pending)
             work->wait();
@@ -233,6 +272,7 @@ void Collective::broadcast(std::vector<torch::Tensor>& tensors, int root,
         for (torch::Tensor& t : tensors) {
             std::vector<at::Tensor> one{t};
             pending.push_back(m_impl->group->broadcast(one, options));
+            ++m_exchanges;
         }
         for (auto& work : pending)
             work->wait();
@@ -249,6 +289,8 @@ torch::Tensor Collective::allGather(const torch::Tensor& local, const std::strin
         outputs[0].push_back(torch::empty_like(local));
     std::vector<at::Tensor> inputs{local.contiguous()};
     try {
+        ++m_exchanges;
+        m_bytes += int64_t(local.nbytes()) * m_size;
         m_impl->group->allgather(outputs, inputs)->wait();
     } catch (const std::exception& e) {
         fail(e, during);

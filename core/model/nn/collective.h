@@ -45,9 +45,10 @@ public:
     // The processes' `local` tensors (same shape on each) concatenated along dim 0 in rank order.
     torch::Tensor allGather(const torch::Tensor& local, const std::string& during);
 
-    // Totals since joining: bytes this process sent into reductions, and seconds spent waiting
-    // in collectives.
+    // Totals since joining: bytes this process put into exchanges, exchanges (each one
+    // collective operation on one tensor), and seconds spent waiting in them.
     int64_t bytesReduced() const { return m_bytes; }
+    int64_t exchanges() const { return m_exchanges; }
     double communicationSeconds() const { return m_seconds; }
 
     void setActivity(std::string activity) { m_activity = std::move(activity); }
@@ -60,7 +61,7 @@ private:
     std::unique_ptr<Impl> m_impl;
     int m_rank = 0, m_size = 1;
     std::vector<std::string> m_hosts;  // "host, pid N" per rank
-    int64_t m_bytes = 0;
+    int64_t m_bytes = 0, m_exchanges = 0;
     double m_seconds = 0;
     std::string m_activity;
 };

@@ -367,7 +367,8 @@ torch::Tensor dropout(const torch::Tensor& x, double p) {
 }
 
 torch::Tensor batchNorm(torch::nn::BatchNorm1d& norm, const torch::Tensor& x) {
-    if (!t_step || !t_step->reducer || !norm->is_training())
+    if (!t_step || !t_step->reducer || !norm->is_training() || !norm->options.affine() ||
+        !norm->options.track_running_stats())
         return norm(x);
     // Sums in double: the variance comes from E[x^2] - E[x]^2 over the global batch.
     const int64_t channels = x.size(1);
@@ -390,11 +391,14 @@ torch::Tensor batchNorm(torch::nn::BatchNorm1d& norm, const torch::Tensor& x) {
     {
         torch::NoGradGuard noGrad;
         const double n = count.item<double>();
-        const double momentum = norm->options.momentum().value_or(0.1);
+        norm->num_batches_tracked.add_(1);
+        // No momentum: a cumulative average, as torch's.
+        const double momentum = norm->options.momentum().has_value()
+                                    ? *norm->options.momentum()
+                                    : 1.0 / double(norm->num_batches_tracked.item<int64_t>());
         norm->running_mean.mul_(1 - momentum).add_(mean.detach().to(torch::kFloat32), momentum);
         norm->running_var.mul_(1 - momentum)
             .add_((var.detach() * (n / std::max(n - 1, 1.0))).to(torch::kFloat32), momentum);
-        norm->num_batches_tracked.add_(1);
     }
     return y.to(x.dtype());
 }

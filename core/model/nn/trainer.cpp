@@ -299,6 +299,7 @@ struct Run {
     double communicationSeconds() const {
         return collective ? collective->communicationSeconds() : 0.0;
     }
+    int64_t exchanges() const { return collective ? collective->exchanges() : 0; }
     void logStep(const char* stage, int step, double loss, torch::nn::Module& module) {
         if (!stepLog)
             return;
@@ -575,6 +576,7 @@ Result<bool> trainVq(Run& run) {
         while (step < run.vqTotal && !stop) {
             const auto stepStart = Clock::now();
             const double communicationBefore = run.communicationSeconds();
+            const int64_t exchangesBefore = run.exchanges();
             Rng rng(mixSeed(config.train.seed, uint64_t(step)));
             const size_t n = static_cast<size_t>(batch);
             std::vector<int64_t> seq(n), start(n);
@@ -636,6 +638,7 @@ Result<bool> trainVq(Run& run) {
             run.summary.vqStepSeconds +=
                 std::chrono::duration<double>(Clock::now() - stepStart).count();
             run.summary.vqCommunicationSeconds += run.communicationSeconds() - communicationBefore;
+            run.summary.vqExchanges += run.exchanges() - exchangesBefore;
             run.logStep("vq", step, lossValue, *state.vq);
             if (run.leader())
                 run.progress.update(step, run.vqTotal + run.predictorTotal, "vq");
@@ -723,6 +726,7 @@ Result<bool> trainPredictor(Run& run) {
         while (step < run.predictorTotal) {
             const auto stepStart = Clock::now();
             const double communicationBefore = run.communicationSeconds();
+            const int64_t exchangesBefore = run.exchanges();
             Rng rng(mixSeed(config.train.seed ^ 0x5eedull, uint64_t(step)));
             const size_t n = static_cast<size_t>(batch);
             std::vector<int64_t> seq(n), k(n);
@@ -773,6 +777,7 @@ Result<bool> trainPredictor(Run& run) {
                 std::chrono::duration<double>(Clock::now() - stepStart).count();
             run.summary.predictorCommunicationSeconds +=
                 run.communicationSeconds() - communicationBefore;
+            run.summary.predictorExchanges += run.exchanges() - exchangesBefore;
             run.logStep("predictor", step, lossValue, *state.predictor);
             if (run.leader())
                 run.progress.update(run.vqTotal + step, run.vqTotal + run.predictorTotal,
