@@ -603,6 +603,9 @@ Result<bool> trainVq(Run& run) {
                 (sync ? loss / double(run.worldSize()) : loss).backward();
             }
             double lossValue = loss.item<double>();
+            // Reported before the stop requests are read (a Progress may cancel on a count).
+            if (run.leader())
+                run.progress.update(step + 1, run.vqTotal + run.predictorTotal, "vq");
             bool cancelled = run.progress.isCancelled();
             bool outOfTime = stageBudget > 0 && reporter.elapsed() > stageBudget;
             torch::Tensor used;  // this step's code counts
@@ -640,8 +643,6 @@ Result<bool> trainVq(Run& run) {
             run.summary.vqCommunicationSeconds += run.communicationSeconds() - communicationBefore;
             run.summary.vqExchanges += run.exchanges() - exchangesBefore;
             run.logStep("vq", step, lossValue, *state.vq);
-            if (run.leader())
-                run.progress.update(step, run.vqTotal + run.predictorTotal, "vq");
             const bool validate = run.leader() && (step % config.train.validateEvery == 0 ||
                                                    step == run.vqTotal || cancelled || outOfTime);
             const bool checkpoint =
@@ -759,6 +760,9 @@ Result<bool> trainPredictor(Run& run) {
                 (sync ? loss / double(run.worldSize()) : loss).backward();
             }
             double lossValue = loss.item<double>();
+            if (run.leader())
+                run.progress.update(run.vqTotal + step + 1, run.vqTotal + run.predictorTotal,
+                                    "predictor");
             bool cancelled = run.progress.isCancelled();
             bool outOfTime = stageBudget > 0 && reporter.elapsed() > stageBudget;
             if (sync) {
@@ -779,9 +783,6 @@ Result<bool> trainPredictor(Run& run) {
                 run.communicationSeconds() - communicationBefore;
             run.summary.predictorExchanges += run.exchanges() - exchangesBefore;
             run.logStep("predictor", step, lossValue, *state.predictor);
-            if (run.leader())
-                run.progress.update(run.vqTotal + step, run.vqTotal + run.predictorTotal,
-                                    "predictor");
             const bool validate =
                 run.leader() && (step % config.train.validateEvery == 0 ||
                                  step == run.predictorTotal || cancelled || outOfTime);
