@@ -1,14 +1,21 @@
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <sstream>
+#include <thread>
 
 #include "app/cli/cliprogress.h"
 #include "app/cli/commands.h"
+#include "app/cli/launcher.h"
 #include "core/audio/melspectrogram.h"
+#include "core/base/fileio.h"
 #include "core/base/rng.h"
 #include "core/media/audiodecoder.h"
 #include "core/model/codebook.h"
 #include "core/model/generator.h"
+#include "core/model/job.h"
 #include "core/motion/flamejson.h"
 
 namespace fs = std::filesystem;
@@ -18,11 +25,96 @@ namespace ls::cli {
 namespace {
 
 struct GenerateOptions {
-    std::string model, audio, speakerMotion, out, reencode;
+    std::string model, audio, speakerMotion, out, reencode, clips;
     int samples = 1;
     uint64_t seed = 1;
     double temperature = -1, topP = -1, guidance = -1;
+    ParallelOptions parallel;
 };
+
+// One speaker clip of a batch: its audio and, where there is one, its motion.
+struct Clip {
+    std::string name, audio, motion;
+};
+
+bool isMedia(const fs::path& p) {
+    static const std::vector<std::string> kinds = {".wav", ".mp3", ".flac", ".ogg", ".m4a",
+                                                   ".mp4", ".mkv", ".webm", ".mov", ".opus"};
+    std::string ext = p.extension().string();
+    for (char& c : ext)
+        c = char(std::tolower(static_cast<unsigned char>(c)));
+    return std::find(kinds.begin(), kinds.end(), ext) != kinds.end();
+}
+
+// The speaker motion beside an audio file or in a clip folder ("" when there is none).
+std::string motionBeside(const fs::path& folder, const std::string& stem) {
+    for (const std::string& name : {stem + ".json", stem + ".npy", stem + "_motion.npy"})
+        if (fs::is_regular_file(folder / name))
+            return (folder / name).string();
+    return {};
+}
+
+// --clips: a folder (subfolders with speaker.wav, as synth's conversations, and media files with
+// an optional <stem>.json / <stem>.npy speaker motion beside them) or a text file with one
+// "audio [speaker-motion]" per line. Sorted by name, so every rank sees the same list.
+Result<std::vector<Clip>> listClips(const std::string& path) {
+    std::vector<Clip> clips;
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) {
+        std::vector<fs::path> entries;
+        for (const auto& e : fs::directory_iterator(path, ec))
+            entries.push_back(e.path());
+        std::sort(entries.begin(), entries.end());
+        for (const fs::path& e : entries) {
+            if (fs::is_directory(e) && fs::is_regular_file(e / "speaker.wav"))
+                clips.push_back({e.filename().string(), (e / "speaker.wav").string(),
+                                 motionBeside(e, "speaker")});
+            else if (fs::is_regular_file(e) && isMedia(e))
+                clips.push_back({e.stem().string(), e.string(),
+                                 motionBeside(e.parent_path(), e.stem().string())});
+        }
+    } else {
+        auto text = readFileText(path);
+        if (!text.ok())
+            return text.error();
+        std::istringstream lines(*text);
+        std::string line;
+        const fs::path base = fs::path(path).parent_path();
+        for (int n = 1; std::getline(lines, line); ++n) {
+            std::istringstream words(line);
+            std::string audio, motion;
+            if (!(words >> audio) || audio[0] == '#')
+                continue;
+            words >> motion;
+            auto resolve = [&](const std::string& p) {
+                return p.empty() || fs::path(p).is_absolute() ? p : (base / p).string();
+            };
+            // Named by the audio's stem; synth's speaker.wav by its conversation folder.
+            const fs::path a(resolve(audio));
+            const std::string name = a.stem() == "speaker" && a.has_parent_path()
+                                         ? a.parent_path().filename().string()
+                                         : a.stem().string();
+            Clip c{name, a.string(), resolve(motion)};
+            if (!fs::is_regular_file(c.audio))
+                return makeError(ErrorCode::NotFound, path + ":" + std::to_string(n) + ": " +
+                                                          c.audio + ": no such file");
+            clips.push_back(c);
+        }
+    }
+    if (clips.empty())
+        return makeError(ErrorCode::NotFound,
+                         path +
+                             ": no clips (folders with speaker.wav, media files, or a list "
+                             "of \"audio [speaker-motion]\" lines)");
+    for (size_t i = 1; i < clips.size(); ++i)
+        for (size_t j = 0; j < i; ++j)
+            if (clips[i].name == clips[j].name)
+                return makeError(ErrorCode::InvalidArgument,
+                                 path + ": two clips are named '" + clips[i].name + "' (" +
+                                     clips[j].audio + ", " + clips[i].audio +
+                                     "); their outputs would overwrite each other");
+    return clips;
+}
 
 std::string takePath(const std::string& out, int take, int samples) {
     if (samples == 1)
@@ -66,18 +158,10 @@ int runReencode(const GenerateOptions& o, const std::shared_ptr<const ModelBundl
     return 0;
 }
 
-int runGenerate(const GenerateOptions& o) {
-    auto bundle = ModelBundle::load(o.model);
-    if (!bundle.ok())
-        return fail(bundle.error().message);
-    if (!o.reencode.empty())
-        return runReencode(o, *bundle);
-    if (o.audio.empty())
-        return fail("--audio is required (speaker audio to listen to)");
-    if (o.guidance >= 0)
-        if (auto s = (*bundle)->config().checkGuidance(o.guidance, o.model); !s.ok())
-            return fail(s.error().message);
-    CliProgress progress;
+// The takes of one clip: o.audio (+ o.speakerMotion) to FLAME JSON at o.out (or its _take<i>).
+int generateTakes(const GenerateOptions& o, const std::shared_ptr<const ModelBundle>& loaded,
+                  CliProgress& progress) {
+    const std::shared_ptr<const ModelBundle>* bundle = &loaded;
     auto audio =
         decodeAudio(o.audio, (*bundle)->config().audio.sampleRate, progress, kMaxClipSeconds);
     if (!audio.ok())
@@ -156,6 +240,109 @@ int runGenerate(const GenerateOptions& o) {
     return 0;
 }
 
+// --clips: every clip to <out>/<name>.json (or <name>_take<i>.json); with ranks, clip i goes to
+// rank i mod N, each clip with the same seed as alone, so the files do not depend on the split.
+// Rank 0 writes <out>/index.json once every rank has finished.
+int runBatch(const GenerateOptions& o, const std::shared_ptr<const ModelBundle>& bundle,
+             CliProgress& progress) {
+    auto clips = listClips(o.clips);
+    if (!clips.ok())
+        return fail(clips.error().message);
+    WorldOptions world;
+    if (std::string error; !worldFromOptions(o.parallel, world, error))
+        return fail(error);
+    auto job = Job::join(world);
+    if (!job.ok())
+        return fail(job.error().message);
+    std::error_code ec;
+    fs::create_directories(o.out, ec);
+    if (ec)
+        return fail(o.out + ": cannot create folder (" + ec.message() + ")");
+    std::string failure;
+    int done = 0;
+    for (size_t i = 0; i < clips->size() && failure.empty(); ++i) {
+        if (!(*job)->owns(i))
+            continue;
+        const Clip& c = (*clips)[i];
+        GenerateOptions one = o;
+        one.audio = c.audio;
+        one.speakerMotion = c.motion.empty() ? o.speakerMotion : c.motion;
+        one.out = (fs::path(o.out) / (c.name + ".json")).string();
+        if (generateTakes(one, bundle, progress) != 0)
+            failure = "clip " + c.name + " (" + c.audio + ") failed";
+        else
+            ++done;
+        if (progress.isCancelled())
+            failure = "cancelled";
+    }
+    const std::string me = failure.empty() ? "ok" : failure;
+    auto reports = (*job)->allGather(me, "gathering the ranks' results");
+    if (!reports.ok())
+        return fail(reports.error().message);
+    int failed = 0;
+    for (size_t r = 0; r < reports->size(); ++r)
+        if ((*reports)[r] != "ok") {
+            ++failed;
+            if ((*job)->rank() == 0)
+                std::fprintf(stderr, "listener-cli generate: rank %zu: %s\n", r,
+                             (*reports)[r].c_str());
+        }
+    if (failed > 0)
+        return 1;
+    if ((*job)->rank() != 0)
+        return 0;
+    Json index = Json::array();
+    for (const Clip& c : *clips) {
+        Json files = Json::array();
+        const std::string out = (fs::path(o.out) / (c.name + ".json")).string();
+        for (int take = 1; take <= o.samples; ++take)
+            files.push_back(fs::path(takePath(out, take, o.samples)).filename().string());
+        index.push_back({{"clip", c.name},
+                         {"audio", fs::path(c.audio).filename().string()},
+                         {"speaker_motion", fs::path(c.motion).filename().string()},
+                         {"takes", files}});
+    }
+    const Json document = {{"format", "ls-generate-batch"},
+                           {"model", bundle->id()},
+                           {"seed", o.seed},
+                           {"samples", o.samples},
+                           {"clips", index}};
+    const std::string indexPath = (fs::path(o.out) / "index.json").string();
+    if (auto s = writeFileAtomic(indexPath, document.dump(2) + "\n"); !s.ok())
+        return fail(s.error().message);
+    std::printf("wrote %zu clips to %s (index.json lists them)\n", clips->size(), o.out.c_str());
+    return 0;
+}
+
+int runGenerate(const GenerateOptions& o) {
+    if (o.parallel.nproc > 1) {
+        if (o.clips.empty())
+            return fail("--nproc needs --clips (a folder or list of clips to share out)");
+        LocalJob job;
+        job.ranks = o.parallel.nproc;
+        job.threadsPerRank =
+            std::max(1, int(std::thread::hardware_concurrency()) / o.parallel.nproc);
+        job.threadsOption = false;
+        job.timeoutSeconds = o.parallel.timeout;
+        job.arguments = withoutOptions(arguments(), {"--nproc", "--timeout"});
+        return runLocalJob(job, "generate");
+    }
+    auto bundle = ModelBundle::load(o.model);
+    if (!bundle.ok())
+        return fail(bundle.error().message);
+    if (!o.reencode.empty())
+        return runReencode(o, *bundle);
+    if (o.audio.empty() && o.clips.empty())
+        return fail("--audio is required (speaker audio to listen to), or --clips");
+    if (o.guidance >= 0)
+        if (auto s = (*bundle)->config().checkGuidance(o.guidance, o.model); !s.ok())
+            return fail(s.error().message);
+    CliProgress progress;
+    if (!o.clips.empty())
+        return runBatch(o, *bundle, progress);
+    return generateTakes(o, *bundle, progress);
+}
+
 }  // namespace
 
 void addGenerateCommand(CLI::App& app, int& exitCode) {
@@ -171,7 +358,9 @@ void addGenerateCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--speaker-motion", o->speakerMotion,
                     "Speaker motion (.npy frames x 56 or FLAME .json)")
         ->check(CLI::ExistingFile);
-    cmd->add_option("-o,--out", o->out, "Output FLAME JSON; with --samples N, <stem>_take<i>.json")
+    cmd->add_option("-o,--out", o->out,
+                    "Output FLAME JSON; with --samples N, <stem>_take<i>.json; with --clips, a "
+                    "folder")
         ->required();
     cmd->add_option("-n,--samples", o->samples, "Number of takes")
         ->check(CLI::Range(1, 100))
@@ -190,6 +379,15 @@ void addGenerateCommand(CLI::App& app, int& exitCode) {
                     "Instead of generating: encode this listener motion (.npy or FLAME .json) to "
                     "the model's tokens and decode them (the VQ round trip)")
         ->check(CLI::ExistingFile);
+    cmd->add_option("--clips", o->clips,
+                    "Generate for many clips: a folder (subfolders with speaker.wav, as synth's "
+                    "conversations, or media files with <stem>.json/.npy speaker motion beside "
+                    "them) or a list file of \"audio [speaker-motion]\" lines; --out is then a "
+                    "folder")
+        ->check(CLI::ExistingPath)
+        ->excludes("--audio")
+        ->excludes("--reencode");
+    addParallelOptions(cmd, o->parallel, "the clips (with --clips)");
     cmd->callback([o, &exitCode]() { exitCode = runGenerate(*o); });
 }
 

@@ -83,6 +83,69 @@ int freeLoopbackPort() {
     return port;
 }
 
+void addParallelOptions(CLI::App* cmd, ParallelOptions& o, const std::string& what) {
+    const char* group = "Parallel work (docs/model.md, \"Distributed training\")";
+    CLI::Option* nproc = cmd->add_option("--nproc", o.nproc,
+                                         "Run N local processes (ranks) that share " + what +
+                                             ", over the loopback interface")
+                             ->check(CLI::Range(1, 256))
+                             ->group(group);
+    CLI::Option* rank = cmd->add_option("--rank", o.rank,
+                                        "This process' rank in a job across machines (0 hosts "
+                                        "the rendezvous at --master and writes the results)")
+                            ->check(CLI::NonNegativeNumber)
+                            ->group(group);
+    CLI::Option* world =
+        cmd->add_option("--world-size", o.worldSize, "The job's number of ranks (with --rank)")
+            ->check(CLI::Range(1, 4096))
+            ->group(group);
+    CLI::Option* master =
+        cmd->add_option("--master", o.master,
+                        "HOST:PORT of rank 0's rendezvous, the same on every rank (with --rank)")
+            ->group(group);
+    cmd->add_option("--timeout", o.timeout,
+                    "Seconds to wait for the other ranks to join, and for any one exchange (also "
+                    "while rank 0 works alone; a rank that dies is noticed at once)")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str()
+        ->group(group);
+    rank->needs(world)->needs(master)->excludes(nproc);
+    world->needs(rank);
+    master->needs(rank);
+}
+
+bool worldFromOptions(const ParallelOptions& o, WorldOptions& world, std::string& error) {
+    world = WorldOptions{};
+    if (o.rank < 0)
+        return true;
+    world.rank = o.rank;
+    world.size = o.worldSize;
+    world.timeoutSeconds = o.timeout;
+    const size_t colon = o.master.rfind(':');
+    bool valid = colon != std::string::npos && colon > 0 && colon + 1 < o.master.size();
+    if (valid) {
+        world.masterHost = o.master.substr(0, colon);
+        try {
+            size_t used = 0;
+            world.masterPort = std::stoi(o.master.substr(colon + 1), &used);
+            valid = used == o.master.size() - colon - 1 && world.masterPort > 0 &&
+                    world.masterPort < 65536;
+        } catch (const std::exception&) {
+            valid = false;
+        }
+    }
+    if (!valid) {
+        error = "--master " + o.master + ": expected HOST:PORT";
+        return false;
+    }
+    if (o.rank >= o.worldSize) {
+        error = "--rank " + std::to_string(o.rank) + " is outside --world-size " +
+                std::to_string(o.worldSize);
+        return false;
+    }
+    return true;
+}
+
 int runLocalJob(const LocalJob& job, const char* command) {
     const int port = freeLoopbackPort();
     if (port == 0) {
@@ -106,9 +169,12 @@ int runLocalJob(const LocalJob& job, const char* command) {
         for (const std::string& a : {std::string("--rank"), std::to_string(r),
                                      std::string("--world-size"), std::to_string(job.ranks),
                                      std::string("--master"), "127.0.0.1:" + std::to_string(port),
-                                     std::string("--threads"), std::to_string(job.threadsPerRank),
                                      std::string("--timeout"), seconds(job.timeoutSeconds)})
             args.push_back(a);
+        if (job.threadsOption) {
+            args.push_back("--threads");
+            args.push_back(std::to_string(job.threadsPerRank));
+        }
         std::vector<char*> argv;
         for (std::string& a : args)
             argv.push_back(a.data());
@@ -123,6 +189,8 @@ int runLocalJob(const LocalJob& job, const char* command) {
                 _exit(1);
             signal(SIGINT, SIG_DFL);
             signal(SIGTERM, SIG_DFL);
+            if (!job.threadsOption)
+                setenv("OMP_NUM_THREADS", std::to_string(job.threadsPerRank).c_str(), 1);
             if (!job.logPath.empty()) {
                 const int log = open(job.logPath.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
                 if (log >= 0) {

@@ -3,6 +3,10 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
+#include "core/model/trainer.h"
+
 namespace ls::cli {
 
 // Local data-parallel jobs: `listener-cli <command> --nproc N` runs N copies of itself on this
@@ -18,6 +22,9 @@ struct LocalJob {
     std::vector<std::string> arguments;
     // Where the ranks' stdout and stderr go (empty: the launcher's own).
     std::string logPath;
+    // The threads go as --threads T (training); false: as OMP_NUM_THREADS (libtorch's default
+    // thread count, for commands without the option).
+    bool threadsOption = true;
 };
 
 // Runs the job and waits for it. Ctrl-C (SIGINT or SIGTERM to the launcher) is passed to every
@@ -34,5 +41,20 @@ std::vector<std::string> withoutOptions(const std::vector<std::string>& argument
 
 // A TCP port on 127.0.0.1 that was free a moment ago; 0 if none could be found.
 int freeLoopbackPort();
+
+// The options every command that splits its work across ranks takes (train, generate).
+struct ParallelOptions {
+    int nproc = 1, rank = -1, worldSize = -1;
+    std::string master;
+    double timeout = 300;
+};
+
+// Adds --nproc, --rank, --world-size, --master and --timeout to `cmd`; `what` says what the
+// ranks share ("the batch", "the clips").
+void addParallelOptions(CLI::App* cmd, ParallelOptions& o, const std::string& what);
+
+// This process' place from --rank/--world-size/--master (size 1 without --rank); false with a
+// message in `error` when they are not valid.
+bool worldFromOptions(const ParallelOptions& o, WorldOptions& world, std::string& error);
 
 }  // namespace ls::cli

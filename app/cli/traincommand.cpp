@@ -20,27 +20,9 @@ struct TrainCliOptions {
     uint64_t seed = 0;
     bool seedGiven = false;
     std::string command;
-    // Data parallelism: local ranks, or this process' place in a job across machines.
-    int nproc = 1, rank = -1, worldSize = -1;
-    std::string master;
-    double timeout = 300;
+    ParallelOptions parallel;  // local ranks, or this process' place in a job across machines
     std::string stepLog, reportJson;
 };
-
-// "host:port" into its parts; false when it is not that.
-bool parseMaster(const std::string& text, std::string& host, int& port) {
-    const size_t colon = text.rfind(':');
-    if (colon == std::string::npos || colon == 0 || colon + 1 >= text.size())
-        return false;
-    host = text.substr(0, colon);
-    try {
-        size_t used = 0;
-        port = std::stoi(text.substr(colon + 1), &used);
-        return used == text.size() - colon - 1 && port > 0 && port < 65536;
-    } catch (const std::exception&) {
-        return false;
-    }
-}
 
 Json summaryJson(const TrainSummary& s) {
     return {{"world_size", s.worldSize},
@@ -62,20 +44,21 @@ Json summaryJson(const TrainSummary& s) {
 
 // --nproc N: N local ranks of this same command.
 int runLocalTrain(const TrainCliOptions& o, const ModelConfig& config) {
-    if (config.train.batchSize % o.nproc != 0) {
+    const int nproc = o.parallel.nproc;
+    if (config.train.batchSize % nproc != 0) {
         std::fprintf(stderr,
                      "listener-cli train: the batch of %d sequences does not divide among %d "
                      "ranks; choose a --nproc that divides it\n",
-                     config.train.batchSize, o.nproc);
+                     config.train.batchSize, nproc);
         return 2;
     }
     LocalJob job;
-    job.ranks = o.nproc;
-    job.threadsPerRank = o.threads > 0 ? o.threads : std::max(1, config.train.threads / o.nproc);
-    job.timeoutSeconds = o.timeout;
+    job.ranks = nproc;
+    job.threadsPerRank = o.threads > 0 ? o.threads : std::max(1, config.train.threads / nproc);
+    job.timeoutSeconds = o.parallel.timeout;
     job.arguments = withoutOptions(arguments(), {"--nproc", "--threads", "--timeout"});
     std::fprintf(stderr, "training config '%s' on %s with %d local ranks x %d threads -> %s\n",
-                 config.name.c_str(), o.data.c_str(), o.nproc, job.threadsPerRank, o.out.c_str());
+                 config.name.c_str(), o.data.c_str(), nproc, job.threadsPerRank, o.out.c_str());
     return runLocalJob(job, "train");
 }
 
@@ -85,23 +68,12 @@ int runTrain(const TrainCliOptions& o) {
         std::fprintf(stderr, "listener-cli train: %s\n", config.error().message.c_str());
         return 2;
     }
-    if (o.nproc > 1)
+    if (o.parallel.nproc > 1)
         return runLocalTrain(o, *config);
     TrainOptions options;
-    if (o.rank >= 0) {
-        options.world.rank = o.rank;
-        options.world.size = o.worldSize;
-        options.world.timeoutSeconds = o.timeout;
-        if (!parseMaster(o.master, options.world.masterHost, options.world.masterPort)) {
-            std::fprintf(stderr, "listener-cli train: --master %s: expected HOST:PORT\n",
-                         o.master.c_str());
-            return 2;
-        }
-        if (o.rank >= o.worldSize) {
-            std::fprintf(stderr, "listener-cli train: --rank %d is outside --world-size %d\n",
-                         o.rank, o.worldSize);
-            return 2;
-        }
+    if (std::string error; !worldFromOptions(o.parallel, options.world, error)) {
+        std::fprintf(stderr, "listener-cli train: %s\n", error.c_str());
+        return 2;
     }
     const int rank = options.world.rank;
     const std::string who =
@@ -207,41 +179,15 @@ void addTrainCommand(CLI::App& app, int& exitCode) {
         ->check(CLI::PositiveNumber);
     CLI::Option* seed =
         cmd->add_option("--seed", o->seed, "Seed for initialisation, split and batches");
-    const char* parallel = "Data parallelism (docs/model.md, \"Distributed training\")";
-    CLI::Option* nproc =
-        cmd->add_option("--nproc", o->nproc,
-                        "Train with N local processes (ranks) over the loopback interface, each "
-                        "with --threads threads (default: the config's threads / N)")
-            ->check(CLI::Range(1, 256))
-            ->group(parallel);
-    CLI::Option* rank = cmd->add_option("--rank", o->rank,
-                                        "This process' rank in a job across machines (0 hosts "
-                                        "the rendezvous at --master and writes the bundle)")
-                            ->check(CLI::NonNegativeNumber)
-                            ->group(parallel);
-    CLI::Option* world =
-        cmd->add_option("--world-size", o->worldSize, "The job's number of ranks (with --rank)")
-            ->check(CLI::Range(1, 4096))
-            ->group(parallel);
-    CLI::Option* master =
-        cmd->add_option("--master", o->master,
-                        "HOST:PORT of rank 0's rendezvous, the same on every rank (with --rank)")
-            ->group(parallel);
-    cmd->add_option("--timeout", o->timeout,
-                    "Seconds to wait for the other ranks to join, and for any one exchange (also "
-                    "while rank 0 validates and checkpoints; a rank that dies is noticed at once)")
-        ->check(CLI::PositiveNumber)
-        ->capture_default_str()
-        ->group(parallel);
+    addParallelOptions(cmd, o->parallel,
+                       "the batch (each with --threads threads; default: the "
+                       "config's threads / N)");
     cmd->add_option("--step-log", o->stepLog,
                     "Diagnostics: append each step's loss and parameter hash to <path>.rank<R>")
-        ->group(parallel);
+        ->group("Diagnostics");
     cmd->add_option("--report-json", o->reportJson,
                     "Write the run's step throughput and communication figures as JSON")
-        ->group(parallel);
-    rank->needs(world)->needs(master)->excludes(nproc);
-    world->needs(rank);
-    master->needs(rank);
+        ->group("Diagnostics");
     cmd->callback([o, seed, &exitCode]() {
         o->seedGiven = seed->count() > 0;
         o->command = invocation();

@@ -1,6 +1,7 @@
 // Data-parallel training over c10d/Gloo (issue 19), as a user meets it: listener-cli train with
 // --nproc, or one process per rank with --rank/--world-size/--master, on the loopback interface.
-// Each run writes a step log (--step-log: loss and parameter hash per step and rank).
+// Each run writes a step log (--step-log: loss and parameter hash per step and rank). And batch
+// generation split by clip across ranks.
 #include <gtest/gtest.h>
 
 #include <netinet/in.h>
@@ -283,6 +284,58 @@ TEST_F(Distributed, AMissingRankOrMasterIsNamedWithinTheTimeout) {
                dir() + "/odd.log", 30);
     EXPECT_NE(odd.code, 0);
     EXPECT_NE(odd.output.find("does not divide among 3 ranks"), std::string::npos) << odd.output;
+}
+
+// Batch generation split by clip: the same files as one process, index included.
+TEST_F(Distributed, GenerateOverClipsWritesTheSameFilesWithTwoRanks) {
+    const std::string clips = corpus() + "/conversations/train";
+    const std::string model = LS_SOURCE_DIR "/models/studio.lsm";
+    const CliRun one = runCli({"generate", "--model", model, "--clips", clips, "-n", "2", "--seed",
+                               "5", "-o", dir() + "/gen1"},
+                              dir() + "/gen1.log");
+    ASSERT_EQ(one.code, 0) << one.output;
+    const CliRun two = runCli({"generate", "--model", model, "--clips", clips, "-n", "2", "--seed",
+                               "5", "-o", dir() + "/gen2", "--nproc", "2"},
+                              dir() + "/gen2.log");
+    ASSERT_EQ(two.code, 0) << two.output;
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir() + "/gen1"))
+        names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    ASSERT_EQ(names.size(), 6u * 2 + 1) << "6 clips x 2 takes + index.json";
+    size_t others = 0;
+    for (const auto& e : fs::directory_iterator(dir() + "/gen2"))
+        others += e.is_regular_file() ? 1 : 0;
+    EXPECT_EQ(others, names.size());
+    for (const std::string& name : names) {
+        SCOPED_TRACE(name);
+        auto a = readFileText(dir() + "/gen1/" + name), b = readFileText(dir() + "/gen2/" + name);
+        ASSERT_TRUE(a.ok() && b.ok());
+        EXPECT_TRUE(*a == *b);
+    }
+    // A list file works as the folder does (a clip's file does not depend on the others).
+    {
+        std::ofstream list(dir() + "/list.txt");
+        for (const char* c : {"conv_001", "conv_004"})
+            list << clips << "/" << c << "/speaker.wav " << clips << "/" << c << "/speaker.json\n";
+    }
+    const CliRun listed = runCli({"generate", "--model", model, "--clips", dir() + "/list.txt",
+                                  "-n", "2", "--seed", "5", "-o", dir() + "/gen4"},
+                                 dir() + "/gen4.log");
+    ASSERT_EQ(listed.code, 0) << listed.output;
+    for (const char* name : {"conv_001_take1.json", "conv_004_take2.json"}) {
+        SCOPED_TRACE(name);
+        auto a = readFileText(dir() + "/gen1/" + name), b = readFileText(dir() + "/gen4/" + name);
+        ASSERT_TRUE(a.ok() && b.ok());
+        EXPECT_TRUE(*a == *b);
+    }
+    // A clip list with no clips is a named error.
+    std::ofstream(dir() + "/empty.txt") << "# nothing\n";
+    const CliRun empty = runCli(
+        {"generate", "--model", model, "--clips", dir() + "/empty.txt", "-o", dir() + "/gen3"},
+        dir() + "/gen3.log");
+    EXPECT_EQ(empty.code, 1);
+    EXPECT_NE(empty.output.find("empty.txt: no clips"), std::string::npos) << empty.output;
 }
 
 }  // namespace

@@ -9,9 +9,12 @@
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
 
+#include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <thread>
 
+#include "core/model/job.h"
 #include "core/model/nn/modelstate.h"
 
 namespace ls::nn {
@@ -395,3 +398,48 @@ void broadcastModule(Collective& collective, torch::nn::Module& module, int root
 }
 
 }  // namespace ls::nn
+
+namespace ls {
+
+struct Job::Impl {
+    std::unique_ptr<nn::Collective> collective;
+};
+
+Result<std::unique_ptr<Job>> Job::join(const WorldOptions& world) {
+    std::unique_ptr<Job> job(new Job());
+    job->m_impl = std::make_unique<Impl>();
+    job->m_rank = world.rank;
+    job->m_size = std::max(world.size, 1);
+    if (world.size > 1) {
+        LS_ASSIGN_OR_RETURN(job->m_impl->collective, nn::Collective::join(world));
+    }
+    return job;
+}
+
+Job::~Job() = default;
+
+Result<std::vector<std::string>> Job::allGather(const std::string& text,
+                                                const std::string& during) {
+    if (!m_impl->collective)
+        return std::vector<std::string>{text};
+    nn::Collective& c = *m_impl->collective;
+    try {
+        // Lengths first, then the texts padded to the longest.
+        torch::Tensor length = torch::full({1}, int64_t(text.size()), torch::kLong);
+        const torch::Tensor lengths = c.allGather(length, during);
+        const int64_t longest = std::max<int64_t>(1, lengths.max().item<int64_t>());
+        torch::Tensor bytes = torch::zeros({longest}, torch::kUInt8);
+        std::memcpy(bytes.data_ptr<uint8_t>(), text.data(), text.size());
+        const torch::Tensor all = c.allGather(bytes, during).view({c.size(), longest});
+        std::vector<std::string> out;
+        for (int r = 0; r < c.size(); ++r) {
+            const auto* p = all[r].data_ptr<uint8_t>();
+            out.emplace_back(reinterpret_cast<const char*>(p), size_t(lengths[r].item<int64_t>()));
+        }
+        return out;
+    } catch (const nn::CollectiveFailure& failure) {
+        return makeError(ErrorCode::Io, failure.what());
+    }
+}
+
+}  // namespace ls
