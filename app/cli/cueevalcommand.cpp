@@ -1,9 +1,12 @@
 // listener-cli eval --conversations: the event-locked (per cue) evaluation over whole
 // conversations with planted event logs.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <map>
 #include <memory>
 
 #include "app/cli/cliprogress.h"
@@ -17,6 +20,7 @@
 #include "core/face/proxyhead.h"
 #include "core/media/audiodecoder.h"
 #include "core/metrics/synchrony.h"
+#include "core/model/job.h"
 #include "core/model/modelbundle.h"
 
 namespace fs = std::filesystem;
@@ -68,6 +72,93 @@ std::string corpusBeside(const std::string& path) {
             return "";
         }
     return "";
+}
+
+// One method's motion for one conversation and sample, as the ranks exchange it.
+struct SharedMotion {
+    int32_t method = 0, conversation = 0, sample = 0;
+    MotionSequence motion;
+};
+
+void appendMotion(std::string& blob, const SharedMotion& m) {
+    const int32_t head[4] = {m.method, m.conversation, m.sample, int32_t(m.motion.frames())};
+    blob.append(reinterpret_cast<const char*>(head), sizeof(head));
+    const double fps = m.motion.fps();
+    blob.append(reinterpret_cast<const char*>(&fps), sizeof(fps));
+    blob.append(reinterpret_cast<const char*>(m.motion.data().data()),
+                size_t(m.motion.data().size()) * sizeof(float));
+}
+
+std::vector<SharedMotion> parseMotions(const std::string& blob) {
+    std::vector<SharedMotion> out;
+    size_t at = 0;
+    while (at + 4 * sizeof(int32_t) + sizeof(double) <= blob.size()) {
+        int32_t head[4];
+        double fps = 0;
+        std::memcpy(head, blob.data() + at, sizeof(head));
+        std::memcpy(&fps, blob.data() + at + sizeof(head), sizeof(fps));
+        at += sizeof(head) + sizeof(fps);
+        const size_t bytes = size_t(head[3]) * kMotionDims * sizeof(float);
+        if (head[3] < 0 || at + bytes > blob.size())
+            break;
+        MotionMatrix data(head[3], kMotionDims);
+        std::memcpy(data.data(), blob.data() + at, bytes);
+        at += bytes;
+        out.push_back({head[0], head[1], head[2], MotionSequence(std::move(data), fps)});
+    }
+    return out;
+}
+
+// With several ranks: each computes every method's motion for its own conversations (i mod N);
+// rank 0 gets them all and the methods read them from there, so its report is the one process
+// would write. Returns false on the other ranks (nothing more to do) or on a failure (`code`).
+bool shareOutConversations(Job& job, std::vector<CueMethod>& methods, size_t conversations,
+                           int& code) {
+    std::string blob, failure;
+    for (size_t m = 0; m < methods.size() && failure.empty(); ++m)
+        for (size_t c = 0; c < conversations && failure.empty(); ++c) {
+            if (!job.owns(c))
+                continue;
+            for (int s = 0; s < methods[m].samples; ++s) {
+                auto motion = methods[m].listener(int(c), s);
+                if (!motion.ok()) {
+                    failure = methods[m].name + ": " + motion.error().message;
+                    break;
+                }
+                appendMotion(blob, {int32_t(m), int32_t(c), int32_t(s), std::move(*motion)});
+            }
+        }
+    auto gathered = job.allGather(failure.empty() ? "M" + blob : "E" + failure,
+                                  "gathering the ranks' listener motion");
+    if (!gathered.ok()) {
+        code = fail(gathered.error().message);
+        return false;
+    }
+    int failed = 0;
+    for (size_t r = 0; r < gathered->size(); ++r)
+        if ((*gathered)[r].empty() || (*gathered)[r][0] != 'M') {
+            ++failed;
+            if (job.rank() == 0)
+                std::fprintf(stderr, "listener-cli eval: rank %zu: %s\n", r,
+                             (*gathered)[r].c_str() + 1);
+        }
+    code = failed > 0 ? 1 : 0;
+    if (failed > 0 || job.rank() != 0)
+        return false;
+    auto cache = std::make_shared<std::map<std::array<int32_t, 3>, MotionSequence>>();
+    for (const std::string& part : *gathered)
+        for (SharedMotion& m : parseMotions(part.substr(1)))
+            (*cache)[{m.method, m.conversation, m.sample}] = std::move(m.motion);
+    for (size_t m = 0; m < methods.size(); ++m)
+        methods[m].listener = [cache, m, name = methods[m].name](int c,
+                                                                 int s) -> Result<MotionSequence> {
+            auto it = cache->find({int32_t(m), int32_t(c), int32_t(s)});
+            if (it == cache->end())
+                return makeError(ErrorCode::Internal, name + ": no motion for conversation " +
+                                                          std::to_string(c) + " from its rank");
+            return it->second;
+        };
+    return true;
 }
 
 }  // namespace
@@ -259,6 +350,18 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
                 "VQ round trip: the GT listener through the model's codebook and "
                 "decoder (the ceiling of Ours)");
         }
+    }
+
+    WorldOptions world;
+    if (std::string error; !worldFromOptions(cue.parallel, world, error))
+        return fail(error);
+    if (world.size > 1) {
+        auto job = Job::join(world);
+        if (!job.ok())
+            return fail(job.error().message);
+        int code = 0;
+        if (!shareOutConversations(**job, methods, convs->size(), code))
+            return code;
     }
 
     CueResponseOptions options;

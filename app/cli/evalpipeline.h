@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "app/cli/launcher.h"
+
 namespace ls::cli {
 
 // What `listener-cli eval` runs; shared with `listener-cli bench-eval --table`.
@@ -33,6 +35,9 @@ struct CueEvalCliOptions {
     int windowFrames = 60;                   // response window (and random-moment separation)
     double temperature = -1, topP = -1;      // the model's sampling; <= 0: the bundle's
     double guidance = -1;                    // < 0: the bundle's
+    // Ranks that share the conversations: each computes every method's motion for its own,
+    // rank 0 gathers them and scores the whole set (the same report as one process).
+    ParallelOptions parallel;
 };
 
 // Runs the per-cue evaluation, prints its tables, writes cues.json / cues.md. Exit code 0 / 1.

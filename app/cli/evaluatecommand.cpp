@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <memory>
 #include <sstream>
+#include <thread>
 
 #include "app/cli/cliprogress.h"
 #include "app/cli/commands.h"
@@ -314,7 +315,29 @@ void addEvaluateCommand(CLI::App& app, int& exitCode) {
         ->capture_default_str();
     cmd->add_option("-o,--out", o->out, "Report folder (created)")->required();
     cmd->add_flag("-q,--quiet", o->quiet, "Do not print the tables");
+    addParallelOptions(cmd, cue->parallel, "the conversations (with --conversations)");
     cmd->callback([o, cue, &exitCode]() {
+        if (cue->parallel.nproc > 1 || cue->parallel.rank >= 0) {
+            if (cue->conversations.empty()) {
+                std::fprintf(stderr,
+                             "listener-cli eval: --nproc and --rank share the "
+                             "conversations of --conversations out; Table 1 runs in one "
+                             "process\n");
+                exitCode = 2;
+                return;
+            }
+        }
+        if (cue->parallel.nproc > 1) {
+            LocalJob job;
+            job.ranks = cue->parallel.nproc;
+            job.threadsPerRank =
+                std::max(1, int(std::thread::hardware_concurrency()) / cue->parallel.nproc);
+            job.threadsOption = false;
+            job.timeoutSeconds = cue->parallel.timeout;
+            job.arguments = withoutOptions(arguments(), {"--nproc", "--timeout"});
+            exitCode = runLocalJob(job, "eval");
+            return;
+        }
         if (!cue->conversations.empty()) {
             if (!o->ablations.empty()) {
                 std::fprintf(stderr,

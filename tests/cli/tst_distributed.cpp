@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "core/base/json.h"
 #include "tests/cliprocess.h"
 #include "tests/testutil.h"
 
@@ -336,6 +337,36 @@ TEST_F(Distributed, GenerateOverClipsWritesTheSameFilesWithTwoRanks) {
         dir() + "/gen3.log");
     EXPECT_EQ(empty.code, 1);
     EXPECT_NE(empty.output.find("empty.txt: no clips"), std::string::npos) << empty.output;
+}
+
+// The per-cue evaluation split by conversation: rank 0's report is the one process writes.
+TEST_F(Distributed, EvalPerCueWithTwoRanksWritesTheSameReport) {
+    const std::string conversations = corpus() + "/conversations/train";
+    const std::string model = LS_SOURCE_DIR "/models/studio.lsm";
+    auto eval = [&](const std::string& out, std::vector<std::string> extra) {
+        std::vector<std::string> args = {
+            "eval", "--conversations", conversations, "--model",     model, "-n",
+            "2",    "--baselines",     "mirror",      "--bootstrap", "50",  "-q",
+            "-o",   dir() + "/" + out};
+        args.insert(args.end(), extra.begin(), extra.end());
+        return runCli(args, dir() + "/" + out + ".log");
+    };
+    const CliRun one = eval("cues1", {});
+    ASSERT_EQ(one.code, 0) << one.output;
+    const CliRun two = eval("cues2", {"--nproc", "2"});
+    ASSERT_EQ(two.code, 0) << two.output;
+    auto a = readFileText(dir() + "/cues1/cues.json"), b = readFileText(dir() + "/cues2/cues.json");
+    ASSERT_TRUE(a.ok() && b.ok());
+    const Json ja = Json::parse(*a), jb = Json::parse(*b);
+    EXPECT_EQ(ja["rows"], jb["rows"]);
+    EXPECT_EQ(ja["thresholds"], jb["thresholds"]);
+    EXPECT_EQ(ja["conversations"], jb["conversations"]);
+    // Table 1 is not split.
+    const CliRun table =
+        runCli({"eval", "--model", model, "--data", corpus(), "--nproc", "2", "-o", dir() + "/t1"},
+               dir() + "/t1.log");
+    EXPECT_EQ(table.code, 2);
+    EXPECT_NE(table.output.find("Table 1 runs in one process"), std::string::npos) << table.output;
 }
 
 }  // namespace
