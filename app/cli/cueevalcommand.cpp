@@ -353,7 +353,7 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
     }
 
     WorldOptions world;
-    if (std::string error; !worldFromOptions(cue.parallel, world, error))
+    if (std::string error; !worldFromOptions(o.parallel, world, error))
         return fail(error);
     if (world.size > 1) {
         auto job = Job::join(world);

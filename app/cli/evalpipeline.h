@@ -21,6 +21,10 @@ struct EvalPipelineOptions {
     std::string out;               // report folder
     bool quiet = false;            // no tables on stdout
     bool savePredictions = false;  // every method's outputs as L2L splits under <out>/predictions
+    // Ranks that share the work: each predicts its share of the test sequences (or
+    // conversations) for every method, rank 0 gathers them and scores the whole set (the same
+    // report as one process).
+    ParallelOptions parallel;
 };
 
 // What `listener-cli eval --conversations` adds: the event-locked (per cue) evaluation over
@@ -35,9 +39,6 @@ struct CueEvalCliOptions {
     int windowFrames = 60;                   // response window (and random-moment separation)
     double temperature = -1, topP = -1;      // the model's sampling; <= 0: the bundle's
     double guidance = -1;                    // < 0: the bundle's
-    // Ranks that share the conversations: each computes every method's motion for its own,
-    // rank 0 gathers them and scores the whole set (the same report as one process).
-    ParallelOptions parallel;
 };
 
 // Runs the per-cue evaluation, prints its tables, writes cues.json / cues.md. Exit code 0 / 1.

@@ -4,8 +4,11 @@
 #include <cctype>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -17,6 +20,7 @@
 #include "core/eval/evalreport.h"
 #include "core/eval/evaluator.h"
 #include "core/eval/modelmethod.h"
+#include "core/model/job.h"
 #include "core/model/modelbundle.h"
 
 namespace fs = std::filesystem;
@@ -79,6 +83,81 @@ int fail(const std::string& message) {
     return 1;
 }
 
+// A method whose predictions were computed beforehand (by the ranks of a job).
+class PrecomputedMethod final : public ListenerMethod {
+public:
+    PrecomputedMethod(std::string name, bool stochastic,
+                      std::map<std::pair<int, int>, MotionSequence> predictions)
+        : m_name(std::move(name)),
+          m_stochastic(stochastic),
+          m_predictions(std::move(predictions)) {}
+    std::string name() const override { return m_name; }
+    bool stochastic() const override { return m_stochastic; }
+    Result<MotionSequence> predict(const EvalInput& input, int sample) override {
+        auto it = m_predictions.find({input.index, sample});
+        if (it == m_predictions.end())
+            return makeError(ErrorCode::Internal, m_name + ": no prediction for test sequence " +
+                                                      std::to_string(input.index));
+        return it->second;
+    }
+
+private:
+    std::string m_name;
+    bool m_stochastic;
+    std::map<std::pair<int, int>, MotionSequence> m_predictions;
+};
+
+// With several ranks: each predicts the test sequences i with i mod N == its rank (every
+// sample), rank 0 gathers them all. Rank 0 gets a method that replays them (scored as one
+// process would score `method`), the others nullptr; an error names the rank that failed.
+Result<std::unique_ptr<ListenerMethod>> shareOut(Job& job, ListenerMethod& method,
+                                                 const Evaluator& evaluator, int samples) {
+    const int draws = method.stochastic() ? samples : 1;
+    std::string blob, failure;
+    for (int i = 0; i < evaluator.testCount() && failure.empty(); ++i) {
+        if (!job.owns(size_t(i)))
+            continue;
+        for (int s = 0; s < draws; ++s) {
+            auto m = method.predict(evaluator.input(i), s);
+            if (!m.ok()) {
+                failure = m.error().message;
+                break;
+            }
+            const int32_t head[3] = {int32_t(i), int32_t(s), int32_t(m->frames())};
+            blob.append(reinterpret_cast<const char*>(head), sizeof(head));
+            blob.append(reinterpret_cast<const char*>(m->data().data()),
+                        size_t(m->data().size()) * sizeof(float));
+        }
+    }
+    LS_ASSIGN_OR_RETURN(const std::vector<std::string> parts,
+                        job.allGather(failure.empty() ? "M" + blob : "E" + failure,
+                                      "gathering the predictions of " + method.name()));
+    for (size_t r = 0; r < parts.size(); ++r)
+        if (parts[r].empty() || parts[r][0] != 'M')
+            return makeError(ErrorCode::Internal,
+                             "rank " + std::to_string(r) + ": " + parts[r].substr(1));
+    if (job.rank() != 0)
+        return std::unique_ptr<ListenerMethod>();
+    std::map<std::pair<int, int>, MotionSequence> predictions;
+    for (const std::string& part : parts) {
+        size_t at = 1;
+        while (at + 3 * sizeof(int32_t) <= part.size()) {
+            int32_t head[3];
+            std::memcpy(head, part.data() + at, sizeof(head));
+            at += sizeof(head);
+            const size_t bytes = size_t(std::max(head[2], 0)) * kMotionDims * sizeof(float);
+            if (at + bytes > part.size())
+                break;
+            MotionMatrix data(head[2], kMotionDims);
+            std::memcpy(data.data(), part.data() + at, bytes);
+            at += bytes;
+            predictions[{head[0], head[1]}] = MotionSequence(std::move(data), kDefaultFps);
+        }
+    }
+    return std::unique_ptr<ListenerMethod>(std::make_unique<PrecomputedMethod>(
+        method.name(), method.stochastic(), std::move(predictions)));
+}
+
 }  // namespace
 
 int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
@@ -137,6 +216,25 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
     if (!evaluator.ok())
         return fail(evaluator.error().message);
     std::vector<std::pair<std::string, double>> timings = {{"preparation", since(prepStart)}};
+    WorldOptions world;
+    if (std::string error; !worldFromOptions(o.parallel, world, error))
+        return fail(error);
+    auto job = Job::join(world);
+    if (!job.ok())
+        return fail(job.error().message);
+    // Scores `method` (on a job: from the predictions its ranks share out); nullopt on the ranks
+    // other than 0, which only predict their share.
+    auto score = [&](ListenerMethod& method) -> Result<std::optional<MethodScores>> {
+        if ((*job)->size() == 1) {
+            LS_ASSIGN_OR_RETURN(MethodScores scores, evaluator->evaluate(method, progress));
+            return std::optional<MethodScores>(std::move(scores));
+        }
+        LS_ASSIGN_OR_RETURN(auto shared, shareOut(**job, method, *evaluator, o.samples));
+        if (!shared)
+            return std::optional<MethodScores>();
+        LS_ASSIGN_OR_RETURN(MethodScores scores, evaluator->evaluate(*shared, progress));
+        return std::optional<MethodScores>(std::move(scores));
+    };
 
     EvalReport report;
     report.title = "Evaluation of " + (*bundle)->id() + " on " + o.data + " (" + o.split + ")";
@@ -152,16 +250,27 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
         auto method = makeBaseline(n, ctx);
         if (!method.ok())
             return fail(method.error().message);
-        auto scores = evaluator->evaluate(**method, progress);
+        auto scores = score(**method);
         if (!scores.ok())
             return fail(scores.error().message);
-        timings.push_back({scores->name, scores->seconds});
-        report.table1.push_back(std::move(*scores));
+        if (!*scores)
+            continue;
+        timings.push_back({(*scores)->name, (*scores)->seconds});
+        report.table1.push_back(std::move(**scores));
     }
     ModelMethod ours(*bundle, "Ours", o.seed);
-    auto oursScores = evaluator->evaluate(ours, progress);
-    if (!oursScores.ok())
-        return fail(oursScores.error().message);
+    auto oursResult = score(ours);
+    if (!oursResult.ok())
+        return fail(oursResult.error().message);
+    if (!*oursResult) {  // a rank other than 0: its share of the ablations' predictions, then done
+        for (size_t i = 0; i < ablations.size(); ++i) {
+            ModelMethod method(ablations[i], "ablation", o.seed);
+            if (auto shared = score(method); !shared.ok())
+                return fail(o.ablations[i] + ": " + shared.error().message);
+        }
+        return 0;
+    }
+    const MethodScores* oursScores = &**oursResult;
     timings.push_back({"Ours", oursScores->seconds});
     for (MethodScores& m : report.table1)
         evaluator->compare(*oursScores, m);
@@ -173,12 +282,12 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
             ablationRowFor(c.predictor.noVq, speakerInputName(c.predictor.speakerInput));
         row.bundle = ablations[i]->id();
         ModelMethod method(ablations[i], row.label, o.seed);
-        auto scores = evaluator->evaluate(method, progress);
+        auto scores = score(method);
         if (!scores.ok())
             return fail(o.ablations[i] + ": " + scores.error().message);
-        timings.push_back({"ablation " + row.label, scores->seconds});
-        evaluator->compare(*oursScores, *scores);
-        row.scores = std::move(*scores);
+        timings.push_back({"ablation " + row.label, (*scores)->seconds});
+        evaluator->compare(*oursScores, **scores);
+        row.scores = std::move(**scores);
         report.table2.push_back(std::move(row));
     }
     if (!ablations.empty()) {
@@ -315,25 +424,16 @@ void addEvaluateCommand(CLI::App& app, int& exitCode) {
         ->capture_default_str();
     cmd->add_option("-o,--out", o->out, "Report folder (created)")->required();
     cmd->add_flag("-q,--quiet", o->quiet, "Do not print the tables");
-    addParallelOptions(cmd, cue->parallel, "the conversations (with --conversations)");
+    addParallelOptions(cmd, o->parallel,
+                       "the test sequences (Table 1) or the conversations (--conversations)");
     cmd->callback([o, cue, &exitCode]() {
-        if (cue->parallel.nproc > 1 || cue->parallel.rank >= 0) {
-            if (cue->conversations.empty()) {
-                std::fprintf(stderr,
-                             "listener-cli eval: --nproc and --rank share the "
-                             "conversations of --conversations out; Table 1 runs in one "
-                             "process\n");
-                exitCode = 2;
-                return;
-            }
-        }
-        if (cue->parallel.nproc > 1) {
+        if (o->parallel.nproc > 1) {
             LocalJob job;
-            job.ranks = cue->parallel.nproc;
+            job.ranks = o->parallel.nproc;
             job.threadsPerRank =
-                std::max(1, int(std::thread::hardware_concurrency()) / cue->parallel.nproc);
+                std::max(1, int(std::thread::hardware_concurrency()) / o->parallel.nproc);
             job.threadsOption = false;
-            job.timeoutSeconds = cue->parallel.timeout;
+            job.timeoutSeconds = o->parallel.timeout;
             job.arguments = withoutOptions(arguments(), {"--nproc", "--timeout"});
             exitCode = runLocalJob(job, "eval");
             return;

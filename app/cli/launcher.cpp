@@ -153,12 +153,13 @@ int runLocalJob(const LocalJob& job, const char* command) {
         return 1;
     }
     struct sigaction stop {
-    }, oldInt{}, oldTerm{};
+    }, oldInt{}, oldTerm{}, oldHup{};
     stop.sa_handler = onStop;
     sigemptyset(&stop.sa_mask);
     g_stop = 0;
     sigaction(SIGINT, &stop, &oldInt);
     sigaction(SIGTERM, &stop, &oldTerm);
+    sigaction(SIGHUP, &stop, &oldHup);  // a closed terminal stops the ranks as Ctrl-C does
 
     const pid_t launcher = getpid();
     std::vector<pid_t> pids(size_t(job.ranks), -1);
@@ -187,8 +188,11 @@ int runLocalJob(const LocalJob& job, const char* command) {
             prctl(PR_SET_PDEATHSIG, SIGTERM);
             if (getppid() != launcher)
                 _exit(1);
-            signal(SIGINT, SIG_DFL);
+            // Ignored until the rank installs its own handler (CliProgress): a Ctrl-C that comes
+            // while it loads would otherwise kill it; ignoring survives exec, a handler would not.
+            signal(SIGINT, SIG_IGN);
             signal(SIGTERM, SIG_DFL);
+            signal(SIGHUP, SIG_DFL);
             if (!job.threadsOption)
                 setenv("OMP_NUM_THREADS", std::to_string(job.threadsPerRank).c_str(), 1);
             if (!job.logPath.empty()) {
@@ -215,6 +219,7 @@ int runLocalJob(const LocalJob& job, const char* command) {
                     waitpid(p, nullptr, 0);
             sigaction(SIGINT, &oldInt, nullptr);
             sigaction(SIGTERM, &oldTerm, nullptr);
+            sigaction(SIGHUP, &oldHup, nullptr);
             return 1;
         }
         pids[size_t(r)] = pid;
@@ -267,6 +272,7 @@ int runLocalJob(const LocalJob& job, const char* command) {
     }
     sigaction(SIGINT, &oldInt, nullptr);
     sigaction(SIGTERM, &oldTerm, nullptr);
+    sigaction(SIGHUP, &oldHup, nullptr);
     if (failed >= 0)
         return 1;
     const int first = statuses[0];

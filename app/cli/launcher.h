@@ -27,8 +27,8 @@ struct LocalJob {
     bool threadsOption = true;
 };
 
-// Runs the job and waits for it. Ctrl-C (SIGINT or SIGTERM to the launcher) is passed to every
-// rank, which stop together after the same step (rank 0 leaves a checkpoint). A rank that
+// Runs the job and waits for it. Ctrl-C (SIGINT, SIGTERM or SIGHUP to the launcher) is passed to
+// every rank, which stop together after the same step (rank 0 leaves a checkpoint). A rank that
 // fails or dies stops the others: the launcher names it, gives the rest the timeout to stop on
 // their own and then kills them. Returns rank 0's exit status when every rank succeeded or was
 // interrupted, else 1.

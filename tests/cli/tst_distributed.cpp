@@ -361,12 +361,21 @@ TEST_F(Distributed, EvalPerCueWithTwoRanksWritesTheSameReport) {
     EXPECT_EQ(ja["rows"], jb["rows"]);
     EXPECT_EQ(ja["thresholds"], jb["thresholds"]);
     EXPECT_EQ(ja["conversations"], jb["conversations"]);
-    // Table 1 is not split.
-    const CliRun table =
-        runCli({"eval", "--model", model, "--data", corpus(), "--nproc", "2", "-o", dir() + "/t1"},
-               dir() + "/t1.log");
-    EXPECT_EQ(table.code, 2);
-    EXPECT_NE(table.output.find("Table 1 runs in one process"), std::string::npos) << table.output;
+    // Table 1 split by test sequence: the same tables.
+    auto table = [&](const std::string& out, std::vector<std::string> extra) {
+        std::vector<std::string> args = {
+            "eval", "--model", model,         "--data", corpus(), "--baselines", "nn_motion,random",
+            "-n",   "2",       "--bootstrap", "50",     "-q",     "-o",          dir() + "/" + out};
+        args.insert(args.end(), extra.begin(), extra.end());
+        return runCli(args, dir() + "/" + out + ".log");
+    };
+    const CliRun t1 = table("t1", {});
+    ASSERT_EQ(t1.code, 0) << t1.output;
+    const CliRun t2 = table("t2", {"--nproc", "2"});
+    ASSERT_EQ(t2.code, 0) << t2.output;
+    auto m1 = readFileText(dir() + "/t1/table1.md"), m2 = readFileText(dir() + "/t2/table1.md");
+    ASSERT_TRUE(m1.ok() && m2.ok());
+    EXPECT_EQ(*m1, *m2);
 }
 
 }  // namespace
