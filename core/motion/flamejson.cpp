@@ -111,20 +111,24 @@ Result<FlameSequence> parseFlameJson(const std::string& text, const std::string&
     const Group groups[] = {{"expression", 0, kExpressionDims},
                             {"jaw_pose", kJawOffset, 3},
                             {"global_orient", kRotationOffset, 3}};
-    MotionSequence motion(int(frames), fps);
-    for (const Group& g : groups) {
+    // Every group is read and checked before the motion is allocated: 'frames' alone does not
+    // size memory (a file claiming 10^8 frames with no rows is an error, not a 22 GB allocation).
+    std::vector<float> values[3];
+    for (int k = 0; k < 3; ++k) {
+        const Group& g = groups[k];
         size_t rows = 0;
-        LS_ASSIGN_OR_RETURN(std::vector<float> values,
-                            requireMatrix(doc, g.key, size_t(g.cols), name, &rows));
+        LS_ASSIGN_OR_RETURN(values[k], requireMatrix(doc, g.key, size_t(g.cols), name, &rows));
         if (rows != frames)
             return makeError(ErrorCode::Mismatch,
                              name + ": field '" + g.key + "': expected " + std::to_string(frames) +
                                  " rows ('frames'), found " + std::to_string(rows));
-        for (size_t r = 0; r < rows; ++r)
-            for (int c = 0; c < g.cols; ++c)
-                motion.data()(Eigen::Index(r), g.offset + c) =
-                    values[r * size_t(g.cols) + size_t(c)];
     }
+    MotionSequence motion(int(frames), fps);
+    for (int k = 0; k < 3; ++k)
+        for (size_t r = 0; r < frames; ++r)
+            for (int c = 0; c < groups[k].cols; ++c)
+                motion.data()(Eigen::Index(r), groups[k].offset + c) =
+                    values[k][r * size_t(groups[k].cols) + size_t(c)];
     FlameSequence seq;
     seq.motion = std::move(motion);
     if (auto p = doc.find("provenance"); p != doc.end()) {

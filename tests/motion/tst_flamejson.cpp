@@ -87,6 +87,14 @@ TEST(FlameJson, MalformedFilesGetNamedErrors) {
          "'format'"},
         {"fractional frames", mutate([](Json& d) { d["frames"] = 1.5; }), ErrorCode::Value,
          "'frames'"},
+        // Found by fuzz_flame_json: 'frames' alone once sized a 10 GB allocation.
+        {"huge frames, no rows", mutate([](Json& d) {
+             d["frames"] = 44444441;
+             d.erase("expression");
+         }),
+         ErrorCode::NotFound, "'expression'"},
+        {"huge frames, short rows", mutate([](Json& d) { d["frames"] = 99999999; }),
+         ErrorCode::Mismatch, "'expression'"},
     };
     for (const Case& c : cases) {
         auto r = parseFlameJson(c.text, "take.json");
