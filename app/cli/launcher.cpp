@@ -193,6 +193,8 @@ int runLocalJob(const LocalJob& job, const char* command) {
             signal(SIGINT, SIG_IGN);
             signal(SIGTERM, SIG_DFL);
             signal(SIGHUP, SIG_DFL);
+            // The command the user typed, for the ranks' provenance records.
+            setenv("LS_JOB_COMMAND", job.command.c_str(), 1);
             if (!job.threadsOption)
                 setenv("OMP_NUM_THREADS", std::to_string(job.threadsPerRank).c_str(), 1);
             if (!job.logPath.empty()) {

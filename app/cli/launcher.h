@@ -25,6 +25,8 @@ struct LocalJob {
     // The threads go as --threads T (training); false: as OMP_NUM_THREADS (libtorch's default
     // thread count, for commands without the option).
     bool threadsOption = true;
+    // The launcher's own command line, recorded by the ranks (LS_JOB_COMMAND) in provenance.
+    std::string command;
 };
 
 // Runs the job and waits for it. Ctrl-C (SIGINT, SIGTERM or SIGHUP to the launcher) is passed to

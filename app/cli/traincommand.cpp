@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 
 #include "app/cli/cliprogress.h"
@@ -57,6 +58,7 @@ int runLocalTrain(const TrainCliOptions& o, const ModelConfig& config) {
     job.threadsPerRank = o.threads > 0 ? o.threads : std::max(1, config.train.threads / nproc);
     job.timeoutSeconds = o.parallel.timeout;
     job.arguments = withoutOptions(arguments(), {"--nproc", "--threads", "--timeout"});
+    job.command = o.command;
     std::fprintf(stderr, "training config '%s' on %s with %d local ranks x %d threads -> %s\n",
                  config.name.c_str(), o.data.c_str(), nproc, job.threadsPerRank, o.out.c_str());
     return runLocalJob(job, "train");
@@ -190,7 +192,9 @@ void addTrainCommand(CLI::App& app, int& exitCode) {
         ->group("Diagnostics");
     cmd->callback([o, seed, &exitCode]() {
         o->seedGiven = seed->count() > 0;
-        o->command = invocation();
+        // A rank of a local job records the command the user typed, not its own.
+        const char* job = std::getenv("LS_JOB_COMMAND");
+        o->command = job && *job ? std::string(job) : invocation();
         exitCode = runTrain(*o);
     });
 }

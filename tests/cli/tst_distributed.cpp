@@ -152,6 +152,9 @@ TEST_F(Distributed, TwoRanksFollowOneProcessWithTheSameGlobalBatch) {
     const CliRun info = runCli({"info", dir() + "/two.lsm"}, dir() + "/info.log");
     EXPECT_EQ(info.code, 0) << info.output;
     EXPECT_NE(info.output.find("\"world_size\":2"), std::string::npos) << info.output;
+    // ... and the command the user typed, not rank 0's.
+    EXPECT_NE(info.output.find("--nproc 2"), std::string::npos) << info.output;
+    EXPECT_EQ(info.output.find("--world-size"), std::string::npos) << info.output;
     const std::string conversation = corpus() + "/conversations/test/conv_000";
     const CliRun generate =
         runCli({"generate", "--model", dir() + "/two.lsm", "--audio", conversation + "/speaker.wav",
@@ -185,6 +188,29 @@ TEST_F(Distributed, ARankThatDiesStopsTheOtherWithANamedError) {
     // Rank 0 keeps the steps completed so far.
     EXPECT_TRUE(fs::exists(out + ".ckpt")) << survivor.output;
     EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(Distributed, ARankThatHangsStopsTheOtherWithinTheTimeout) {
+    const std::string config = writeConfig(dir(), 100000, "long");
+    const std::string master = "127.0.0.1:" + std::to_string(freePort());
+    auto rank = [&](int r) {
+        return startCli({"train", "-d", corpus(), "-c", config, "-o", dir() + "/hung.lsm",
+                         "--threads", "1", "--rank", std::to_string(r), "--world-size", "2",
+                         "--master", master, "--timeout", "3", "--step-log", dir() + "/hung"},
+                        dir() + "/hung" + std::to_string(r) + ".log");
+    };
+    const test::CliProcess r0 = rank(0), r1 = rank(1);
+    const KillOnExit guard0{r0}, guard1{r1};
+    ASSERT_TRUE(waitForSteps(dir() + "/hung.rank1", 8, 120)) << readFileText(r1.logPath).value();
+    ::kill(r1.pid, SIGSTOP);  // alive but silent: only the timeout can tell
+    const CliRun survivor = waitCli(r0, 30);
+    ::kill(r1.pid, SIGKILL);
+    waitCli(r1, 10);
+    ASSERT_FALSE(survivor.timedOut) << "rank 0 hung with its peer";
+    EXPECT_EQ(survivor.code, 1) << survivor.output;
+    EXPECT_LT(survivor.seconds, 20);
+    EXPECT_NE(survivor.output.find("rank 1"), std::string::npos) << survivor.output;
+    EXPECT_NE(survivor.output.find("no answer within 3 s"), std::string::npos) << survivor.output;
 }
 
 TEST_F(Distributed, ATwoRankCheckpointResumesWithOneRank) {
