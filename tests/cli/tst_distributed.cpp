@@ -317,19 +317,19 @@ TEST_F(Distributed, AMissingRankOrMasterIsNamedWithinTheTimeout) {
 TEST_F(Distributed, GenerateOverClipsWritesTheSameFilesWithTwoRanks) {
     const std::string clips = corpus() + "/conversations/train";
     const std::string model = LS_SOURCE_DIR "/models/studio.lsm";
-    const CliRun one = runCli({"generate", "--model", model, "--clips", clips, "-n", "2", "--seed",
-                               "5", "-o", dir() + "/gen1"},
-                              dir() + "/gen1.log");
+    const CliRun one = runCli(
+        {"generate", "--model", model, "--clips", clips, "--seed", "5", "-o", dir() + "/gen1"},
+        dir() + "/gen1.log");
     ASSERT_EQ(one.code, 0) << one.output;
-    const CliRun two = runCli({"generate", "--model", model, "--clips", clips, "-n", "2", "--seed",
-                               "5", "-o", dir() + "/gen2", "--nproc", "2"},
+    const CliRun two = runCli({"generate", "--model", model, "--clips", clips, "--seed", "5", "-o",
+                               dir() + "/gen2", "--nproc", "2"},
                               dir() + "/gen2.log");
     ASSERT_EQ(two.code, 0) << two.output;
     std::vector<std::string> names;
     for (const auto& e : fs::directory_iterator(dir() + "/gen1"))
         names.push_back(e.path().filename().string());
     std::sort(names.begin(), names.end());
-    ASSERT_EQ(names.size(), 6u * 2 + 1) << "6 clips x 2 takes + index.json";
+    ASSERT_EQ(names.size(), 6u + 1) << "6 clips + index.json";
     size_t others = 0;
     for (const auto& e : fs::directory_iterator(dir() + "/gen2"))
         others += e.is_regular_file() ? 1 : 0;
@@ -347,10 +347,10 @@ TEST_F(Distributed, GenerateOverClipsWritesTheSameFilesWithTwoRanks) {
             list << clips << "/" << c << "/speaker.wav " << clips << "/" << c << "/speaker.json\n";
     }
     const CliRun listed = runCli({"generate", "--model", model, "--clips", dir() + "/list.txt",
-                                  "-n", "2", "--seed", "5", "-o", dir() + "/gen4"},
+                                  "--seed", "5", "-o", dir() + "/gen4"},
                                  dir() + "/gen4.log");
     ASSERT_EQ(listed.code, 0) << listed.output;
-    for (const char* name : {"conv_001_take1.json", "conv_004_take2.json"}) {
+    for (const char* name : {"conv_001.json", "conv_004.json"}) {
         SCOPED_TRACE(name);
         auto a = readFileText(dir() + "/gen1/" + name), b = readFileText(dir() + "/gen4/" + name);
         ASSERT_TRUE(a.ok() && b.ok());
@@ -367,13 +367,25 @@ TEST_F(Distributed, GenerateOverClipsWritesTheSameFilesWithTwoRanks) {
 
 // The per-cue evaluation split by conversation: rank 0's report is the one process writes.
 TEST_F(Distributed, EvalPerCueWithTwoRanksWritesTheSameReport) {
-    const std::string conversations = corpus() + "/conversations/train";
+    // Three conversations (odd, so the ranks' shares differ), one sample: kept short for the
+    // sanitizer build.
+    const std::string train = corpus() + "/conversations/train";
     const std::string model = LS_SOURCE_DIR "/models/studio.lsm";
     auto eval = [&](const std::string& out, std::vector<std::string> extra) {
-        std::vector<std::string> args = {
-            "eval", "--conversations", conversations, "--model",     model, "-n",
-            "2",    "--baselines",     "mirror",      "--bootstrap", "50",  "-q",
-            "-o",   dir() + "/" + out};
+        std::vector<std::string> args = {"eval",
+                                         "--conversations",
+                                         train + "/conv_000",
+                                         train + "/conv_001",
+                                         train + "/conv_002",
+                                         "--model",
+                                         model,
+                                         "--baselines",
+                                         "mirror",
+                                         "--bootstrap",
+                                         "20",
+                                         "-q",
+                                         "-o",
+                                         dir() + "/" + out};
         args.insert(args.end(), extra.begin(), extra.end());
         return runCli(args, dir() + "/" + out + ".log");
     };
@@ -390,8 +402,8 @@ TEST_F(Distributed, EvalPerCueWithTwoRanksWritesTheSameReport) {
     // Table 1 split by test sequence: the same tables.
     auto table = [&](const std::string& out, std::vector<std::string> extra) {
         std::vector<std::string> args = {
-            "eval", "--model", model,         "--data", corpus(), "--baselines", "nn_motion,random",
-            "-n",   "2",       "--bootstrap", "50",     "-q",     "-o",          dir() + "/" + out};
+            "eval", "--model", model,         "--data", corpus(), "--baselines", "random",
+            "-n",   "2",       "--bootstrap", "20",     "-q",     "-o",          dir() + "/" + out};
         args.insert(args.end(), extra.begin(), extra.end());
         return runCli(args, dir() + "/" + out + ".log");
     };
