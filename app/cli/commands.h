@@ -23,6 +23,7 @@ void addEvaluateCommand(CLI::App& app, int& exitCode);
 void addBenchEvalCommand(CLI::App& app, int& exitCode);
 void addBenchDistCommand(CLI::App& app, int& exitCode);
 void addRenderCommand(CLI::App& app, int& exitCode);
+void addExportCommand(CLI::App& app, int& exitCode);
 void addTrackCommand(CLI::App& app, int& exitCode);
 void addInspectCommand(CLI::App& app, int& exitCode);
 

@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
     ls::cli::addBenchCommand(app, exitCode);
     ls::cli::addBenchDistCommand(app, exitCode);
     ls::cli::addRenderCommand(app, exitCode);
+    ls::cli::addExportCommand(app, exitCode);
     ls::cli::addTrackCommand(app, exitCode);
     ls::cli::addInspectCommand(app, exitCode);
     try {

@@ -1,6 +1,8 @@
 #include "core/face/facemodel.h"
 
+#include <array>
 #include <cmath>
+#include <cstdio>
 
 #include <Eigen/Geometry>
 
@@ -10,6 +12,22 @@ Vertices FaceModel::pose(const MotionSequence& motion, int t) const {
     Vertices out;
     pose(motion.data().row(t).data(), out);
     return out;
+}
+
+Vertices FaceModel::expressionShape(int k) const {
+    if (k < 0 || k >= kExpressionDims)
+        return Vertices::Zero(vertexCount(), 3);
+    std::array<float, kMotionDims> frame{};
+    frame[size_t(k)] = 1.0f;
+    Vertices shaped;
+    pose(frame.data(), shaped);
+    return shaped - neutral();
+}
+
+std::string FaceModel::expressionName(int k) const {
+    char name[24];
+    std::snprintf(name, sizeof name, "expression%02d", k);
+    return name;
 }
 
 Vertices FaceModel::poseLandmarks(const float* frame) const {

@@ -55,6 +55,33 @@ inline constexpr int kUpperLipInnerMid = 62;
 inline constexpr int kLowerLipInnerMid = 66;
 }  // namespace landmark
 
+// What turns a joint of a face's skeleton: nothing (it stays at rest), the global head rotation
+// (columns 50:53) or the jaw rotation (53:56), as its local rotation about its origin.
+enum class JointDrive { None, Head, Jaw };
+
+// A joint of a face's skeleton: its parent (-1 for a root; parents come first), its origin at
+// rest (metres, in the face's frame) and what turns it.
+struct FaceJoint {
+    std::string name;
+    int parent = -1;
+    Eigen::Vector3f origin = Eigen::Vector3f::Zero();
+    JointDrive drive = JointDrive::None;
+};
+
+// The face as standard linear blend skinning over a joint hierarchy, what glTF and other
+// interchange formats animate: a vertex is sum_i weights(v, i) * G_{joints(v, i)} * p, where G_j
+// is joint j's world transform times the inverse of its rest transform, and p the vertex after
+// the expression blendshapes. Four influences per vertex (unused ones weigh 0), each vertex's
+// weights sum to 1. `exact` says whether it reproduces FaceModel::pose; where it does not,
+// `approximation` says what it leaves out.
+struct FaceSkeleton {
+    std::vector<FaceJoint> joints;
+    Eigen::Matrix<int, Eigen::Dynamic, 4, Eigen::RowMajor> influenceJoints;
+    Eigen::Matrix<float, Eigen::Dynamic, 4, Eigen::RowMajor> influenceWeights;
+    bool exact = true;
+    std::string approximation;
+};
+
 // A face: a fixed-topology mesh posed from one 56-column motion frame (expression 0:50,
 // global head rotation 50:53 and jaw 53:56, axis-angle in radians) by linear blend skinning.
 // Implementations: ProxyHead (built in) and FlameModel (a user-supplied FLAME .npz).
@@ -75,6 +102,15 @@ public:
     // The 68 landmarks as surface points, or empty when the model has none (a FLAME file
     // without a landmark embedding); landmark-based measures then fail with NotFound.
     virtual const std::vector<SurfacePoint>& landmarks() const = 0;
+
+    // Expression component k (0..49) as a displacement field at rest, vertices x 3 (metres per
+    // unit coefficient). The default poses a frame with only that coefficient at 1; both faces
+    // are linear in the expression at rest, so that is exact.
+    virtual Vertices expressionShape(int k) const;
+    // A readable name for expression component k ("expression07" unless the face knows better).
+    virtual std::string expressionName(int k) const;
+    // The skeleton that poses this face by plain linear blend skinning (exports).
+    virtual FaceSkeleton skeleton() const = 0;
 
     // Convenience: pose frame t of `motion`.
     Vertices pose(const MotionSequence& motion, int t) const;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <numeric>
 
 namespace ls {
 
@@ -219,6 +220,47 @@ Result<std::unique_ptr<FlameModel>> FlameModel::fromArchive(const NpzArchive& a,
 
 Eigen::MatrixXf FlameModel::restJoints() const {
     return m_jointTemplate;
+}
+
+FaceSkeleton FlameModel::skeleton() const {
+    static const char* const kNames[] = {"root", "neck", "jaw", "eye_right", "eye_left"};
+    FaceSkeleton s;
+    const int J = jointCount();
+    for (int j = 0; j < J; ++j) {
+        FaceJoint joint;
+        joint.name = j < 5 ? kNames[j] : "joint" + std::to_string(j);
+        joint.parent = m_parents[size_t(j)];
+        joint.origin = m_jointTemplate.row(j).transpose();
+        joint.drive = j == 0 ? JointDrive::Head : j == 2 ? JointDrive::Jaw : JointDrive::None;
+        s.joints.push_back(joint);
+    }
+    const Eigen::Index V = m_template.rows();
+    s.influenceJoints.setZero(V, 4);
+    s.influenceWeights.setZero(V, 4);
+    std::vector<int> order(static_cast<size_t>(J));
+    for (Eigen::Index v = 0; v < V; ++v) {
+        std::iota(order.begin(), order.end(), 0);
+        std::stable_sort(order.begin(), order.end(),
+                         [&](int a, int b) { return m_weights(v, a) > m_weights(v, b); });
+        float sum = 0;
+        for (int i = 0; i < 4; ++i) {
+            // Slots past the joint count keep distinct ids with no weight.
+            const int j = i < J ? order[size_t(i)] : i;
+            const float w = i < J ? std::max(m_weights(v, j), 0.0f) : 0.0f;
+            s.influenceJoints(v, i) = std::min(j, std::max(J - 1, 0));
+            s.influenceWeights(v, i) = w;
+            sum += w;
+        }
+        if (sum > 0)
+            s.influenceWeights.row(v) /= sum;
+        else
+            s.influenceWeights.row(v) << 1, 0, 0, 0;
+    }
+    s.exact = false;
+    s.approximation =
+        "FLAME's pose-corrective blendshapes and the joints' shift with the expression are "
+        "left out";
+    return s;
 }
 
 void FlameModel::pose(const float* frame, Vertices& out) const {

@@ -48,6 +48,10 @@ public:
     void pose(const float* frame, Vertices& out) const override;
     const std::vector<SurfacePoint>& landmarks() const override { return m_landmarks; }
     using FaceModel::pose;
+    // FLAME's joints and skinning weights (the four largest per vertex, renormalised); not
+    // exact: the pose-corrective blendshapes and the joints' shift with the expression are left
+    // out.
+    FaceSkeleton skeleton() const override;
 
     int jointCount() const { return int(m_parents.size()); }
     int shapeComponents() const { return m_shapeCount; }

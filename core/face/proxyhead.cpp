@@ -775,7 +775,7 @@ ProxyHead::ProxyHead() {
     m_landmarks.assign(size_t(kLandmarkCount), SurfacePoint{});
     // 0-16: jaw line, subject's right ear side to the left.
     for (int j = 0; j <= 16; ++j) {
-        const float t = kPi * float(j) / 16.0f;  // 0 .. pi
+        const float t = kPi * float(j) / 16.0f;                          // 0 .. pi
         const float ct = std::cos(t), st = std::max(0.0f, std::sin(t));  // sin(pi) < 0 in float
         const float x = -0.068f * (ct < 0 ? -1.0f : 1.0f) * std::pow(std::fabs(ct), 0.75f);
         const float y = 0.000f - (0.000f - kChinY) * std::pow(st, 1.4f);
@@ -864,6 +864,30 @@ Vertices ProxyHead::blendshape(int k) const {
 
 void ProxyHead::pose(const float* frame, Vertices& out) const {
     posePoints(frame, m_neutral, m_blendshapes, m_jawWeight, m_headWeight, out);
+}
+
+std::string ProxyHead::expressionName(int k) const {
+    static const char* const kNames[] = {"mouthOpen", "smile", "browRaise", "blink", "lipPress"};
+    return k >= 0 && k < 5 ? kNames[k] : FaceModel::expressionName(k);
+}
+
+FaceSkeleton ProxyHead::skeleton() const {
+    // p' = (1-wh)(1-wj) p + (1-wh) wj Tj(p) + wh (1-wj) Th(p) + wh wj Th(Tj(p)): posePoints
+    // written as four-joint skinning.
+    FaceSkeleton s;
+    s.joints = {{"root", -1, Eigen::Vector3f::Zero(), JointDrive::None},
+                {"head", 0, m_neckPivot, JointDrive::Head},
+                {"jaw", 1, m_jawJoint, JointDrive::Jaw},
+                {"jaw_below_head", 0, m_jawJoint, JointDrive::Jaw}};
+    const Eigen::Index n = m_neutral.rows();
+    s.influenceJoints.resize(n, 4);
+    s.influenceWeights.resize(n, 4);
+    for (Eigen::Index i = 0; i < n; ++i) {
+        const float wj = m_jawWeight(i), wh = m_headWeight(i);
+        s.influenceJoints.row(i) << 0, 1, 2, 3;
+        s.influenceWeights.row(i) << (1 - wh) * (1 - wj), wh * (1 - wj), wh * wj, (1 - wh) * wj;
+    }
+    return s;
 }
 
 void ProxyHead::posePoints(const float* frame, const Vertices& neutral,

@@ -48,6 +48,13 @@ public:
     const std::vector<SurfacePoint>& landmarks() const override { return m_landmarks; }
     using FaceModel::pose;
     Vertices poseLandmarks(const float* frame) const override;
+    Vertices expressionShape(int k) const override { return blendshape(k); }
+    // "mouthOpen", "smile", "browRaise", "blink", "lipPress" for 0-4.
+    std::string expressionName(int k) const override;
+    // Exact: root, head (about neckPivot), jaw (child of head, about jawJoint) and a second jaw
+    // joint under the root for the jaw's share of vertices the head moves only in part (the
+    // rig applies the jaw, then the head, each with its own weight).
+    FaceSkeleton skeleton() const override;
 
     // Rig inspection (tests, docs): the displacement field of expression component k
     // (vertices x 3, metres per unit coefficient), the jaw and head skinning weights in [0, 1]

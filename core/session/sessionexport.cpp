@@ -6,6 +6,7 @@
 #include "core/base/fileio.h"
 #include "core/base/json.h"
 #include "core/base/npyarray.h"
+#include "core/interchange/arkitcsv.h"
 #include "core/motion/flamejson.h"
 
 namespace fs = std::filesystem;
@@ -66,6 +67,17 @@ Status exportL2LNpy(Session& session, const std::string& path) {
             values[size_t(t) * kDecaDims + size_t(c)] = m.data()(t, c);
     const NpyArray array = NpyArray::fromFloats({1, size_t(m.frames()), size_t(kDecaDims)}, values);
     return writeNpy(path, array);
+}
+
+Result<GltfExportSummary> exportGltf(Session& session, const std::string& path,
+                                     const FaceModel& face, const std::string& faceSource) {
+    GltfExportOptions options;
+    options.provenanceJson = sessionProvenanceJson(session, faceSource);
+    return writeGltf(path, session.motion(), face, options);
+}
+
+Status exportLiveLinkCsv(Session& session, const std::string& path, const FaceModel& face) {
+    return writeLiveLinkCsv(path, session.motion(), face);
 }
 
 }  // namespace ls

@@ -60,3 +60,8 @@ add_dependencies(tst_malformed listener-cli)
 ls_add_gtest(tst_distributed SOURCES tst_distributed.cpp LIBS ls_base LABEL cli SERIAL)
 target_compile_definitions(tst_distributed PRIVATE LS_CLI="$<TARGET_FILE:listener-cli>")
 add_dependencies(tst_distributed listener-cli)
+
+add_test(NAME cli_export
+  COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:listener-cli> -DWORK=${PROJECT_BINARY_DIR}/test-tmp/cli-export
+          -DVALIDATOR=${PROJECT_SOURCE_DIR}/tests/tools/gltf-validator -P ${CMAKE_CURRENT_SOURCE_DIR}/export.cmake)
+set_tests_properties(cli_export PROPERTIES LABELS cli TIMEOUT 300)

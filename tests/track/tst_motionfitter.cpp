@@ -28,6 +28,7 @@ public:
     const Vertices& neutral() const override { return m_f.neutral(); }
     void pose(const float* frame, Vertices& out) const override { m_f.pose(frame, out); }
     const std::vector<SurfacePoint>& landmarks() const override { return m_f.landmarks(); }
+    FaceSkeleton skeleton() const override { return m_f.skeleton(); }
 
 private:
     const FaceModel& m_f;
@@ -43,6 +44,7 @@ public:
     const Vertices& neutral() const override { return m_f.neutral(); }
     void pose(const float* frame, Vertices& out) const override { m_f.pose(frame, out); }
     const std::vector<SurfacePoint>& landmarks() const override { return m_empty; }
+    FaceSkeleton skeleton() const override { return m_f.skeleton(); }
 
 private:
     const FaceModel& m_f;
