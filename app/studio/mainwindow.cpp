@@ -199,6 +199,11 @@ void MainWindow::buildMenus() {
                                         &ProjectFiles::exportFlame);
     m_sessionActions << file->addAction(tr("Export L2L &npy..."), m_files,
                                         &ProjectFiles::exportNpy);
+    m_sessionActions << file->addAction(tr("Export &glTF..."),
+                                        QKeySequence(Qt::CTRL | Qt::ALT | Qt::Key_E), m_files,
+                                        &ProjectFiles::exportGltf);
+    m_sessionActions << file->addAction(tr("Export ARKit / Live Link Face &CSV..."), m_files,
+                                        &ProjectFiles::exportLiveLinkCsv);
     m_sessionActions << file->addAction(tr("Export &MP4 Video..."),
                                         QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_E), m_files,
                                         &ProjectFiles::exportVideo);

@@ -122,6 +122,18 @@ void ProjectFiles::exportNpy() {
                [this](const QString& path) { return m_doc->exportNpy(path); });
 }
 
+void ProjectFiles::exportGltf() {
+    exportFile(tr("Export glTF"), QStringLiteral("_listener.glb"),
+               tr("Binary glTF (*.glb);;glTF JSON (*.gltf)"),
+               [this](const QString& path) { return m_doc->exportGltf(path); });
+}
+
+void ProjectFiles::exportLiveLinkCsv() {
+    exportFile(tr("Export ARKit / Live Link Face CSV"), QStringLiteral("_listener.csv"),
+               tr("Live Link Face CSV (*.csv)"),
+               [this](const QString& path) { return m_doc->exportLiveLinkCsv(path); });
+}
+
 void ProjectFiles::exportVideo() {
     if (!m_doc->hasSession())
         return;

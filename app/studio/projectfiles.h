@@ -37,6 +37,8 @@ public:
 
     void exportFlame();
     void exportNpy();
+    void exportGltf();
+    void exportLiveLinkCsv();
     void exportVideo();
     // Renders the current performance to an MP4 (speaker video beside the listener when the
     // clip has one, with the clip's audio) on the worker thread; false when it cannot start.

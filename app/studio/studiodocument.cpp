@@ -13,6 +13,7 @@
 #include "app/studio/editcommand.h"
 #include "core/base/memorytuning.h"
 #include "core/base/progress.h"
+#include "core/face/proxyhead.h"
 #include "core/session/sessionexport.h"
 
 namespace ls::studio {
@@ -383,6 +384,23 @@ Status StudioDocument::exportFlameJson(const QString& path) {
 Status StudioDocument::exportNpy(const QString& path) {
     LS_TRY(checkWholeClip());
     return ls::exportL2LNpy(*m_session, path.toStdString());
+}
+
+std::shared_ptr<const FaceModel> StudioDocument::exportFace() const {
+    return m_viewFace ? m_viewFace : std::make_shared<ProxyHead>();
+}
+
+Status StudioDocument::exportGltf(const QString& path) {
+    LS_TRY(checkWholeClip());
+    const std::shared_ptr<const FaceModel> face = exportFace();
+    const std::string source = face->name() == "proxy" ? "proxy" : m_face.toStdString();
+    LS_TRY(ls::exportGltf(*m_session, path.toStdString(), *face, source));
+    return {};
+}
+
+Status StudioDocument::exportLiveLinkCsv(const QString& path) {
+    LS_TRY(checkWholeClip());
+    return ls::exportLiveLinkCsv(*m_session, path.toStdString(), *exportFace());
 }
 
 void StudioDocument::setFace(const QString& face) {

@@ -96,6 +96,9 @@ public:
     Status checkWholeClip() const;
     Status exportFlameJson(const QString& path);
     Status exportNpy(const QString& path);
+    // On the face the listener view shows (the proxy head when none is set yet).
+    Status exportGltf(const QString& path);
+    Status exportLiveLinkCsv(const QString& path);
     // Runs `work` on the worker thread (progress, Cancel; edits are refused meanwhile) for jobs
     // that do not replace the session (video export, tracking); `done` runs on the GUI thread.
     void runJob(const QString& label, std::function<Status(Progress&)> work,
@@ -104,6 +107,7 @@ public:
     // Called by the undo commands.
     void notifyTokensChanged(const std::vector<int>& windows);
     void applyFace(const QString& face);
+    std::shared_ptr<const FaceModel> exportFace() const;
 
 Q_SIGNALS:
     void sessionReplaced();

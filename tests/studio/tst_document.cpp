@@ -1,4 +1,5 @@
 // StudioDocument: edits as undo commands over the Session, worker-thread loading, projects.
+#include <QFile>
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QtTest>
@@ -208,6 +209,8 @@ void TestDocument::aLongClipIsShownFirstAndGeneratesTheRestInTheBackground() {
     QVERIFY(!early.ok());
     QVERIFY2(early.error().message.find("not generated yet") != std::string::npos,
              early.error().message.c_str());
+    QVERIFY(!doc.exportGltf(dir.filePath(QStringLiteral("early.glb"))).ok());
+    QVERIFY(!QFile::exists(dir.filePath(QStringLiteral("early.glb"))));
     QTRY_VERIFY_WITH_TIMEOUT(pending.count() == 1, 60000);
     QCOMPARE(pending.first().first().toBool(), false);
     QVERIFY(!doc.generationPending());
@@ -233,6 +236,20 @@ void TestDocument::aLongClipIsShownFirstAndGeneratesTheRestInTheBackground() {
     QCOMPARE(codes(doc), expected);
     QVERIFY(doc.session()->motion().data() == (*whole)->motion().data());
     QVERIFY(doc.exportFlameJson(dir.filePath(QStringLiteral("whole.json"))).ok());
+    // The interchange exports of the whole clip: a binary glTF and a Live Link Face take with a
+    // row per frame.
+    QVERIFY(doc.exportGltf(dir.filePath(QStringLiteral("whole.glb"))).ok());
+    QFile glb(dir.filePath(QStringLiteral("whole.glb")));
+    QVERIFY(glb.open(QIODevice::ReadOnly));
+    QCOMPARE(glb.read(4), QByteArray("glTF"));
+    QVERIFY(doc.exportLiveLinkCsv(dir.filePath(QStringLiteral("whole.csv"))).ok());
+    QFile csv(dir.filePath(QStringLiteral("whole.csv")));
+    QVERIFY(csv.open(QIODevice::ReadOnly | QIODevice::Text));
+    QVERIFY(csv.readLine().startsWith("Timecode,BlendShapeCount,EyeBlinkLeft,"));
+    int rows = 0;
+    while (!csv.atEnd() && !csv.readLine().isEmpty())
+        ++rows;
+    QCOMPARE(rows, doc.session()->motion().frames());
     QVERIFY(doc.resample({300}));
 }
 
