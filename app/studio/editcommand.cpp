@@ -7,7 +7,7 @@ namespace ls::studio {
 namespace {
 
 bool sameTrack(const TrackState& a, const TrackState& b) {
-    return a.tokens == b.tokens && a.sampling == b.sampling;
+    return a.tokens == b.tokens && a.sampling == b.sampling && a.adjustments == b.adjustments;
 }
 
 }  // namespace

@@ -104,7 +104,7 @@ std::string projectToJson(const Project& project, const std::string& baseDir) {
                             {"guidance", s[k].guidance}});
         k = end;
     }
-    const Json j = {
+    Json j = {
         {"format", kProjectFormat},
         {"version", kProjectVersion},
         {"clip",
@@ -117,6 +117,17 @@ std::string projectToJson(const Project& project, const std::string& baseDir) {
         {"seed", seedHex(project.seed)},
         {"windows", windows},
         {"sampling", sampling}};
+    if (!project.track.adjustments.empty()) {
+        Json adjustments = Json::array();
+        for (const MotionAdjustment& m : project.track.adjustments)
+            adjustments.push_back({{"begin_frame", m.begin},
+                                   {"end_frame", m.end},
+                                   {"expression_gain", m.expressionGain},
+                                   {"rotation_gain", m.rotationGain},
+                                   {"smoothing_frames", m.smoothingFrames},
+                                   {"edge_frames", m.edgeFrames}});
+        j["adjustments"] = adjustments;
+    }
     return j.dump(1) + "\n";
 }
 
@@ -234,6 +245,34 @@ Result<Project> parseProject(const std::string& text, const std::string& name,
             if (!covered[k])
                 return makeError(ErrorCode::Format, name + ": sampling: window " +
                                                         std::to_string(k) + " has no settings");
+    }
+    // Intensity and smoothing (optional; projects without edits of that kind have none).
+    if (j.contains("adjustments")) {
+        if (!j["adjustments"].is_array())
+            return makeError(ErrorCode::Format, name + ": adjustments: expected an array");
+        const int frames = int(p.track.tokens.size()) * kWindowFrames;
+        for (size_t i = 0; i < j["adjustments"].size(); ++i) {
+            const Json& r = j["adjustments"][i];
+            const std::string at = name + ": adjustments[" + std::to_string(i) + "]";
+            if (!r.is_object() || !r.value("begin_frame", Json()).is_number_integer() ||
+                !r.value("end_frame", Json()).is_number_integer() ||
+                !r.value("expression_gain", Json()).is_number() ||
+                !r.value("rotation_gain", Json()).is_number() ||
+                !r.value("smoothing_frames", Json()).is_number() ||
+                !r.value("edge_frames", Json()).is_number_integer())
+                return makeError(ErrorCode::Format,
+                                 at + ": expected {begin_frame, end_frame, expression_gain, "
+                                      "rotation_gain, smoothing_frames, edge_frames}");
+            MotionAdjustment m;
+            m.begin = r["begin_frame"].get<int>();
+            m.end = r["end_frame"].get<int>();
+            m.expressionGain = r["expression_gain"].get<double>();
+            m.rotationGain = r["rotation_gain"].get<double>();
+            m.smoothingFrames = r["smoothing_frames"].get<double>();
+            m.edgeFrames = r["edge_frames"].get<int>();
+            LS_TRY(checkAdjustment(m, frames, at));
+            p.track.adjustments.push_back(m);
+        }
     }
     return p;
 }

@@ -24,6 +24,17 @@ struct Session::Impl {
     std::string modelPath;
     uint64_t seed = 0;
     std::unique_ptr<Generator> generator;
+    // Applied to the decoded motion (MotionAdjustment); `adjusted` is the result, rebuilt when
+    // an edit may have changed the decoded motion or the adjustments.
+    std::vector<MotionAdjustment> adjustments;
+    MotionSequence adjusted;
+    bool adjustedStale = true;
+
+    // The generator for an edit that may change the decoded motion.
+    Generator& edit() {
+        adjustedStale = true;
+        return *generator;
+    }
 
     std::vector<int> changedSince(const std::vector<TokenEntry>& before) const {
         std::vector<int> out;
@@ -99,7 +110,7 @@ std::unique_ptr<GeneratorTail> Session::takeTail() {
     return m_impl->generator->takeTail();
 }
 std::vector<int> Session::finishTail(GeneratorTail&& tail) {
-    return m_impl->generator->finishTail(std::move(tail));
+    return m_impl->edit().finishTail(std::move(tail));
 }
 int Session::frameCount() const {
     return m_impl->generator->frameCount();
@@ -120,7 +131,7 @@ std::vector<float> Session::distribution(int window) const {
 }
 
 Status Session::generate(Progress& progress) {
-    return m_impl->generator->generate(progress);
+    return m_impl->edit().generate(progress);
 }
 
 std::vector<int> Session::resample(const std::vector<int>& windows) {
@@ -128,14 +139,14 @@ std::vector<int> Session::resample(const std::vector<int>& windows) {
     for (int k : sortedUnique(windows)) {
         if (k < 0 || k >= windowCount() || tokens()[size_t(k)].pinned)
             continue;
-        m_impl->generator->resample(k);
+        m_impl->edit().resample(k);
     }
     return m_impl->changedSince(before);
 }
 
 std::vector<int> Session::resampleAllUnpinned() {
     const auto before = tokens();
-    Generator& g = *m_impl->generator;
+    Generator& g = m_impl->edit();
     for (int k = 0; k < g.readyWindows(); ++k) {
         TokenEntry e = g.tokens()[size_t(k)];
         if (e.pinned)
@@ -161,7 +172,7 @@ std::vector<int> Session::setToken(int window, int code) {
         code >= bundle().config().vq.codebookSize)
         return {};
     const auto before = tokens();
-    m_impl->generator->setToken(window, code);
+    m_impl->edit().setToken(window, code);
     return m_impl->changedSince(before);
 }
 
@@ -169,13 +180,13 @@ std::vector<int> Session::applyTake(int window, const Take& take) {
     if (window < 0 || window >= windowCount())
         return {};
     const auto before = tokens();
-    m_impl->generator->applyTake(window, take);
+    m_impl->edit().applyTake(window, take);
     return m_impl->changedSince(before);
 }
 
 std::vector<int> Session::setSampling(int begin, int end, const SamplingParams& params) {
     const auto before = tokens();
-    m_impl->generator->setSampling(begin, end, params);
+    m_impl->edit().setSampling(begin, end, params);
     return m_impl->changedSince(before);
 }
 
@@ -199,6 +210,7 @@ std::vector<Take> Session::takes(int window, int n, int round) const {
 TrackState Session::state() const {
     TrackState s;
     s.tokens = tokens();
+    s.adjustments = m_impl->adjustments;
     s.sampling.reserve(s.tokens.size());
     for (int k = 0; k < windowCount(); ++k)
         s.sampling.push_back(sampling(k));
@@ -211,8 +223,11 @@ Result<std::vector<int>> Session::restore(const TrackState& state) {
         return makeError(ErrorCode::InvalidArgument,
                          "track state has " + std::to_string(state.tokens.size()) +
                              " windows, the session " + std::to_string(n));
+    for (const MotionAdjustment& adj : state.adjustments)
+        LS_TRY(checkAdjustment(adj, frameCount(), "track state: adjustment"));
     const auto before = tokens();
-    Generator& g = *m_impl->generator;
+    const std::vector<int> adjusted = adjustmentsChanged(state.adjustments);
+    Generator& g = m_impl->edit();
     // Sampling first (it re-derives), then every window exactly as saved.
     for (int k = 0; k < n;) {
         int end = k + 1;
@@ -228,11 +243,55 @@ Result<std::vector<int>> Session::restore(const TrackState& state) {
     for (int k = 0; k < n; ++k)
         if (g.tokens()[size_t(k)] != state.tokens[size_t(k)])
             g.restoreWindow(k, state.tokens[size_t(k)]);
-    return m_impl->changedSince(before);
+    m_impl->adjustments = state.adjustments;
+    std::vector<int> changed = m_impl->changedSince(before);
+    changed.insert(changed.end(), adjusted.begin(), adjusted.end());
+    return sortedUnique(std::move(changed));
+}
+
+const std::vector<MotionAdjustment>& Session::adjustments() const {
+    return m_impl->adjustments;
+}
+
+std::vector<int> Session::adjustmentsChanged(const std::vector<MotionAdjustment>& next) const {
+    const std::vector<MotionAdjustment>& now = m_impl->adjustments;
+    if (now == next)
+        return {};
+    // The windows any adjustment in either list touches, edges included.
+    std::vector<int> windows;
+    for (const std::vector<MotionAdjustment>* list : {&now, &next})
+        for (const MotionAdjustment& a : *list) {
+            const int last = a.lastFrame(frameCount());
+            for (int k = a.firstFrame() / kWindowFrames; k * kWindowFrames < last; ++k)
+                windows.push_back(k);
+        }
+    return sortedUnique(std::move(windows));
+}
+
+Result<std::vector<int>> Session::setAdjustments(std::vector<MotionAdjustment> adjustments) {
+    for (const MotionAdjustment& a : adjustments)
+        LS_TRY(checkAdjustment(a, frameCount(), "adjustment"));
+    std::vector<int> changed = adjustmentsChanged(adjustments);
+    m_impl->adjustments = std::move(adjustments);
+    m_impl->adjustedStale = true;
+    return changed;
+}
+
+const MotionSequence& Session::decodedMotion() {
+    return m_impl->generator->motion();
 }
 
 const MotionSequence& Session::motion() {
-    return m_impl->generator->motion();
+    Impl& s = *m_impl;
+    const MotionSequence& decoded = s.generator->motion();
+    if (s.adjustments.empty())
+        return decoded;
+    if (s.adjustedStale) {
+        s.adjusted = decoded;
+        applyAdjustments(s.adjusted, s.adjustments);
+        s.adjustedStale = false;
+    }
+    return s.adjusted;
 }
 
 }  // namespace ls

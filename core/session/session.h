@@ -8,6 +8,7 @@
 #include "core/base/result.h"
 #include "core/model/generator.h"
 #include "core/model/modelbundle.h"
+#include "core/motion/adjustment.h"
 #include "core/session/clip.h"
 
 namespace ls {
@@ -17,6 +18,8 @@ namespace ls {
 struct TrackState {
     std::vector<TokenEntry> tokens;
     std::vector<SamplingParams> sampling;
+    // Intensity and smoothing over frame ranges, applied after decoding, in order.
+    std::vector<MotionAdjustment> adjustments;
 };
 
 // The editing session the studio drives (ARCHITECTURE.md): a clip, a model bundle and the
@@ -71,6 +74,11 @@ public:
     std::vector<int> setToken(int window, int code);
     std::vector<int> applyTake(int window, const Take& take);
     std::vector<int> setSampling(int begin, int end, const SamplingParams& params);
+    // Intensity and smoothing (MotionAdjustment): replaces the list, checked against the clip
+    // (Value error naming the field). Returns the windows whose motion the old or the new list
+    // touches. The tokens stay as they are; motion() applies the list after decoding.
+    Result<std::vector<int>> setAdjustments(std::vector<MotionAdjustment> adjustments);
+    const std::vector<MotionAdjustment>& adjustments() const;
     // Up to n candidates with distinct codes for a window (fewer when the distribution is
     // peaked); `round` picks a fresh set (0, 1, 2, ...). Changes nothing.
     std::vector<Take> takes(int window, int n, int round = 0) const;
@@ -80,11 +88,16 @@ public:
     // Returns the windows whose token changed. InvalidArgument when the window count differs.
     Result<std::vector<int>> restore(const TrackState& state);
 
-    // The listener motion (frameCount() frames, 30 fps), decoded lazily.
+    // The listener motion (frameCount() frames, 30 fps), decoded lazily, with the adjustments
+    // applied: what every view and export shows.
     const MotionSequence& motion();
+    // The decoded motion before the adjustments.
+    const MotionSequence& decodedMotion();
 
 private:
     Session();
+    // The windows whose motion changes when the adjustments become `next`.
+    std::vector<int> adjustmentsChanged(const std::vector<MotionAdjustment>& next) const;
     struct Impl;
     std::unique_ptr<Impl> m_impl;
 };

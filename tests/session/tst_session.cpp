@@ -337,6 +337,98 @@ TEST(SessionExport, FlameJsonAndNpy) {
     EXPECT_EQ(motion->data(), session->motion().data());
 }
 
+TEST(SessionAdjustment, HalfIntensityHalvesTheRangeAndLeavesTheRestBitIdentical) {
+    const auto dir = test::scratchDir("session_adjust");
+    auto session = makeSession(writeClip(dir, 8.0));
+    const TrackState before = session->state();
+    const MotionMatrix original = session->motion().data();
+    MotionAdjustment half;
+    half.begin = 60;
+    half.end = 150;
+    half.expressionGain = 0.5;
+    half.rotationGain = 0.5;
+    half.edgeFrames = 8;
+    auto changed = session->setAdjustments({half});
+    ASSERT_TRUE(changed.ok()) << changed.error().message;
+    EXPECT_EQ(changed->front(), (60 - 8) / kWindowFrames);
+    EXPECT_EQ(changed->back(), (150 + 8 - 1) / kWindowFrames);
+    const MotionMatrix& m = session->motion().data();
+    for (int t = 0; t < m.rows(); ++t) {
+        if (t < 60 - 8 || t >= 150 + 8) {
+            EXPECT_TRUE(m.row(t) == original.row(t)) << "frame " << t << " changed";
+        } else if (t >= 60 && t < 150) {
+            for (int c = 0; c < kMotionDims; ++c)
+                EXPECT_FLOAT_EQ(m(t, c), 0.5f * original(t, c)) << t << "," << c;
+        }
+    }
+    // The soft edge has no jump: neighbouring frames differ no more than the gain's step.
+    for (int t = 50; t < 62; ++t)
+        EXPECT_LT(std::abs(m(t + 1, kRotationOffset) - m(t, kRotationOffset)),
+                  std::abs(original(t + 1, kRotationOffset) - original(t, kRotationOffset)) +
+                      0.5f * std::abs(original(t, kRotationOffset)) / 3.0f + 1e-6f);
+    // The tokens are untouched; the decoded motion is still there.
+    EXPECT_EQ(session->state().tokens, before.tokens);
+    EXPECT_EQ(session->decodedMotion().data(), original);
+    // An edit of the tokens keeps the adjustment applied.
+    session->resample({14});
+    const MotionMatrix resampled = session->decodedMotion().data();
+    EXPECT_FLOAT_EQ(session->motion().data()(100, 1), 0.5f * resampled(100, 1));
+    // Undo restores the exact previous motion.
+    ASSERT_TRUE(session->restore(before).ok());
+    EXPECT_TRUE(session->adjustments().empty());
+    EXPECT_EQ(session->motion().data(), original);
+
+    // Out-of-range adjustments are refused with the field named.
+    MotionAdjustment bad = half;
+    bad.expressionGain = 9;
+    auto refused = session->setAdjustments({bad});
+    ASSERT_FALSE(refused.ok());
+    EXPECT_NE(refused.error().message.find("expression_gain"), std::string::npos);
+    bad = half;
+    bad.end = 100000;
+    EXPECT_FALSE(session->setAdjustments({bad}).ok());
+}
+
+TEST(SessionAdjustment, ProjectsWithAdjustmentsReopenAndExportIdentically) {
+    const auto dir = test::scratchDir("session_adjust_project");
+    auto session = makeSession(writeClip(dir, 8.0), 5);
+    MotionAdjustment calm;
+    calm.begin = 30;
+    calm.end = 120;
+    calm.rotationGain = 0.3;
+    calm.smoothingFrames = 3;
+    MotionAdjustment big;
+    big.begin = 150;
+    big.end = 200;
+    big.expressionGain = 1.8;
+    big.edgeFrames = 0;
+    ASSERT_TRUE(session->setAdjustments({calm, big}).ok());
+    const std::string path = dir + "/take.lsproj";
+    ASSERT_TRUE(writeProject(path, projectFromSession(*session)).ok());
+    ASSERT_TRUE(exportFlameJson(*session, dir + "/a.json").ok());
+    auto project = readProject(path);
+    ASSERT_TRUE(project.ok()) << project.error().message;
+    ASSERT_EQ(project->track.adjustments.size(), 2u);
+    EXPECT_EQ(project->track.adjustments[0], calm);
+    EXPECT_EQ(project->track.adjustments[1], big);
+    auto reopened = openProject(*project);
+    ASSERT_TRUE(reopened.ok()) << reopened.error().message;
+    EXPECT_EQ((*reopened)->motion().data(), session->motion().data());
+    ASSERT_TRUE(exportFlameJson(**reopened, dir + "/b.json").ok());
+    EXPECT_EQ(*readFileText(dir + "/a.json"), *readFileText(dir + "/b.json"));
+
+    // A damaged adjustment is a named error.
+    std::string text = *readFileText(path);
+    const std::string gain = "\"rotation_gain\": 0.3";
+    const size_t at = text.find(gain);
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at, gain.size(), "\"rotation_gain\": -1.0");
+    auto damaged = parseProject(text, "x.lsproj", dir);
+    ASSERT_FALSE(damaged.ok());
+    EXPECT_NE(damaged.error().message.find("x.lsproj: adjustments[0]"), std::string::npos)
+        << damaged.error().message;
+}
+
 TEST(Recovery, FilesInTheRecoveryDirectory) {
     const auto dir = test::scratchDir("session_recovery");
     ASSERT_TRUE(writeFileAtomic(dir + "/a.lsproj", std::string("{}")).ok());
