@@ -12,9 +12,22 @@ bool sameTrack(const TrackState& a, const TrackState& b) {
 
 }  // namespace
 
-EditCommand::EditCommand(StudioDocument& document, const QString& text, Operation operation)
-    : m_document(document), m_operation(std::move(operation)) {
+EditCommand::EditCommand(StudioDocument& document, const QString& text, Operation operation,
+                         int mergeKey)
+    : m_document(document), m_operation(std::move(operation)), m_mergeKey(mergeKey) {
     setText(text);
+}
+
+bool EditCommand::mergeWith(const QUndoCommand* other) {
+    const auto* next = dynamic_cast<const EditCommand*>(other);
+    if (!next || m_mergeKey < 0 || next->m_mergeKey != m_mergeKey)
+        return false;
+    // This command now goes from its own before to the other's after.
+    m_after = next->m_after;
+    m_operation = next->m_operation;
+    setText(next->text());
+    setObsolete(sameTrack(m_before, m_after));
+    return true;
 }
 
 void EditCommand::redo() {

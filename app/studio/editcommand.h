@@ -18,16 +18,22 @@ class StudioDocument;
 class EditCommand final : public QUndoCommand {
 public:
     using Operation = std::function<std::vector<int>(Session&)>;
-    EditCommand(StudioDocument& document, const QString& text, Operation operation);
+    // `mergeKey` >= 0: a later edit with the same key merges into this one (one undo step for a
+    // dialog's live changes).
+    EditCommand(StudioDocument& document, const QString& text, Operation operation,
+                int mergeKey = -1);
 
     void redo() override;
     void undo() override;
+    int id() const override { return m_mergeKey; }
+    bool mergeWith(const QUndoCommand* other) override;
 
 private:
     StudioDocument& m_document;
     Operation m_operation;
     TrackState m_before, m_after;
     bool m_done = false;
+    int m_mergeKey = -1;
 };
 
 }  // namespace ls::studio

@@ -167,6 +167,10 @@ void MainWindow::buildActions() {
     sessionAction(tr("Set &Token..."), QKeySequence(Qt::Key_K), [e]() { e->setTokenByHand(); });
     sessionAction(tr("Resample &All Unpinned"), QKeySequence(Qt::CTRL | Qt::Key_R),
                   [this]() { m_doc->resampleAllUnpinned(); });
+    sessionAction(tr("&Intensity and Smoothing..."), QKeySequence(Qt::Key_I),
+                  [e]() { e->adjustSelection(); });
+    sessionAction(tr("&Clear Intensity and Smoothing"), QKeySequence(Qt::SHIFT | Qt::Key_I),
+                  [e]() { e->clearSelectionAdjustments(); });
     for (int i = 0; i < 9; ++i)
         add(QKeySequence(Qt::Key_1 + i), [e, i]() { e->chooseTake(i); });
     add(QKeySequence(Qt::Key_Space), [this]() { m_playback->togglePlay(); });
@@ -224,6 +228,9 @@ void MainWindow::buildMenus() {
     edit->addAction(redo);
     edit->addSeparator();
     for (int i = 0; i < 5; ++i)  // resample, pin, takes, set token, resample all
+        edit->addAction(m_sessionActions[i]);
+    edit->addSeparator();
+    for (int i = 5; i < 7; ++i)  // intensity and smoothing, clear them
         edit->addAction(m_sessionActions[i]);
 
     QMenu* generate = menuBar()->addMenu(tr("&Generate"));

@@ -316,6 +316,23 @@ bool StudioDocument::applyTake(int window, const Take& take) {
                 [window, take](Session& s) { return s.applyTake(window, take); });
 }
 
+bool StudioDocument::setAdjustments(std::vector<MotionAdjustment> adjustments, const QString& text,
+                                    int mergeKey) {
+    if (!m_session || m_worker)
+        return false;
+    for (const MotionAdjustment& a : adjustments)
+        if (!checkAdjustment(a, m_session->frameCount(), "adjustment").ok())
+            return false;
+    m_undo.push(new EditCommand(
+        *this, text,
+        [adjustments](Session& s) {
+            auto changed = s.setAdjustments(adjustments);
+            return changed.ok() ? *changed : std::vector<int>{};
+        },
+        mergeKey));
+    return true;
+}
+
 bool StudioDocument::setSampling(int begin, int end, const SamplingParams& params) {
     return push(tr("Sampling T=%1 top-p=%2 guidance=%3")
                     .arg(params.temperature)

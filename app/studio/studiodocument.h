@@ -96,6 +96,10 @@ public:
     Status checkWholeClip() const;
     Status exportFlameJson(const QString& path);
     Status exportNpy(const QString& path);
+    // Intensity and smoothing (MotionAdjustment): replaces the session's list as an edit. Edits
+    // with the same `mergeKey` >= 0 merge into one undo step (IntensityDialog's live changes).
+    bool setAdjustments(std::vector<MotionAdjustment> adjustments, const QString& text,
+                        int mergeKey = -1);
     // On the face the listener view shows (the proxy head when none is set yet).
     Status exportGltf(const QString& path);
     Status exportLiveLinkCsv(const QString& path);

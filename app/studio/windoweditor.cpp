@@ -1,10 +1,12 @@
 #include "app/studio/windoweditor.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <QDockWidget>
 #include <QInputDialog>
 
+#include "app/studio/intensitydialog.h"
 #include "app/studio/listenerview.h"
 #include "app/studio/playback.h"
 #include "app/studio/studiodocument.h"
@@ -60,6 +62,7 @@ WindowEditor::WindowEditor(StudioDocument* document, widgets::TimeAxis* axis,
         m_takes->clear();
         m_timeline->tokens()->setCodebookSize(m_doc->session()->bundle().config().vq.codebookSize);
         refreshTokenRow({}, true);
+        refreshAdjustedRanges();
     });
     connect(m_doc, &StudioDocument::tokensChanged, this, &WindowEditor::onTokensChanged);
 
@@ -107,6 +110,41 @@ QList<int> WindowEditor::selection() const {
     return sel;
 }
 
+std::pair<int, int> WindowEditor::selectionFrames() const {
+    const QList<int> sel = selection();
+    if (sel.isEmpty() || !m_doc->hasSession())
+        return {0, 0};
+    const int frames = m_doc->session()->frameCount();
+    const int begin = *std::min_element(sel.begin(), sel.end()) * kWindowFrames;
+    const int end = (*std::max_element(sel.begin(), sel.end()) + 1) * kWindowFrames;
+    return {std::min(begin, frames), std::min(end, frames)};
+}
+
+void WindowEditor::adjustSelection() {
+    if (!m_doc->hasSession() || m_doc->isBusy())
+        return;
+    const auto [begin, end] = selectionFrames();
+    if (end <= begin)
+        return;
+    IntensityDialog dialog(m_doc, begin, end, m_parent);
+    dialog.exec();
+}
+
+void WindowEditor::clearSelectionAdjustments() {
+    if (!m_doc->hasSession())
+        return;
+    const auto [begin, end] = selectionFrames();
+    std::vector<MotionAdjustment> kept;
+    for (const MotionAdjustment& a : m_doc->session()->adjustments())
+        if (a.end <= begin || a.begin >= end)
+            kept.push_back(a);
+    if (kept.size() == m_doc->session()->adjustments().size()) {
+        m_status->showMessage(tr("No intensity or smoothing in the selection"), 3000);
+        return;
+    }
+    m_doc->setAdjustments(std::move(kept), tr("Clear intensity and smoothing"));
+}
+
 void WindowEditor::selectWindows(const QList<int>& windows) {
     m_axis->setSelectedWindows(windows);
 }
@@ -128,7 +166,24 @@ void WindowEditor::applySampling() {
     m_doc->setSampling(begin, end, p);
 }
 
+void WindowEditor::refreshAdjustedRanges() {
+    std::vector<widgets::AdjustedRange> ranges;
+    if (m_doc->hasSession())
+        for (const MotionAdjustment& a : m_doc->session()->adjustments()) {
+            QString label = tr("frames %1-%2: face %3%, head %4%")
+                                .arg(a.begin)
+                                .arg(a.end - 1)
+                                .arg(std::lround(a.expressionGain * 100))
+                                .arg(std::lround(a.rotationGain * 100));
+            if (a.smoothingFrames > 0)
+                label += tr(", smoothed (%1 fr)").arg(a.smoothingFrames, 0, 'f', 1);
+            ranges.push_back({a.begin, a.end, label});
+        }
+    m_timeline->tokens()->setAdjustedRanges(std::move(ranges));
+}
+
 void WindowEditor::onTokensChanged(const std::vector<int>& windows) {
+    refreshAdjustedRanges();
     // Pins and probabilities may change anywhere; alternatives only where codes changed and
     // in the few windows after them that see them as context.
     std::vector<int> touched;

@@ -41,6 +41,12 @@ public:
     // probability than top-p).
     void resampleSelection();
     void togglePinSelection();
+    // I: intensity and smoothing over the selected windows' frames (IntensityDialog).
+    void adjustSelection();
+    // Removes the intensity and smoothing of every range that overlaps the selection.
+    void clearSelectionAdjustments();
+    // The selection as frames [begin, end) (the last window clamped to the clip).
+    std::pair<int, int> selectionFrames() const;
     // K: asks for the code of the first selected window.
     void setTokenByHand();
     // Key 1-9: chooses that take of the window in the Takes dock.
@@ -55,6 +61,8 @@ private:
     void applySampling();
     void refreshTokenRow(const std::vector<int>& windows, bool all);
     void onTokensChanged(const std::vector<int>& windows);
+    // The token row's bands for the session's intensity and smoothing ranges.
+    void refreshAdjustedRanges();
 
     StudioDocument* m_doc;
     widgets::TimeAxis* m_axis;

@@ -23,6 +23,7 @@
 
 #include "app/studio/clipsources.h"
 #include "app/studio/codebookatlas.h"
+#include "app/studio/intensitydialog.h"
 #include "app/studio/mainwindow.h"
 #include "app/studio/playback.h"
 #include "app/studio/studiodocument.h"
@@ -415,6 +416,78 @@ private Q_SLOTS:
         w.document()->undoStack()->undo();
         w.waitUntilIdle();
         QCOMPARE(s->sampling(2).guidance, modelGuidance);
+    }
+
+    // Edit > Intensity and Smoothing: live while the dialog is open, one undo step, Cancel
+    // takes it back exactly; reopening the range edits it; Shift+I clears it.
+    void intensityDialogAppliesLiveAndCancelsExactly() {
+        QTemporaryDir dir;
+        MainWindow w;
+        w.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w));
+        w.activateWindow();
+        QVERIFY(QTest::qWaitForWindowActive(&w));
+        QVERIFY(w.openClip(clipPath(dir), true));
+        w.waitUntilIdle();
+        QVERIFY2(w.document()->hasSession(), qPrintable(w.lastError()));
+        Session* s = w.document()->session();
+        const MotionMatrix original = s->motion().data();
+        QUndoStack* undo = w.document()->undoStack();
+        const int index = undo->index();
+        const int begin = 20 * 8, end = 41 * 8;
+        {
+            ls::studio::IntensityDialog dialog(w.document(), begin, end, &w);
+            dialog.show();
+            dialog.setValues(0.5, 0.5, 0.0, 6);
+            const MotionMatrix& m = s->motion().data();
+            QCOMPARE(m(200, 1), 0.5f * original(200, 1));
+            QCOMPARE(m(200, kRotationOffset), 0.5f * original(200, kRotationOffset));
+            QVERIFY(m.row(begin - 7) == original.row(begin - 7));
+            QVERIFY(m.row(end + 6) == original.row(end + 6));
+            dialog.setValues(0.5, 0.2, 2.0, 6);
+            QCOMPARE(undo->index(), index + 1);  // one step for all the dialog's changes
+            auto* row = w.findChild<ls::widgets::TokenTimeline*>();
+            QVERIFY(row);
+            QCOMPARE(int(row->adjustedRanges().size()), 1);
+            QVERIFY(row->toolTipText(25).contains("face 50%, head 20%"));
+            QVERIFY(w.windowTitle().contains("*"));
+            const QString shots = QString::fromLocal8Bit(qgetenv("LS_SCREENSHOT_DIR"));
+            if (!shots.isEmpty()) {
+                w.selectWindows({20, 30, 40});
+                w.playback()->seek(200);
+                w.timeAxis()->setVisibleRange(0, 600);
+                QTest::qWait(300);
+                dialog.grab().save(shots + "/studio-intensity-dialog.png");
+                screenshot(w, "studio-intensity.png");
+            }
+            dialog.reject();
+        }
+        QCOMPARE(undo->index(), index);
+        QVERIFY(s->adjustments().empty());
+        QVERIFY(s->motion().data() == original);
+        {
+            ls::studio::IntensityDialog dialog(w.document(), begin, end, &w);
+            dialog.setValues(0.5, 1.0, 0.0, 6);
+            dialog.accept();
+        }
+        QCOMPARE(undo->index(), index + 1);
+        QCOMPARE(s->motion().data()(200, 1), 0.5f * original(200, 1));
+        const MotionMatrix halved = s->motion().data();
+        undo->undo();
+        QVERIFY(s->motion().data() == original);
+        undo->redo();
+        QVERIFY(s->motion().data() == halved);
+        {  // The range's adjustment comes back into the dialog.
+            ls::studio::IntensityDialog dialog(w.document(), begin, end, &w);
+            QCOMPARE(dialog.adjustment().expressionGain, 0.5);
+            dialog.reject();
+        }
+        QCOMPARE(undo->index(), index + 1);
+        w.selectWindows({25});
+        press(&w, Qt::Key_I, Qt::ShiftModifier);
+        QVERIFY(s->adjustments().empty());
+        QVERIFY(s->motion().data() == original);
+        QVERIFY(w.findChild<ls::widgets::TokenTimeline*>()->adjustedRanges().empty());
     }
 
     void audioAloneUsesTheAudioOnlyModel() {

@@ -190,6 +190,9 @@ QString TokenTimeline::toolTipText(int window) const {
         if (t.pinned)
             text += tr(" &middot; <b>pinned</b>");
     }
+    for (const AdjustedRange& a : m_adjusted)
+        if (a.begin < window * w + w && a.end > window * w)
+            text += QStringLiteral("<br><span style='color:#c084fc'>&#9644;</span> ") + a.label;
     if (window < int(m_alternatives.size()) && !m_alternatives[size_t(window)].empty()) {
         text += tr("<br>alternatives:");
         for (const TokenAlternative& a : m_alternatives[size_t(window)]) {
@@ -340,6 +343,11 @@ void TokenTimeline::paintBlock(QPainter& p, int window) const {
         drawPin(p, QPointF(r.right() - 10, r.top() + 12), 10.0);
 }
 
+void TokenTimeline::setAdjustedRanges(std::vector<AdjustedRange> ranges) {
+    m_adjusted = std::move(ranges);
+    update();
+}
+
 void TokenTimeline::paintEvent(QPaintEvent* event) {
     QPainter p(this);
     p.fillRect(event->rect(), palette().color(QPalette::Base));
@@ -359,6 +367,14 @@ void TokenTimeline::paintEvent(QPaintEvent* event) {
         const int k1 = std::min(int(m_tokens.size()) - 1, int(std::ceil(last)) / w);
         for (int k = k0; k <= k1; ++k)
             paintBlock(p, k);
+    }
+    // Adjusted ranges: a band along the top.
+    for (const AdjustedRange& a : m_adjusted) {
+        const double x0 = timeAxis()->frameToX(a.begin, width());
+        const double x1 = timeAxis()->frameToX(a.end, width());
+        if (x1 < event->rect().left() || x0 > event->rect().right())
+            continue;
+        p.fillRect(QRectF(x0, 0, std::max(x1 - x0, 1.0), 4), QColor(0xc0, 0x84, 0xfc));
     }
     paintOverlay(p);
 }

@@ -33,6 +33,13 @@ namespace ls::widgets {
 //     setTokenRequested(window, code); the window under the drag is outlined meanwhile
 // setHighlightedCode(c) outlines every window whose token is c (the dock's selected code).
 // The app normally binds these keys to window-wide QActions; the slots below do the same work.
+// A frame range the performance is adjusted over after decoding (intensity, smoothing), drawn
+// as a band along the top of the token row; `label` joins the hover text of its windows.
+struct AdjustedRange {
+    int begin = 0, end = 0;  // frames [begin, end)
+    QString label;
+};
+
 class TokenTimeline final : public TimelineRow {
     Q_OBJECT
 public:
@@ -53,6 +60,9 @@ public:
     // Outlines the windows using `code` (-1: none).
     void setHighlightedCode(int code);
     int highlightedCode() const { return m_highlightCode; }
+
+    void setAdjustedRanges(std::vector<AdjustedRange> ranges);
+    const std::vector<AdjustedRange>& adjustedRanges() const { return m_adjusted; }
 
     // The window under pixel x, or -1 past the tokens.
     int windowAtX(double x) const;
@@ -101,6 +111,7 @@ private:
 
     std::vector<TokenEntry> m_tokens;
     WindowAlternatives m_alternatives;
+    std::vector<AdjustedRange> m_adjusted;
     int m_codebookSize = 200;
     int m_highlightCode = -1;
     int m_dropWindow = -1;

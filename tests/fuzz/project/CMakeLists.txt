@@ -14,6 +14,7 @@ add_library(ls_fuzz_core STATIC
   ${SRC}/base/npyarray.cpp ${SRC}/base/npz.cpp ${SRC}/base/error.cpp ${SRC}/base/fileio.cpp
   ${SRC}/base/json.cpp ${SRC}/base/rng.cpp
   ${SRC}/motion/flamejson.cpp ${SRC}/motion/motionsequence.cpp ${SRC}/motion/l2ldataset.cpp
+  ${SRC}/motion/adjustment.cpp
   ${SRC}/motion/normstats.cpp
   ${SRC}/audio/audiobuffer.cpp ${SRC}/audio/melspectrogram.cpp
   ${SRC}/synth/synthconfig.cpp ${SRC}/model/modelconfig.cpp ${SRC}/session/projectfile.cpp)

@@ -1,0 +1,53 @@
+#pragma once
+
+#include <QDialog>
+
+#include "core/motion/adjustment.h"
+
+class QDoubleSpinBox;
+class QLabel;
+class QSlider;
+class QSpinBox;
+
+namespace ls::studio {
+
+class StudioDocument;
+
+// Edit > Intensity and Smoothing (I): a gain on the deviation from rest for the face and for
+// the head, and a smoothing, over a range of frames (the selected windows), with soft edges.
+// Every change applies at once, so the 3D view and the plots follow the sliders; all changes
+// made while the dialog is open are one undo step; Cancel takes them back. Opening it on a
+// range that already has an adjustment edits that one; setting everything back to 100% and no
+// smoothing removes it.
+class IntensityDialog final : public QDialog {
+    Q_OBJECT
+public:
+    IntensityDialog(StudioDocument* document, int beginFrame, int endFrame, QWidget* parent);
+
+    // The adjustment the controls describe (for tests).
+    MotionAdjustment adjustment() const;
+    // Sets the controls (and so applies), for tests and scripted use.
+    void setValues(double expressionGain, double rotationGain, double smoothingFrames,
+                   int edgeFrames);
+
+    void reject() override;
+
+private:
+    void apply();
+    void updateSummary();
+
+    StudioDocument* m_doc;
+    MotionAdjustment m_base;
+    std::vector<MotionAdjustment> m_others;  // the session's list without this range's
+    int m_mergeKey;
+    int m_indexAtOpen;
+    QSlider* m_face;
+    QSlider* m_head;
+    QDoubleSpinBox* m_smoothing;
+    QSpinBox* m_edge;
+    QLabel* m_faceValue;
+    QLabel* m_headValue;
+    QLabel* m_summary;
+};
+
+}  // namespace ls::studio
