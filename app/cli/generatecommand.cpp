@@ -12,6 +12,7 @@
 #include "core/audio/melspectrogram.h"
 #include "core/base/fileio.h"
 #include "core/base/rng.h"
+#include "core/inspect/codesteering.h"
 #include "core/media/audiodecoder.h"
 #include "core/model/codebook.h"
 #include "core/model/generator.h"
@@ -25,7 +26,7 @@ namespace ls::cli {
 namespace {
 
 struct GenerateOptions {
-    std::string model, audio, speakerMotion, out, reencode, clips;
+    std::string model, audio, speakerMotion, out, reencode, clips, steer, range;
     int samples = 1;
     uint64_t seed = 1;
     double temperature = -1, topP = -1, guidance = -1;
@@ -188,6 +189,36 @@ int generateTakes(const GenerateOptions& o, const std::shared_ptr<const ModelBun
         if (ec)
             return fail(parent.string() + ": cannot create folder (" + ec.message() + ")");
     }
+    // --steer over --range (seconds; the whole clip without it), as whole windows.
+    std::array<double, kIntents> steer{};
+    SteeringScores scores;
+    const int windows = (frames + kWindowFrames - 1) / kWindowFrames;
+    int steerBegin = 0, steerEnd = windows;
+    if (!o.steer.empty()) {
+        auto parsed = parseSteering(o.steer);
+        if (!parsed.ok())
+            return fail(parsed.error().message);
+        steer = *parsed;
+        auto computed = codeSteeringScores(**bundle);
+        if (!computed.ok())
+            return fail(o.model + ": " + computed.error().message);
+        scores = std::move(*computed);
+        if (!o.range.empty()) {
+            double a = 0, b = 0;
+            char tail = 0;
+            if (std::sscanf(o.range.c_str(), "%lf:%lf%c", &a, &b, &tail) != 2 || !(a >= 0) ||
+                !(b > a))
+                return fail(
+                    "--range: expected START:END in seconds with END > START >= 0, "
+                    "found '" +
+                    o.range + "'");
+            steerBegin = std::min(int(std::floor(a * kDefaultFps / kWindowFrames)), windows);
+            steerEnd = std::min(int(std::ceil(b * kDefaultFps / kWindowFrames)), windows);
+            if (steerBegin >= steerEnd)
+                return fail("--range " + o.range + " lies past the end of the clip (" +
+                            std::to_string(frames / kDefaultFps) + " s)");
+        }
+    }
     const Eigen::MatrixXf mel =
         MelSpectrogram((*bundle)->config().audio).computeForMotion(*audio, frames);
     for (int take = 1; take <= o.samples; ++take) {
@@ -205,6 +236,13 @@ int generateTakes(const GenerateOptions& o, const std::shared_ptr<const ModelBun
                 params.guidance = o.guidance;
             generator->setSampling(0, generator->windowCount(), params);
         }
+        if (!scores.empty()) {
+            if (auto s = generator->setSteeringScores(scores); !s.ok())
+                return fail(o.model + ": " + s.error().message);
+            SamplingParams params = generator->sampling(steerBegin);
+            params.steer = steer;
+            generator->setSampling(steerBegin, steerEnd, params);
+        }
         if (auto s = generator->generate(progress); !s.ok())
             return fail(s.error().message);
         Json tokens = Json::array(), probabilities = Json::array();
@@ -213,7 +251,7 @@ int generateTakes(const GenerateOptions& o, const std::shared_ptr<const ModelBun
             probabilities.push_back(std::round(double(e.probability) * 1e4) / 1e4);
         }
         const SamplingParams params = generator->sampling(0);
-        const Json provenance = {
+        Json provenance = {
             {"generator", "listener-studio 0.1.0"},
             {"model", (*bundle)->id()},
             {"model_file", fs::path(o.model).filename().string()},
@@ -230,6 +268,13 @@ int generateTakes(const GenerateOptions& o, const std::shared_ptr<const ModelBun
             {"tokens", tokens},
             {"probabilities", probabilities},
             {"pins", Json::array()}};
+        if (!scores.empty()) {
+            Json strengths = Json::object();
+            for (int i = 0; i < kIntents; ++i)
+                if (steer[size_t(i)] != 0.0)
+                    strengths[kIntentNames[i]] = steer[size_t(i)];
+            provenance["steer"] = {{"strengths", strengths}, {"windows", {steerBegin, steerEnd}}};
+        }
         const std::string path = takePath(o.out, take, o.samples);
         if (auto s = writeFlameJson(path, FlameSequence{generator->motion(), provenance.dump()});
             !s.ok())
@@ -387,6 +432,13 @@ void addGenerateCommand(CLI::App& app, int& exitCode) {
         ->check(CLI::ExistingPath)
         ->excludes("--audio")
         ->excludes("--reencode");
+    cmd->add_option("--steer", o->steer,
+                    "Steer by intent: intent=strength pairs, e.g. nod=+1.5,calm=1 (intents nod, "
+                    "smile, brow, calm; strengths -3..3; docs/studio.md, \"Steering\")");
+    cmd->add_option("--range", o->range,
+                    "With --steer: the stretch START:END in seconds (whole windows; default the "
+                    "whole clip)")
+        ->needs("--steer");
     addParallelOptions(cmd, o->parallel, "the clips (with --clips)");
     cmd->callback([o, &exitCode]() { exitCode = runGenerate(*o); });
 }

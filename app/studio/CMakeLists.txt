@@ -11,7 +11,8 @@ add_library(ls_studio_app STATIC
   studiostatusbar.cpp studiostatusbar.h recovery.cpp recovery.h projectfiles.cpp projectfiles.h
   listenerview.cpp listenerview.h speakervideo.cpp speakervideo.h
   synchronyview.cpp synchronyview.h codebookpanel.cpp codebookpanel.h
-  windoweditor.cpp windoweditor.h helpdialogs.cpp helpdialogs.h intensitydialog.cpp intensitydialog.h)
+  windoweditor.cpp windoweditor.h helpdialogs.cpp helpdialogs.h intensitydialog.cpp intensitydialog.h
+  liveeditdialog.cpp liveeditdialog.h steerdialog.cpp steerdialog.h)
 target_include_directories(ls_studio_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(ls_studio_app PRIVATE LS_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 target_link_libraries(ls_studio_app

@@ -24,6 +24,8 @@ void showKeyboardShortcuts(QWidget* parent) {
                     "<tr><td><b>Ctrl+E</b></td><td>export FLAME JSON</td></tr>"
                     "<tr><td><b>Ctrl+Shift+E</b></td><td>export an MP4 video</td></tr>"
                     "<tr><td><b>Ctrl+Alt+E</b></td><td>export glTF (.glb)</td></tr>"
+                    "<tr><td><b>S</b></td><td>steer the selection: more nods, smiles, brow "
+                    "raises, calmer</td></tr>"
                     "<tr><td><b>I</b></td><td>intensity and smoothing of the selection</td></tr>"
                     "<tr><td><b>Shift+I</b></td><td>clear them in the selection</td></tr>"
                     "<tr><td><b>F</b></td><td>frame the head in the 3D view</td></tr>"

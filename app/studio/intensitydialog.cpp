@@ -10,7 +10,6 @@
 #include <QPushButton>
 #include <QSlider>
 #include <QSpinBox>
-#include <QUndoStack>
 #include <QVBoxLayout>
 
 #include "app/studio/studiodocument.h"
@@ -18,12 +17,6 @@
 namespace ls::studio {
 
 namespace {
-
-// Each dialog's edits merge with each other and with no one else's.
-int nextMergeKey() {
-    static int key = 1000;
-    return ++key;
-}
 
 QSlider* percentSlider(QWidget* parent) {
     auto* s = new QSlider(Qt::Horizontal, parent);
@@ -40,14 +33,11 @@ QSlider* percentSlider(QWidget* parent) {
 
 IntensityDialog::IntensityDialog(StudioDocument* document, int beginFrame, int endFrame,
                                  QWidget* parent)
-    : QDialog(parent),
-      m_doc(document),
-      m_mergeKey(nextMergeKey()),
-      m_indexAtOpen(document->undoStack()->index()) {
+    : LiveEditDialog(document, parent) {
     setWindowTitle(tr("Intensity and Smoothing"));
     m_base.begin = beginFrame;
     m_base.end = endFrame;
-    if (const Session* s = m_doc->session())
+    if (const Session* s = document->session())
         for (const MotionAdjustment& a : s->adjustments()) {
             if (a.begin == beginFrame && a.end == endFrame)
                 m_base = a;
@@ -138,11 +128,11 @@ void IntensityDialog::apply() {
     if (!a.identity())
         list.push_back(a);
     const double fps = kDefaultFps;
-    m_doc->setAdjustments(std::move(list),
-                          tr("Intensity and smoothing, %1-%2 s")
-                              .arg(a.begin / fps, 0, 'f', 1)
-                              .arg(a.end / fps, 0, 'f', 1),
-                          m_mergeKey);
+    document()->setAdjustments(std::move(list),
+                               tr("Intensity and smoothing, %1-%2 s")
+                                   .arg(a.begin / fps, 0, 'f', 1)
+                                   .arg(a.end / fps, 0, 'f', 1),
+                               mergeKey());
 }
 
 void IntensityDialog::updateSummary() {
@@ -169,15 +159,6 @@ void IntensityDialog::updateSummary() {
                            ? tr(", smoothed (sigma %1 frames)").arg(a.smoothingFrames, 0, 'f', 1)
                            : QString())
                   .arg(a.edgeFrames));
-}
-
-void IntensityDialog::reject() {
-    // Takes back this dialog's one (merged) edit.
-    QUndoStack* undo = m_doc->undoStack();
-    if (undo->index() == m_indexAtOpen + 1 && undo->command(m_indexAtOpen) &&
-        undo->command(m_indexAtOpen)->id() == m_mergeKey)
-        undo->undo();
-    QDialog::reject();
 }
 
 }  // namespace ls::studio

@@ -1,6 +1,6 @@
 #pragma once
 
-#include <QDialog>
+#include "app/studio/liveeditdialog.h"
 
 #include "core/motion/adjustment.h"
 
@@ -19,7 +19,7 @@ class StudioDocument;
 // made while the dialog is open are one undo step; Cancel takes them back. Opening it on a
 // range that already has an adjustment edits that one; setting everything back to 100% and no
 // smoothing removes it.
-class IntensityDialog final : public QDialog {
+class IntensityDialog final : public LiveEditDialog {
     Q_OBJECT
 public:
     IntensityDialog(StudioDocument* document, int beginFrame, int endFrame, QWidget* parent);
@@ -30,17 +30,12 @@ public:
     void setValues(double expressionGain, double rotationGain, double smoothingFrames,
                    int edgeFrames);
 
-    void reject() override;
-
 private:
     void apply();
     void updateSummary();
 
-    StudioDocument* m_doc;
     MotionAdjustment m_base;
     std::vector<MotionAdjustment> m_others;  // the session's list without this range's
-    int m_mergeKey;
-    int m_indexAtOpen;
     QSlider* m_face;
     QSlider* m_head;
     QDoubleSpinBox* m_smoothing;

@@ -167,6 +167,8 @@ void MainWindow::buildActions() {
     sessionAction(tr("Set &Token..."), QKeySequence(Qt::Key_K), [e]() { e->setTokenByHand(); });
     sessionAction(tr("Resample &All Unpinned"), QKeySequence(Qt::CTRL | Qt::Key_R),
                   [this]() { m_doc->resampleAllUnpinned(); });
+    sessionAction(tr("&Steer Selection..."), QKeySequence(Qt::Key_S),
+                  [e]() { e->steerSelection(); });
     sessionAction(tr("&Intensity and Smoothing..."), QKeySequence(Qt::Key_I),
                   [e]() { e->adjustSelection(); });
     sessionAction(tr("&Clear Intensity and Smoothing"), QKeySequence(Qt::SHIFT | Qt::Key_I),
@@ -230,7 +232,7 @@ void MainWindow::buildMenus() {
     for (int i = 0; i < 5; ++i)  // resample, pin, takes, set token, resample all
         edit->addAction(m_sessionActions[i]);
     edit->addSeparator();
-    for (int i = 5; i < 7; ++i)  // intensity and smoothing, clear them
+    for (int i = 5; i < 8; ++i)  // steer, intensity and smoothing, clear them
         edit->addAction(m_sessionActions[i]);
 
     QMenu* generate = menuBar()->addMenu(tr("&Generate"));

@@ -1,6 +1,7 @@
 #include "app/studio/studiodocument.h"
 
 #include <algorithm>
+#include <numeric>
 
 #include <sys/resource.h>
 #include <unistd.h>
@@ -339,6 +340,58 @@ bool StudioDocument::setSampling(int begin, int end, const SamplingParams& param
                     .arg(params.topP)
                     .arg(params.guidance),
                 [begin, end, params](Session& s) { return s.setSampling(begin, end, params); });
+}
+
+QString steeringText(const std::array<double, kIntents>& strengths) {
+    QStringList parts;
+    for (int i = 0; i < kIntents; ++i)
+        if (strengths[size_t(i)] != 0.0)
+            parts << QStringLiteral("%1 %2%3")
+                         .arg(QString::fromLatin1(kIntentNames[i]))
+                         .arg(strengths[size_t(i)] > 0 ? "+" : "")
+                         .arg(strengths[size_t(i)], 0, 'f', 1);
+    return parts.join(QStringLiteral(", "));
+}
+
+bool StudioDocument::steer(int begin, int end, const std::array<double, kIntents>& strengths,
+                           bool redraw, int mergeKey) {
+    if (!m_session || m_worker)
+        return false;
+    begin = std::clamp(begin, 0, m_session->windowCount());
+    end = std::clamp(end, begin, m_session->windowCount());
+    if (begin == end)
+        return false;
+    const QString described = steeringText(strengths);
+    const QString text = described.isEmpty()
+                             ? tr("Steering off, windows %1-%2").arg(begin).arg(end - 1)
+                             : tr("Steer %1, windows %2-%3").arg(described).arg(begin).arg(end - 1);
+    m_undo.push(new EditCommand(
+        *this, text,
+        [begin, end, strengths, redraw](Session& s) {
+            std::vector<int> changed;
+            // Runs of equal settings keep their own temperature, top-p and guidance.
+            for (int k = begin; k < end;) {
+                SamplingParams p = s.sampling(k);
+                int e = k + 1;
+                while (e < end && s.sampling(e) == p)
+                    ++e;
+                p.steer = strengths;
+                const std::vector<int> c = s.setSampling(k, e, p);
+                changed.insert(changed.end(), c.begin(), c.end());
+                k = e;
+            }
+            if (redraw) {
+                std::vector<int> windows(size_t(end - begin));
+                std::iota(windows.begin(), windows.end(), begin);
+                const std::vector<int> c = s.resample(windows);
+                changed.insert(changed.end(), c.begin(), c.end());
+            }
+            std::sort(changed.begin(), changed.end());
+            changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
+            return changed;
+        },
+        mergeKey));
+    return true;
 }
 
 QString StudioDocument::clipDescription() const {

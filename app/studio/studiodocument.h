@@ -22,6 +22,9 @@ class CallbackProgress;
 
 namespace ls::studio {
 
+// "nod +2.0, calm +1.0" (empty when all strengths are 0).
+QString steeringText(const std::array<double, kIntents>& strengths);
+
 // One frame of listener motion (a row of a MotionMatrix).
 using MotionFrame = Eigen::Matrix<float, 1, kMotionDims>;
 
@@ -85,6 +88,13 @@ public:
     bool setToken(int window, int code);
     bool applyTake(int window, const Take& take);
     bool setSampling(int begin, int end, const SamplingParams& params);
+    // Steering by intent over windows [begin, end): each window keeps its other sampling
+    // settings and gets `strengths` (SamplingParams::steer), so its code is derived again with
+    // the same seed from the reweighted distribution; with `redraw` the unpinned windows also
+    // get new seeds (a fresh draw). Pinned windows keep their codes. Edits with the same
+    // `mergeKey` >= 0 merge into one undo step (SteerDialog).
+    bool steer(int begin, int end, const std::array<double, kIntents>& strengths, bool redraw,
+               int mergeKey = -1);
     // The listener's motion frame at the middle of `window` were `take` chosen there, without
     // an edit: the session is left exactly as it was. Empty while busy, without a session or
     // for a window outside the clip.

@@ -9,6 +9,7 @@
 #include "app/studio/intensitydialog.h"
 #include "app/studio/listenerview.h"
 #include "app/studio/playback.h"
+#include "app/studio/steerdialog.h"
 #include "app/studio/studiodocument.h"
 #include "app/studio/studiostatusbar.h"
 #include "app/studio/takespanel.h"
@@ -130,6 +131,21 @@ void WindowEditor::adjustSelection() {
     dialog.exec();
 }
 
+void WindowEditor::steerSelection() {
+    if (!m_doc->hasSession() || m_doc->isBusy())
+        return;
+    const QList<int> sel = selection();
+    if (sel.isEmpty())
+        return;
+    if (Status s = m_doc->session()->prepareSteering(); !s.ok()) {
+        m_status->reportProblem(tr("Cannot steer"), QString::fromStdString(s.error().message));
+        return;
+    }
+    SteerDialog dialog(m_doc, *std::min_element(sel.begin(), sel.end()),
+                       *std::max_element(sel.begin(), sel.end()) + 1, m_parent);
+    dialog.exec();
+}
+
 void WindowEditor::clearSelectionAdjustments() {
     if (!m_doc->hasSession())
         return;
@@ -168,17 +184,35 @@ void WindowEditor::applySampling() {
 
 void WindowEditor::refreshAdjustedRanges() {
     std::vector<widgets::AdjustedRange> ranges;
-    if (m_doc->hasSession())
-        for (const MotionAdjustment& a : m_doc->session()->adjustments()) {
-            QString label = tr("frames %1-%2: face %3%, head %4%")
-                                .arg(a.begin)
-                                .arg(a.end - 1)
-                                .arg(std::lround(a.expressionGain * 100))
-                                .arg(std::lround(a.rotationGain * 100));
-            if (a.smoothingFrames > 0)
-                label += tr(", smoothed (%1 fr)").arg(a.smoothingFrames, 0, 'f', 1);
-            ranges.push_back({a.begin, a.end, label});
+    if (!m_doc->hasSession()) {
+        m_timeline->tokens()->setAdjustedRanges({});
+        return;
+    }
+    // Steered runs of windows (equal strengths), in the accent's complement.
+    const Session& session = *m_doc->session();
+    for (int k = 0; k < session.windowCount();) {
+        const std::array<double, kIntents> steer = session.sampling(k).steer;
+        int e = k + 1;
+        while (e < session.windowCount() && session.sampling(e).steer == steer)
+            ++e;
+        if (session.sampling(k).steered()) {
+            ranges.push_back(
+                {k * kWindowFrames, e * kWindowFrames,
+                 tr("steered: %1 (windows %2-%3)").arg(steeringText(steer)).arg(k).arg(e - 1),
+                 QColor(0x38, 0xbd, 0xf8)});
         }
+        k = e;
+    }
+    for (const MotionAdjustment& a : session.adjustments()) {
+        QString label = tr("frames %1-%2: face %3%, head %4%")
+                            .arg(a.begin)
+                            .arg(a.end - 1)
+                            .arg(std::lround(a.expressionGain * 100))
+                            .arg(std::lround(a.rotationGain * 100));
+        if (a.smoothingFrames > 0)
+            label += tr(", smoothed (%1 fr)").arg(a.smoothingFrames, 0, 'f', 1);
+        ranges.push_back({a.begin, a.end, label});
+    }
     m_timeline->tokens()->setAdjustedRanges(std::move(ranges));
 }
 

@@ -43,6 +43,8 @@ public:
     void togglePinSelection();
     // I: intensity and smoothing over the selected windows' frames (IntensityDialog).
     void adjustSelection();
+    // S: steering by intent over the selected windows (SteerDialog).
+    void steerSelection();
     // Removes the intensity and smoothing of every range that overlaps the selection.
     void clearSelectionAdjustments();
     // The selection as frames [begin, end) (the last window clamped to the clip).

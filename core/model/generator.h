@@ -84,6 +84,12 @@ public:
     // Sampling settings for windows [begin, end); re-derives from `begin`. Returns changed windows.
     std::vector<int> setSampling(int begin, int end, const SamplingParams& params);
     SamplingParams sampling(int k) const;
+    // How strongly each code shows each intent (core/inspect's codeSteeringScores), for windows
+    // sampled with SamplingParams::steer; without them steering does nothing. Clears the cached
+    // distributions; re-derives nothing (setSampling or resample do). Unsupported for NoVQ
+    // models, Mismatch for a score table of another codebook size.
+    Status setSteeringScores(const SteeringScores& scores);
+    bool hasSteeringScores() const;
     // Restores a saved window exactly (project files): seed, code, pin and origin.
     void restoreWindow(int k, const TokenEntry& entry);
 

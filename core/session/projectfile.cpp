@@ -10,6 +10,7 @@
 
 #include "core/base/fileio.h"
 #include "core/base/json.h"
+#include "core/session/trackjson.h"
 
 namespace fs = std::filesystem;
 
@@ -97,11 +98,19 @@ std::string projectToJson(const Project& project, const std::string& baseDir) {
         size_t end = k + 1;
         while (end < s.size() && s[end] == s[k])
             ++end;
-        sampling.push_back({{"begin", k},
-                            {"end", end},
-                            {"temperature", s[k].temperature},
-                            {"top_p", s[k].topP},
-                            {"guidance", s[k].guidance}});
+        Json range = {{"begin", k},
+                      {"end", end},
+                      {"temperature", s[k].temperature},
+                      {"top_p", s[k].topP},
+                      {"guidance", s[k].guidance}};
+        if (s[k].steered()) {
+            Json steer = Json::object();
+            for (int i = 0; i < kIntents; ++i)
+                if (s[k].steer[size_t(i)] != 0.0)
+                    steer[kIntentNames[i]] = s[k].steer[size_t(i)];
+            range["steer"] = steer;
+        }
+        sampling.push_back(range);
         k = end;
     }
     Json j = {
@@ -117,17 +126,8 @@ std::string projectToJson(const Project& project, const std::string& baseDir) {
         {"seed", seedHex(project.seed)},
         {"windows", windows},
         {"sampling", sampling}};
-    if (!project.track.adjustments.empty()) {
-        Json adjustments = Json::array();
-        for (const MotionAdjustment& m : project.track.adjustments)
-            adjustments.push_back({{"begin_frame", m.begin},
-                                   {"end_frame", m.end},
-                                   {"expression_gain", m.expressionGain},
-                                   {"rotation_gain", m.rotationGain},
-                                   {"smoothing_frames", m.smoothingFrames},
-                                   {"edge_frames", m.edgeFrames}});
-        j["adjustments"] = adjustments;
-    }
+    if (!project.track.adjustments.empty())
+        j["adjustments"] = adjustmentsJson(project.track.adjustments);
     return j.dump(1) + "\n";
 }
 
@@ -236,8 +236,30 @@ Result<Project> parseProject(const std::string& text, const std::string& name,
             if (!guidance.is_number() || !(guidance.get<double>() >= 0.0) ||
                 !(guidance.get<double>() <= 10.0))
                 return makeError(ErrorCode::Value, at + ": guidance must be a number in [0, 10]");
+            // Steering (optional): strengths per intent.
+            std::array<double, kIntents> steer{};
+            if (r.contains("steer")) {
+                const Json& st = r["steer"];
+                if (!st.is_object())
+                    return makeError(ErrorCode::Format, at + ": steer: expected an object");
+                for (auto it = st.begin(); it != st.end(); ++it) {
+                    int intent = -1;
+                    for (int i = 0; i < kIntents; ++i)
+                        if (it.key() == kIntentNames[i])
+                            intent = i;
+                    if (intent < 0)
+                        return makeError(ErrorCode::Format, at + ": steer: unknown intent '" +
+                                                                it.key() +
+                                                                "' (nod, smile, brow, calm)");
+                    if (!it.value().is_number() ||
+                        !(std::abs(it.value().get<double>()) <= kMaxSteer))
+                        return makeError(ErrorCode::Value, at + ": steer: " + it.key() +
+                                                               " must be a number in [-3, 3]");
+                    steer[size_t(intent)] = it.value().get<double>();
+                }
+            }
             for (int k = begin; k < end; ++k) {
-                p.track.sampling[size_t(k)] = {t, tp, guidance.get<double>()};
+                p.track.sampling[size_t(k)] = {t, tp, guidance.get<double>(), steer};
                 covered[size_t(k)] = true;
             }
         }

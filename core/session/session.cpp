@@ -5,6 +5,7 @@
 
 #include "core/audio/melspectrogram.h"
 #include "core/base/rng.h"
+#include "core/inspect/codesteering.h"
 
 namespace ls {
 
@@ -29,6 +30,7 @@ struct Session::Impl {
     std::vector<MotionAdjustment> adjustments;
     MotionSequence adjusted;
     bool adjustedStale = true;
+    bool steeringReady = false;
 
     // The generator for an edit that may change the decoded motion.
     Generator& edit() {
@@ -184,7 +186,18 @@ std::vector<int> Session::applyTake(int window, const Take& take) {
     return m_impl->changedSince(before);
 }
 
+Status Session::prepareSteering() {
+    if (m_impl->steeringReady)
+        return {};
+    LS_ASSIGN_OR_RETURN(const SteeringScores scores, codeSteeringScores(*m_impl->bundle));
+    LS_TRY(m_impl->generator->setSteeringScores(scores));
+    m_impl->steeringReady = true;
+    return {};
+}
+
 std::vector<int> Session::setSampling(int begin, int end, const SamplingParams& params) {
+    if (params.steered())
+        (void)prepareSteering();  // a model without a codebook samples unsteered
     const auto before = tokens();
     m_impl->edit().setSampling(begin, end, params);
     return m_impl->changedSince(before);
@@ -225,6 +238,9 @@ Result<std::vector<int>> Session::restore(const TrackState& state) {
                              " windows, the session " + std::to_string(n));
     for (const MotionAdjustment& adj : state.adjustments)
         LS_TRY(checkAdjustment(adj, frameCount(), "track state: adjustment"));
+    if (std::any_of(state.sampling.begin(), state.sampling.end(),
+                    [](const SamplingParams& p) { return p.steered(); }))
+        (void)prepareSteering();
     const auto before = tokens();
     const std::vector<int> adjusted = adjustmentsChanged(state.adjustments);
     Generator& g = m_impl->edit();

@@ -74,6 +74,11 @@ public:
     std::vector<int> setToken(int window, int code);
     std::vector<int> applyTake(int window, const Take& take);
     std::vector<int> setSampling(int begin, int end, const SamplingParams& params);
+    // Computes the codebook's steering scores (core/inspect/codesteering.h) once, so that
+    // windows with SamplingParams::steer are sampled steered; setSampling and restore call it
+    // when they need it. Unsupported for a model without a codebook (steering then does
+    // nothing).
+    Status prepareSteering();
     // Intensity and smoothing (MotionAdjustment): replaces the list, checked against the clip
     // (Value error naming the field). Returns the windows whose motion the old or the new list
     // touches. The tokens stay as they are; motion() applies the list after decoding.

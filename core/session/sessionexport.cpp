@@ -8,6 +8,7 @@
 #include "core/base/npyarray.h"
 #include "core/interchange/arkitcsv.h"
 #include "core/motion/flamejson.h"
+#include "core/session/trackjson.h"
 
 namespace fs = std::filesystem;
 
@@ -35,21 +36,33 @@ std::string sessionProvenanceJson(Session& session, const std::string& face) {
         guidance.push_back(session.sampling(k).guidance);
     }
     const ClipSources& c = session.clip().sources;
-    const Json j = {{"generator", "listener-studio 0.1.0"},
-                    {"model", session.bundle().id()},
-                    {"model_file", fileName(session.modelPath())},
-                    {"audio", fileName(c.audio.empty() ? c.video : c.audio)},
-                    {"video", fileName(c.video)},
-                    {"speaker_motion", fileName(c.speakerMotion)},
-                    {"face", face == "proxy" ? face : fileName(face)},
-                    {"project_seed", session.seed()},
-                    {"window_frames", kWindowFrames},
-                    {"tokens", tokens},
-                    {"probabilities", probabilities},
-                    {"pins", pins},
-                    {"temperature", temperature},
-                    {"top_p", topP},
-                    {"guidance", guidance}};
+    Json j = {{"generator", "listener-studio 0.1.0"},
+              {"model", session.bundle().id()},
+              {"model_file", fileName(session.modelPath())},
+              {"audio", fileName(c.audio.empty() ? c.video : c.audio)},
+              {"video", fileName(c.video)},
+              {"speaker_motion", fileName(c.speakerMotion)},
+              {"face", face == "proxy" ? face : fileName(face)},
+              {"project_seed", session.seed()},
+              {"window_frames", kWindowFrames},
+              {"tokens", tokens},
+              {"probabilities", probabilities},
+              {"pins", pins},
+              {"temperature", temperature},
+              {"top_p", topP},
+              {"guidance", guidance}};
+    // Steered windows and intensity ranges, when there are any.
+    Json steer = Json::array();
+    bool steered = false;
+    for (int k = 0; k < session.windowCount(); ++k) {
+        const SamplingParams p = session.sampling(k);
+        steered = steered || p.steered();
+        steer.push_back(std::vector<double>(p.steer.begin(), p.steer.end()));
+    }
+    if (steered)
+        j["steer"] = {{"intents", {"nod", "smile", "brow", "calm"}}, {"windows", steer}};
+    if (!session.adjustments().empty())
+        j["adjustments"] = adjustmentsJson(session.adjustments());
     return j.dump();
 }
 

@@ -3,7 +3,9 @@
 // The plain data of a listener performance's token track, shared by the model, the session, the
 // studio and its widgets: no behaviour beyond equality and the resample seed rule.
 
+#include <array>
 #include <cstdint>
+#include <vector>
 
 #include "core/base/rng.h"
 #include "core/types/sizes.h"
@@ -28,6 +30,18 @@ struct TokenEntry {
     bool operator!=(const TokenEntry& o) const { return !(*this == o); }
 };
 
+// Steering by intent (docs/studio.md, "Steering"): what a window's distribution can be
+// reweighted toward (positive strength) or away from (negative).
+enum class Intent { Nod, Smile, Brow, Calm };
+inline constexpr int kIntents = 4;
+inline constexpr const char* kIntentNames[kIntents] = {"nod", "smile", "brow", "calm"};
+inline constexpr double kMaxSteer = 3.0;  // |strength| at most
+
+// Per code of a codebook, robust z-scores over the codebook (core/inspect/codesteering.h): K
+// rows of {head pitch, smile, brow raise, calm}. Nod steering uses the pitch column relative to
+// the previous window's code; the others are the intent's score itself.
+using SteeringScores = std::vector<std::array<float, kIntents>>;
+
 // How one window is sampled; a model's defaults are its config's `sampling` section.
 struct SamplingParams {
     double temperature = 0.7;
@@ -36,9 +50,19 @@ struct SamplingParams {
     // temperature. 1 = plain; a model trained without predictor.speaker_dropout ignores other
     // values (it has no null-speaker distribution).
     double guidance = 1.0;
+    // Steering strengths per Intent: the guided logits get sum_i steer[i] * score_i(code)
+    // before temperature and top-p (SteeringScores). All 0: none.
+    std::array<double, kIntents> steer{};
 
+    bool steered() const {
+        for (double s : steer)
+            if (s != 0.0)
+                return true;
+        return false;
+    }
     bool operator==(const SamplingParams& o) const {
-        return temperature == o.temperature && topP == o.topP && guidance == o.guidance;
+        return temperature == o.temperature && topP == o.topP && guidance == o.guidance &&
+               steer == o.steer;
     }
     bool operator!=(const SamplingParams& o) const { return !(*this == o); }
 };

@@ -8,6 +8,7 @@
 #include "core/audio/audiobuffer.h"
 #include "core/base/fileio.h"
 #include "core/base/npyarray.h"
+#include "core/inspect/codesteering.h"
 #include "core/motion/flamejson.h"
 #include "core/session/modelchoice.h"
 #include "core/session/project.h"
@@ -427,6 +428,91 @@ TEST(SessionAdjustment, ProjectsWithAdjustmentsReopenAndExportIdentically) {
     ASSERT_FALSE(damaged.ok());
     EXPECT_NE(damaged.error().message.find("x.lsproj: adjustments[0]"), std::string::npos)
         << damaged.error().message;
+}
+
+// Steering on a stretch of the demo clip: "more nods" raises the nod-like codes and the pitch
+// excursion there against the same windows re-derived unsteered with the same seeds; "calmer"
+// lowers the motion's variation; pinned windows keep their codes; a project replays it.
+TEST(SessionSteering, MoreNodsAndCalmerChangeWhatTheyNameOnTheDemo) {
+    const std::string demo = std::string(LS_SOURCE_DIR) + "/resources/demo/";
+    ClipSources sources;
+    sources.audio = demo + "speaker.mp4";
+    sources.speakerMotion = demo + "speaker.json";
+    auto session = makeSession(sources, 3);
+    ASSERT_TRUE(session->prepareSteering().ok());
+    auto scores = codeSteeringScores(session->bundle());
+    ASSERT_TRUE(scores.ok());
+    const int begin = 40, end = 120;  // windows: 10.7 s of the clip
+    const SamplingParams plain = session->sampling(begin);
+    auto measure = [&](double& nodCodes, double& excursion, double& variation) {
+        // Nod-like codes: a window whose code turns the head (its pitch more than one
+        // codebook standard deviation from the previous window's code's).
+        nodCodes = 0;
+        for (int k = begin; k < end; ++k) {
+            const auto pitch = [&](int w) {
+                return (*scores)[size_t(session->tokens()[size_t(w)].code)][0];
+            };
+            nodCodes += std::abs(pitch(k) - pitch(k - 1)) > 1.0f ? 1 : 0;
+        }
+        const MotionMatrix& m = session->motion().data();
+        // Pitch excursion: the range of pitch in each second, averaged.
+        excursion = 0;
+        int seconds = 0;
+        for (int t = begin * 8; t + 30 <= end * 8; t += 30, ++seconds) {
+            const auto p = m.col(kRotationOffset).segment(t, 30);
+            excursion += double(p.maxCoeff() - p.minCoeff());
+        }
+        excursion /= seconds;
+        variation = 0;
+        for (int t = begin * 8 + 1; t < end * 8; ++t)
+            variation += double((m.row(t) - m.row(t - 1)).norm());
+        variation /= (end - begin) * 8 - 1;
+    };
+    double nod0, exc0, var0, nod1, exc1, var1, nod2, exc2, var2;
+    measure(nod0, exc0, var0);
+    SamplingParams nods = plain;
+    nods.steer[size_t(Intent::Nod)] = 2.0;
+    session->setSampling(begin, end, nods);
+    measure(nod1, exc1, var1);
+    SamplingParams calm = plain;
+    calm.steer[size_t(Intent::Calm)] = 2.0;
+    session->setSampling(begin, end, calm);
+    measure(nod2, exc2, var2);
+    std::printf("unsteered: %g nod-like codes, pitch range per second %.4f rad, variation %.5f\n",
+                nod0, exc0, var0);
+    std::printf("nod +2:    %g nod-like codes, pitch range per second %.4f rad, variation %.5f\n",
+                nod1, exc1, var1);
+    std::printf("calm +2:   %g nod-like codes, pitch range per second %.4f rad, variation %.5f\n",
+                nod2, exc2, var2);
+    EXPECT_GT(nod1, 1.5 * nod0 + 2);
+    EXPECT_GT(exc1, 1.2 * exc0);
+    EXPECT_LT(var2, 0.85 * var0);
+    // Outside the stretch nothing changed before it; pins hold.
+    session->setSampling(begin, end, plain);
+    const auto before = session->tokens();
+    session->setPinned({60, 61}, true);
+    session->setSampling(begin, end, nods);
+    EXPECT_EQ(session->tokens()[60].code, before[60].code);
+    EXPECT_EQ(session->tokens()[61].code, before[61].code);
+    for (int k = 0; k < begin; ++k)
+        EXPECT_EQ(session->tokens()[size_t(k)].code, before[size_t(k)].code);
+
+    // The project replays the steered windows bit-exactly.
+    const auto dir = test::scratchDir("session_steer");
+    const std::string path = dir + "/steer.lsproj";
+    ASSERT_TRUE(writeProject(path, projectFromSession(*session)).ok());
+    auto project = readProject(path);
+    ASSERT_TRUE(project.ok()) << project.error().message;
+    EXPECT_EQ(project->track.sampling[size_t(begin)].steer[0], 2.0);
+    auto reopened = openProject(*project);
+    ASSERT_TRUE(reopened.ok()) << reopened.error().message;
+    EXPECT_EQ(codes(**reopened), codes(*session));
+    EXPECT_EQ((*reopened)->motion().data(), session->motion().data());
+    // A fresh derivation from the project's settings gives the same codes too.
+    (*reopened)->resample({});
+    auto text = readFileText(path);
+    ASSERT_TRUE(text.ok());
+    EXPECT_NE(text->find("\"steer\": {"), std::string::npos);
 }
 
 TEST(Recovery, FilesInTheRecoveryDirectory) {

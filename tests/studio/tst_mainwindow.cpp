@@ -26,6 +26,7 @@
 #include "app/studio/intensitydialog.h"
 #include "app/studio/mainwindow.h"
 #include "app/studio/playback.h"
+#include "app/studio/steerdialog.h"
 #include "app/studio/studiodocument.h"
 #include "app/studio/studiostyle.h"
 #include "app/studio/takespanel.h"
@@ -488,6 +489,84 @@ private Q_SLOTS:
         QVERIFY(s->adjustments().empty());
         QVERIFY(s->motion().data() == original);
         QVERIFY(w.findChild<ls::widgets::TokenTimeline*>()->adjustedRanges().empty());
+    }
+
+    // Edit > Steer Selection: "more nods" re-derives the selected windows toward codes that
+    // turn the head, live; one undo step; Cancel restores the codes exactly; pins hold.
+    void steerDialogReweightsTheSelectionAndCancelsExactly() {
+        QTemporaryDir dir;
+        MainWindow w;
+        w.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w));
+        QVERIFY(w.openClip(clipPath(dir), true));
+        w.waitUntilIdle();
+        QVERIFY2(w.document()->hasSession(), qPrintable(w.lastError()));
+        Session* s = w.document()->session();
+        QVERIFY(s->prepareSteering().ok());
+        QVERIFY(w.document()->setPinned({50}, true));
+        const auto before = s->tokens();
+        const MotionMatrix original = s->motion().data();
+        QUndoStack* undo = w.document()->undoStack();
+        const int index = undo->index();
+        const int begin = 40, end = 100;
+        auto pitchRange = [&]() {  // mean range of pitch per second over the stretch
+            const MotionMatrix& m = s->motion().data();
+            double sum = 0;
+            int n = 0;
+            for (int t = begin * 8; t + 30 <= end * 8; t += 30, ++n) {
+                const auto p = m.col(kRotationOffset).segment(t, 30);
+                sum += double(p.maxCoeff() - p.minCoeff());
+            }
+            return sum / n;
+        };
+        const double plain = pitchRange();
+        {
+            ls::studio::SteerDialog dialog(w.document(), begin, end, &w);
+            dialog.show();
+            dialog.setStrengths({2.0, 0.0, 0.0, 0.0});
+            QVERIFY2(pitchRange() > 1.2 * plain,
+                     qPrintable(QStringLiteral("%1 vs %2").arg(pitchRange()).arg(plain)));
+            QCOMPARE(s->sampling(begin).steer[0], 2.0);
+            auto* row = w.findChild<ls::widgets::TokenTimeline*>();
+            QVERIFY(row);
+            QCOMPARE(int(row->adjustedRanges().size()), 1);
+            QVERIFY2(row->toolTipText(60).contains("steered: nod +2.0"),
+                     qPrintable(row->toolTipText(60)));
+            QCOMPARE(s->tokens()[50].code, before[50].code);  // pinned
+            for (int k = 0; k < begin; ++k)
+                QCOMPARE(s->tokens()[size_t(k)].code, before[size_t(k)].code);
+            const auto steered = s->tokens();
+            dialog.redraw();
+            QVERIFY(s->tokens() != steered);
+            QCOMPARE(s->tokens()[50].code, before[50].code);
+            QCOMPARE(undo->index(), index + 1);
+            const QString shots = QString::fromLocal8Bit(qgetenv("LS_SCREENSHOT_DIR"));
+            if (!shots.isEmpty()) {
+                QList<int> sel;
+                for (int k = begin; k < end; ++k)
+                    sel << k;
+                w.selectWindows(sel);
+                w.playback()->seek(begin * 8 + 40);
+                w.timeAxis()->setVisibleRange(0, 900);
+                QTest::qWait(300);
+                dialog.grab().save(shots + "/studio-steer-dialog.png");
+                screenshot(w, "studio-steer.png");
+            }
+            dialog.reject();
+        }
+        QCOMPARE(undo->index(), index);
+        QVERIFY(s->tokens() == before);
+        QVERIFY(s->motion().data() == original);
+        QVERIFY(!s->sampling(begin).steered());
+        {
+            ls::studio::SteerDialog dialog(w.document(), begin, end, &w);
+            dialog.setStrengths({0.0, 0.0, 0.0, 2.0});
+            dialog.accept();
+        }
+        QCOMPARE(undo->index(), index + 1);
+        QCOMPARE(s->sampling(begin + 1).steer[3], 2.0);
+        undo->undo();
+        QVERIFY(s->tokens() == before);
     }
 
     void audioAloneUsesTheAudioOnlyModel() {

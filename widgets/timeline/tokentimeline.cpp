@@ -192,7 +192,9 @@ QString TokenTimeline::toolTipText(int window) const {
     }
     for (const AdjustedRange& a : m_adjusted)
         if (a.begin < window * w + w && a.end > window * w)
-            text += QStringLiteral("<br><span style='color:#c084fc'>&#9644;</span> ") + a.label;
+            text +=
+                QStringLiteral("<br><span style='color:%1'>&#9644;</span> ").arg(a.colour.name()) +
+                a.label;
     if (window < int(m_alternatives.size()) && !m_alternatives[size_t(window)].empty()) {
         text += tr("<br>alternatives:");
         for (const TokenAlternative& a : m_alternatives[size_t(window)]) {
@@ -368,13 +370,18 @@ void TokenTimeline::paintEvent(QPaintEvent* event) {
         for (int k = k0; k <= k1; ++k)
             paintBlock(p, k);
     }
-    // Adjusted ranges: a band along the top.
+    // Adjusted ranges: bands along the top, one lane per colour.
+    std::vector<QRgb> lanes;
     for (const AdjustedRange& a : m_adjusted) {
+        auto lane = std::find(lanes.begin(), lanes.end(), a.colour.rgb());
+        if (lane == lanes.end())
+            lane = lanes.insert(lanes.end(), a.colour.rgb());
         const double x0 = timeAxis()->frameToX(a.begin, width());
         const double x1 = timeAxis()->frameToX(a.end, width());
         if (x1 < event->rect().left() || x0 > event->rect().right())
             continue;
-        p.fillRect(QRectF(x0, 0, std::max(x1 - x0, 1.0), 4), QColor(0xc0, 0x84, 0xfc));
+        const double y = 4.0 * double(lane - lanes.begin());
+        p.fillRect(QRectF(x0, y, std::max(x1 - x0, 1.0), 4), a.colour);
     }
     paintOverlay(p);
 }

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <QColor>
 #include <QFont>
 #include <QList>
 
@@ -33,11 +34,13 @@ namespace ls::widgets {
 //     setTokenRequested(window, code); the window under the drag is outlined meanwhile
 // setHighlightedCode(c) outlines every window whose token is c (the dock's selected code).
 // The app normally binds these keys to window-wide QActions; the slots below do the same work.
-// A frame range the performance is adjusted over after decoding (intensity, smoothing), drawn
-// as a band along the top of the token row; `label` joins the hover text of its windows.
+// A frame range the performance is changed over (steering, intensity, smoothing), drawn as a
+// band along the top of the token row in `colour` (stacked when ranges of different colours
+// overlap); `label` joins the hover text of its windows.
 struct AdjustedRange {
     int begin = 0, end = 0;  // frames [begin, end)
     QString label;
+    QColor colour = QColor(0xc0, 0x84, 0xfc);
 };
 
 class TokenTimeline final : public TimelineRow {

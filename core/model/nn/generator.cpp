@@ -89,6 +89,8 @@ struct Generator::Impl {
     std::vector<TokenEntry> entries;
     std::vector<SamplingParams> params;
     std::vector<std::vector<float>> probabilities;  // per window, after temperature
+    // Per code and intent (SamplingParams::steer), [K, kIntents] double; undefined: none set.
+    torch::Tensor steering;
     // Decoding cache: the spans' first windows, their motion and whether it is stale.
     std::vector<int> spanStarts;
     std::vector<torch::Tensor> spanMotion;  // [span * 8, 56] normalised
@@ -189,14 +191,36 @@ struct Generator::Impl {
         return params[size_t(k)].guidance != 1.0 && config.predictor.hasNullSpeaker();
     }
 
-    // Window k's distribution over codes: guided logits, then temperature.
+    // Window k's distribution over codes: guided logits, steered, then temperature.
     std::vector<float> distribution(int k) {
-        if (!guided(k))
-            return distributionFromLogits(logits(k), params[size_t(k)].temperature);
-        const torch::Tensor pair = logits(k, true);
-        const torch::Tensor speaker = pair[0], null = pair[1];
-        return distributionFromLogits(null + params[size_t(k)].guidance * (speaker - null),
-                                      params[size_t(k)].temperature);
+        const SamplingParams& sp = params[size_t(k)];
+        torch::Tensor l;
+        if (!guided(k)) {
+            l = logits(k);
+        } else {
+            const torch::Tensor pair = logits(k, true);
+            const torch::Tensor speaker = pair[0], null = pair[1];
+            l = null + sp.guidance * (speaker - null);
+        }
+        if (sp.steered() && steering.defined() && !config.predictor.noVq)
+            l = l.to(torch::kFloat64) + steeringBias(k, sp);
+        return distributionFromLogits(l, sp.temperature);
+    }
+
+    // The steering term of window k's logits ([K] double): the smile, brow and calm scores
+    // times their strengths, and for nods the strength times how far each code's head pitch is
+    // from the previous window's code's (half the z difference, at most 3): a nod is the head
+    // going down and back up, so "more nods" favours a change of pitch from window to window.
+    torch::Tensor steeringBias(int k, const SamplingParams& sp) const {
+        const torch::Tensor strength =
+            torch::tensor({0.0, sp.steer[1], sp.steer[2], sp.steer[3]}, torch::kFloat64);
+        torch::Tensor bias = torch::matmul(steering, strength);
+        const int prev = k > 0 ? entries[size_t(k - 1)].code : -1;
+        if (sp.steer[0] != 0.0 && prev >= 0) {
+            const torch::Tensor pitch = steering.select(1, 0);
+            bias = bias + sp.steer[0] * (0.5 * (pitch - pitch[prev]).abs()).clamp_max(3.0);
+        }
+        return bias;
     }
 
     static std::vector<float> distributionFromLogits(const torch::Tensor& l, double temperature) {
@@ -656,6 +680,30 @@ std::vector<int> Generator::setSampling(int begin, int end, const SamplingParams
     return m_impl->derive(begin, end - 1, true);
 }
 
+Status Generator::setSteeringScores(const SteeringScores& scores) {
+    Impl& g = *m_impl;
+    if (g.config.predictor.noVq)
+        return makeError(ErrorCode::Unsupported,
+                         "steering needs a codebook; this model predicts motion directly");
+    if (int(scores.size()) != g.codes)
+        return makeError(ErrorCode::Mismatch,
+                         "steering scores for " + std::to_string(scores.size()) +
+                             " codes; the model has " + std::to_string(g.codes));
+    std::vector<double> flat;
+    flat.reserve(scores.size() * kIntents);
+    for (const auto& row : scores)
+        for (float v : row)
+            flat.push_back(double(v));
+    g.steering = torch::tensor(flat, torch::kFloat64).reshape({g.codes, kIntents});
+    for (auto& p : g.probabilities)
+        p.clear();
+    return {};
+}
+
+bool Generator::hasSteeringScores() const {
+    return m_impl->steering.defined();
+}
+
 SamplingParams Generator::sampling(int k) const {
     if (k < 0 || k >= m_impl->windows)
         return m_impl->config.sampling;
@@ -725,6 +773,7 @@ std::unique_ptr<GeneratorTail> Generator::takeTail() {
     g.pending.assign(t.pending.size(), {});
     t.entries = g.entries;
     t.params = g.params;
+    t.steering = g.steering;
     t.probabilities.assign(size_t(g.windows), {});
     t.spanStarts = g.spanStarts;
     t.spanMotion.assign(g.spanStarts.size(), torch::Tensor());
