@@ -51,4 +51,27 @@ string(FIND "${err}" "broken.lsm" at)
 if(rc EQUAL 0 OR at EQUAL -1)
   message(FATAL_ERROR "generate with a broken model: rc ${rc}, ${err}")
 endif()
+# Steering by intent over a range: the provenance records the strengths and the windows (whole
+# windows covering 2-6 s); bad strengths are named.
+execute_process(COMMAND ${CLI} generate --model ${MODEL} --audio ${conv}/speaker.wav
+                        --speaker-motion ${conv}/speaker_motion.npy --out ${WORK}/steered.json
+                        --seed 7 --steer nod=+1.5,calm=-0.5 --range 2:6
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "generate --steer failed (${rc}): ${err}")
+endif()
+file(READ ${WORK}/steered.json steered)
+string(FIND "${steered}" "\"steer\":{\"strengths\":{\"calm\":-0.5,\"nod\":1.5},\"windows\":[7,23]}" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "the steered take's provenance has no steer record")
+endif()
+foreach(bad "wiggle=1" "nod=7" "nod")
+  execute_process(COMMAND ${CLI} generate --model ${MODEL} --audio ${conv}/speaker.wav
+                          --speaker-motion ${conv}/speaker_motion.npy --out ${WORK}/bad.json
+                          --steer ${bad} RESULT_VARIABLE rc ERROR_VARIABLE err)
+  string(FIND "${err}" "--steer: '${bad}'" at)
+  if(rc EQUAL 0 OR at EQUAL -1)
+    message(FATAL_ERROR "generate --steer ${bad}: rc ${rc}, ${err}")
+  endif()
+endforeach()
 message(STATUS "cli generate checks passed")
