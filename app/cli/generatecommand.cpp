@@ -18,6 +18,7 @@
 #include "core/model/generator.h"
 #include "core/model/job.h"
 #include "core/motion/flamejson.h"
+#include "core/session/trackjson.h"
 
 namespace fs = std::filesystem;
 
@@ -207,13 +208,14 @@ int generateTakes(const GenerateOptions& o, const std::shared_ptr<const ModelBun
             double a = 0, b = 0;
             char tail = 0;
             if (std::sscanf(o.range.c_str(), "%lf:%lf%c", &a, &b, &tail) != 2 || !(a >= 0) ||
-                !(b > a))
+                !(b > a) || !std::isfinite(b))
                 return fail(
                     "--range: expected START:END in seconds with END > START >= 0, "
                     "found '" +
                     o.range + "'");
-            steerBegin = std::min(int(std::floor(a * kDefaultFps / kWindowFrames)), windows);
-            steerEnd = std::min(int(std::ceil(b * kDefaultFps / kWindowFrames)), windows);
+            const double windowsPerSecond = kDefaultFps / kWindowFrames;
+            steerBegin = int(std::min(std::floor(a * windowsPerSecond), double(windows)));
+            steerEnd = int(std::min(std::ceil(b * windowsPerSecond), double(windows)));
             if (steerBegin >= steerEnd)
                 return fail("--range " + o.range + " lies past the end of the clip (" +
                             std::to_string(frames / kDefaultFps) + " s)");
@@ -268,13 +270,11 @@ int generateTakes(const GenerateOptions& o, const std::shared_ptr<const ModelBun
             {"tokens", tokens},
             {"probabilities", probabilities},
             {"pins", Json::array()}};
-        if (!scores.empty()) {
-            Json strengths = Json::object();
-            for (int i = 0; i < kIntents; ++i)
-                if (steer[size_t(i)] != 0.0)
-                    strengths[kIntentNames[i]] = steer[size_t(i)];
-            provenance["steer"] = {{"strengths", strengths}, {"windows", {steerBegin, steerEnd}}};
-        }
+        std::vector<std::array<double, kIntents>> perWindow;
+        for (int k = 0; k < generator->windowCount(); ++k)
+            perWindow.push_back(generator->sampling(k).steer);
+        if (Json st = steeringJson(perWindow); !st.is_null())
+            provenance["steer"] = st;
         const std::string path = takePath(o.out, take, o.samples);
         if (auto s = writeFlameJson(path, FlameSequence{generator->motion(), provenance.dump()});
             !s.ok())

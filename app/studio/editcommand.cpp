@@ -12,22 +12,16 @@ bool sameTrack(const TrackState& a, const TrackState& b) {
 
 }  // namespace
 
-EditCommand::EditCommand(StudioDocument& document, const QString& text, Operation operation,
-                         int mergeKey)
-    : m_document(document), m_operation(std::move(operation)), m_mergeKey(mergeKey) {
+EditCommand::EditCommand(StudioDocument& document, const QString& text, Operation operation)
+    : m_document(document), m_operation(std::move(operation)) {
     setText(text);
 }
 
-bool EditCommand::mergeWith(const QUndoCommand* other) {
-    const auto* next = dynamic_cast<const EditCommand*>(other);
-    if (!next || m_mergeKey < 0 || next->m_mergeKey != m_mergeKey)
-        return false;
-    // This command now goes from its own before to the other's after.
-    m_after = next->m_after;
-    m_operation = next->m_operation;
-    setText(next->text());
-    setObsolete(sameTrack(m_before, m_after));
-    return true;
+EditCommand::EditCommand(StudioDocument& document, const QString& text, TrackState before,
+                         TrackState after)
+    : m_document(document), m_before(std::move(before)), m_after(std::move(after)), m_done(true) {
+    setText(text);
+    m_skipRedo = true;
 }
 
 void EditCommand::redo() {
@@ -42,6 +36,9 @@ void EditCommand::redo() {
         m_done = true;
         if (sameTrack(m_before, m_after))
             setObsolete(true);
+    } else if (m_skipRedo) {
+        m_skipRedo = false;  // the session is at m_after already
+        return;
     } else {
         auto restored = session->restore(m_after);
         if (restored.ok())

@@ -18,22 +18,20 @@ class StudioDocument;
 class EditCommand final : public QUndoCommand {
 public:
     using Operation = std::function<std::vector<int>(Session&)>;
-    // `mergeKey` >= 0: a later edit with the same key merges into this one (one undo step for a
-    // dialog's live changes).
-    EditCommand(StudioDocument& document, const QString& text, Operation operation,
-                int mergeKey = -1);
+    EditCommand(StudioDocument& document, const QString& text, Operation operation);
+    // An edit already made on the session (a dialog's live changes): from `before` to `after`,
+    // the session's state now; the first redo() changes nothing.
+    EditCommand(StudioDocument& document, const QString& text, TrackState before, TrackState after);
 
     void redo() override;
     void undo() override;
-    int id() const override { return m_mergeKey; }
-    bool mergeWith(const QUndoCommand* other) override;
 
 private:
     StudioDocument& m_document;
     Operation m_operation;
     TrackState m_before, m_after;
     bool m_done = false;
-    int m_mergeKey = -1;
+    bool m_skipRedo = false;
 };
 
 }  // namespace ls::studio

@@ -38,11 +38,11 @@ IntensityDialog::IntensityDialog(StudioDocument* document, int beginFrame, int e
     m_base.begin = beginFrame;
     m_base.end = endFrame;
     if (const Session* s = document->session())
-        for (const MotionAdjustment& a : s->adjustments()) {
-            if (a.begin == beginFrame && a.end == endFrame)
-                m_base = a;
-            else
-                m_others.push_back(a);
+        m_list = s->adjustments();
+    for (size_t i = 0; i < m_list.size() && m_index < 0; ++i)
+        if (m_list[i].begin == beginFrame && m_list[i].end == endFrame) {
+            m_index = int(i);
+            m_base = m_list[i];
         }
 
     m_face = percentSlider(this);
@@ -123,16 +123,26 @@ void IntensityDialog::setValues(double expressionGain, double rotationGain, doub
 
 void IntensityDialog::apply() {
     updateSummary();
-    std::vector<MotionAdjustment> list = m_others;
+    std::vector<MotionAdjustment> list = m_list;
     const MotionAdjustment a = adjustment();
-    if (!a.identity())
+    // In place, so the order of overlapping adjustments stays as it was.
+    if (m_index >= 0) {
+        if (a.identity())
+            list.erase(list.begin() + m_index);
+        else
+            list[size_t(m_index)] = a;
+    } else if (!a.identity()) {
         list.push_back(a);
+    }
+    document()->liveEdit(StudioDocument::adjustmentsOperation(std::move(list)));
+}
+
+QString IntensityDialog::editText() const {
+    const MotionAdjustment a = adjustment();
     const double fps = kDefaultFps;
-    document()->setAdjustments(std::move(list),
-                               tr("Intensity and smoothing, %1-%2 s")
-                                   .arg(a.begin / fps, 0, 'f', 1)
-                                   .arg(a.end / fps, 0, 'f', 1),
-                               mergeKey());
+    return tr("Intensity and smoothing, %1-%2 s")
+        .arg(a.begin / fps, 0, 'f', 1)
+        .arg(a.end / fps, 0, 'f', 1);
 }
 
 void IntensityDialog::updateSummary() {

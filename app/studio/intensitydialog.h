@@ -15,10 +15,10 @@ class StudioDocument;
 
 // Edit > Intensity and Smoothing (I): a gain on the deviation from rest for the face and for
 // the head, and a smoothing, over a range of frames (the selected windows), with soft edges.
-// Every change applies at once, so the 3D view and the plots follow the sliders; all changes
-// made while the dialog is open are one undo step; Cancel takes them back. Opening it on a
-// range that already has an adjustment edits that one; setting everything back to 100% and no
-// smoothing removes it.
+// Every change applies at once, so the 3D view and the plots follow the sliders; OK makes them
+// one undo step, Cancel takes them back. Opening it on a
+// range that already has an adjustment edits that one in place; setting everything back to
+// 100% and no smoothing removes it.
 class IntensityDialog final : public LiveEditDialog {
     Q_OBJECT
 public:
@@ -30,12 +30,16 @@ public:
     void setValues(double expressionGain, double rotationGain, double smoothingFrames,
                    int edgeFrames);
 
+protected:
+    QString editText() const override;
+
 private:
     void apply();
     void updateSummary();
 
     MotionAdjustment m_base;
-    std::vector<MotionAdjustment> m_others;  // the session's list without this range's
+    std::vector<MotionAdjustment> m_list;  // the session's list when the dialog opened
+    int m_index = -1;                      // this range's entry in it, -1: a new one
     QSlider* m_face;
     QSlider* m_head;
     QDoubleSpinBox* m_smoothing;

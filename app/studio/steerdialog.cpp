@@ -88,7 +88,14 @@ void SteerDialog::redraw() {
 
 void SteerDialog::apply(bool redraw) {
     updateLabels();
-    document()->steer(m_begin, m_end, strengths(), redraw, mergeKey());
+    document()->liveEdit(StudioDocument::steerOperation(m_begin, m_end, strengths(), redraw));
+}
+
+QString SteerDialog::editText() const {
+    const QString described = steeringText(strengths());
+    return described.isEmpty()
+               ? tr("Steering off, windows %1-%2").arg(m_begin).arg(m_end - 1)
+               : tr("Steer %1, windows %2-%3").arg(described).arg(m_begin).arg(m_end - 1);
 }
 
 void SteerDialog::updateLabels() {
@@ -101,8 +108,9 @@ void SteerDialog::updateLabels() {
     }
     const double fps = kDefaultFps;
     m_summary->setText(
-        tr("Windows %1-%2 (%3-%4 s)%5. A strength s multiplies a code's probability by e^(s z), "
-           "z how strongly the code shows the intent; pinned windows keep their codes.")
+        tr("Windows %1-%2 (%3-%4 s)%5. A strength s multiplies a code's probability by "
+           "e^(s z / T), z how strongly the code shows the intent, T the temperature; pinned "
+           "windows keep their codes.")
             .arg(m_begin)
             .arg(m_end - 1)
             .arg(m_begin * kWindowFrames / fps, 0, 'f', 1)

@@ -15,8 +15,9 @@ class StudioDocument;
 // Edit > Steer Selection (S): reweight the predictor's distribution over the selected windows
 // toward (or away from) nods, smiles, brow raises and calm (SamplingParams::steer, docs/studio.md
 // "Steering"). Every change re-derives the windows at once, with their seeds, so the views
-// follow the sliders; New Draw gives the unpinned windows new seeds. Everything done while the
-// dialog is open is one undo step; Cancel takes it back. Pinned windows keep their codes.
+// follow the sliders; New Draw gives the unpinned windows new seeds. OK makes everything done
+// while the dialog was open one undo step; Cancel takes it back. Pinned windows keep their
+// codes.
 class SteerDialog final : public LiveEditDialog {
     Q_OBJECT
 public:
@@ -28,6 +29,9 @@ public:
     void setStrengths(const std::array<double, kIntents>& strengths);
     // A fresh draw of the unpinned windows with the current strengths.
     void redraw();
+
+protected:
+    QString editText() const override;
 
 private:
     void apply(bool redraw);

@@ -269,7 +269,7 @@ void StudioDocument::openProject(const QString& path, std::function<void(const S
         });
 }
 
-bool StudioDocument::push(const QString& text, std::function<std::vector<int>(Session&)> op) {
+bool StudioDocument::edit(const QString& text, EditOperation op) {
     if (!m_session || m_worker)
         return false;
     m_undo.push(new EditCommand(*this, text, std::move(op)));
@@ -281,17 +281,17 @@ bool StudioDocument::resample(const std::vector<int>& windows) {
         return false;
     const QString text = windows.size() == 1 ? tr("Resample window %1").arg(windows.front())
                                              : tr("Resample %1 windows").arg(windows.size());
-    return push(text, [windows](Session& s) { return s.resample(windows); });
+    return edit(text, [windows](Session& s) { return s.resample(windows); });
 }
 
 bool StudioDocument::resampleAllUnpinned() {
-    return push(tr("Resample all unpinned"), [](Session& s) { return s.resampleAllUnpinned(); });
+    return edit(tr("Resample all unpinned"), [](Session& s) { return s.resampleAllUnpinned(); });
 }
 
 bool StudioDocument::setPinned(const std::vector<int>& windows, bool pinned) {
     if (windows.empty())
         return false;
-    return push(pinned ? tr("Pin %n window(s)", nullptr, int(windows.size()))
+    return edit(pinned ? tr("Pin %n window(s)", nullptr, int(windows.size()))
                        : tr("Unpin %n window(s)", nullptr, int(windows.size())),
                 [windows, pinned](Session& s) { return s.setPinned(windows, pinned); });
 }
@@ -308,34 +308,58 @@ bool StudioDocument::togglePinned(const std::vector<int>& windows) {
 }
 
 bool StudioDocument::setToken(int window, int code) {
-    return push(tr("Set window %1 to code %2").arg(window).arg(code),
+    return edit(tr("Set window %1 to code %2").arg(window).arg(code),
                 [window, code](Session& s) { return s.setToken(window, code); });
 }
 
 bool StudioDocument::applyTake(int window, const Take& take) {
-    return push(tr("Choose a take for window %1").arg(window),
+    return edit(tr("Choose a take for window %1").arg(window),
                 [window, take](Session& s) { return s.applyTake(window, take); });
 }
 
-bool StudioDocument::setAdjustments(std::vector<MotionAdjustment> adjustments, const QString& text,
-                                    int mergeKey) {
+EditOperation StudioDocument::adjustmentsOperation(std::vector<MotionAdjustment> adjustments) {
+    return [adjustments = std::move(adjustments)](Session& s) {
+        auto changed = s.setAdjustments(adjustments);
+        return changed.ok() ? *changed : std::vector<int>{};
+    };
+}
+
+bool StudioDocument::beginLiveEdit() {
     if (!m_session || m_worker)
         return false;
-    for (const MotionAdjustment& a : adjustments)
-        if (!checkAdjustment(a, m_session->frameCount(), "adjustment").ok())
-            return false;
-    m_undo.push(new EditCommand(
-        *this, text,
-        [adjustments](Session& s) {
-            auto changed = s.setAdjustments(adjustments);
-            return changed.ok() ? *changed : std::vector<int>{};
-        },
-        mergeKey));
+    m_liveBefore = m_session->state();
     return true;
 }
 
+bool StudioDocument::liveEdit(const EditOperation& operation) {
+    if (!m_session || m_worker || !m_liveBefore)
+        return false;
+    Q_EMIT tokensChanged(operation(*m_session));
+    return true;
+}
+
+void StudioDocument::commitLiveEdit(const QString& text) {
+    if (!m_session || !m_liveBefore)
+        return;
+    TrackState before = std::move(*m_liveBefore);
+    m_liveBefore.reset();
+    TrackState after = m_session->state();
+    if (after.tokens == before.tokens && after.sampling == before.sampling &&
+        after.adjustments == before.adjustments)
+        return;
+    m_undo.push(new EditCommand(*this, text, std::move(before), std::move(after)));
+}
+
+void StudioDocument::cancelLiveEdit() {
+    if (!m_session || !m_liveBefore)
+        return;
+    auto restored = m_session->restore(*m_liveBefore);
+    m_liveBefore.reset();
+    Q_EMIT tokensChanged(restored.ok() ? *restored : std::vector<int>{});
+}
+
 bool StudioDocument::setSampling(int begin, int end, const SamplingParams& params) {
-    return push(tr("Sampling T=%1 top-p=%2 guidance=%3")
+    return edit(tr("Sampling T=%1 top-p=%2 guidance=%3")
                     .arg(params.temperature)
                     .arg(params.topP)
                     .arg(params.guidance),
@@ -353,45 +377,34 @@ QString steeringText(const std::array<double, kIntents>& strengths) {
     return parts.join(QStringLiteral(", "));
 }
 
-bool StudioDocument::steer(int begin, int end, const std::array<double, kIntents>& strengths,
-                           bool redraw, int mergeKey) {
-    if (!m_session || m_worker)
-        return false;
-    begin = std::clamp(begin, 0, m_session->windowCount());
-    end = std::clamp(end, begin, m_session->windowCount());
-    if (begin == end)
-        return false;
-    const QString described = steeringText(strengths);
-    const QString text = described.isEmpty()
-                             ? tr("Steering off, windows %1-%2").arg(begin).arg(end - 1)
-                             : tr("Steer %1, windows %2-%3").arg(described).arg(begin).arg(end - 1);
-    m_undo.push(new EditCommand(
-        *this, text,
-        [begin, end, strengths, redraw](Session& s) {
-            std::vector<int> changed;
-            // Runs of equal settings keep their own temperature, top-p and guidance.
-            for (int k = begin; k < end;) {
-                SamplingParams p = s.sampling(k);
-                int e = k + 1;
-                while (e < end && s.sampling(e) == p)
-                    ++e;
-                p.steer = strengths;
-                const std::vector<int> c = s.setSampling(k, e, p);
-                changed.insert(changed.end(), c.begin(), c.end());
-                k = e;
-            }
-            if (redraw) {
-                std::vector<int> windows(size_t(end - begin));
-                std::iota(windows.begin(), windows.end(), begin);
-                const std::vector<int> c = s.resample(windows);
-                changed.insert(changed.end(), c.begin(), c.end());
-            }
-            std::sort(changed.begin(), changed.end());
-            changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
-            return changed;
-        },
-        mergeKey));
-    return true;
+EditOperation StudioDocument::steerOperation(int begin, int end,
+                                             const std::array<double, kIntents>& strengths,
+                                             bool redraw) {
+    return [begin, end, strengths, redraw](Session& s) {
+        const int from = std::clamp(begin, 0, s.windowCount());
+        const int to = std::clamp(end, from, s.windowCount());
+        std::vector<int> changed;
+        // Runs of equal settings keep their own temperature, top-p and guidance.
+        for (int k = from; k < to;) {
+            SamplingParams p = s.sampling(k);
+            int e = k + 1;
+            while (e < to && s.sampling(e) == p)
+                ++e;
+            p.steer = strengths;
+            const std::vector<int> c = s.setSampling(k, e, p);
+            changed.insert(changed.end(), c.begin(), c.end());
+            k = e;
+        }
+        if (redraw && to > from) {
+            std::vector<int> windows(size_t(to - from));
+            std::iota(windows.begin(), windows.end(), from);
+            const std::vector<int> c = s.resample(windows);
+            changed.insert(changed.end(), c.begin(), c.end());
+        }
+        std::sort(changed.begin(), changed.end());
+        changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
+        return changed;
+    };
 }
 
 QString StudioDocument::clipDescription() const {

@@ -22,6 +22,9 @@ class CallbackProgress;
 
 namespace ls::studio {
 
+// An edit of the session: returns the windows whose token changed.
+using EditOperation = std::function<std::vector<int>(Session&)>;
+
 // "nod +2.0, calm +1.0" (empty when all strengths are 0).
 QString steeringText(const std::array<double, kIntents>& strengths);
 
@@ -91,10 +94,22 @@ public:
     // Steering by intent over windows [begin, end): each window keeps its other sampling
     // settings and gets `strengths` (SamplingParams::steer), so its code is derived again with
     // the same seed from the reweighted distribution; with `redraw` the unpinned windows also
-    // get new seeds (a fresh draw). Pinned windows keep their codes. Edits with the same
-    // `mergeKey` >= 0 merge into one undo step (SteerDialog).
-    bool steer(int begin, int end, const std::array<double, kIntents>& strengths, bool redraw,
-               int mergeKey = -1);
+    // get new seeds (a fresh draw). Pinned windows keep their codes.
+    static EditOperation steerOperation(int begin, int end,
+                                        const std::array<double, kIntents>& strengths, bool redraw);
+    // Intensity and smoothing (MotionAdjustment): replaces the session's list.
+    static EditOperation adjustmentsOperation(std::vector<MotionAdjustment> adjustments);
+    // Any edit operation as one undoable edit.
+    bool edit(const QString& text, EditOperation operation);
+
+    // A dialog's live changes (IntensityDialog, SteerDialog): beginLiveEdit takes a snapshot,
+    // liveEdit applies operations to the session at once (the views follow; no undo step
+    // each), commitLiveEdit makes all of them one undo step (none when nothing changed) and
+    // cancelLiveEdit restores the snapshot exactly. Refused while busy or without a session.
+    bool beginLiveEdit();
+    bool liveEdit(const EditOperation& operation);
+    void commitLiveEdit(const QString& text);
+    void cancelLiveEdit();
     // The listener's motion frame at the middle of `window` were `take` chosen there, without
     // an edit: the session is left exactly as it was. Empty while busy, without a session or
     // for a window outside the clip.
@@ -106,10 +121,6 @@ public:
     Status checkWholeClip() const;
     Status exportFlameJson(const QString& path);
     Status exportNpy(const QString& path);
-    // Intensity and smoothing (MotionAdjustment): replaces the session's list as an edit. Edits
-    // with the same `mergeKey` >= 0 merge into one undo step (IntensityDialog's live changes).
-    bool setAdjustments(std::vector<MotionAdjustment> adjustments, const QString& text,
-                        int mergeKey = -1);
     // On the face the listener view shows (the proxy head when none is set yet).
     Status exportGltf(const QString& path);
     Status exportLiveLinkCsv(const QString& path);
@@ -143,7 +154,6 @@ Q_SIGNALS:
 private:
     void runWorker(const QString& label, std::function<Status(Progress&)> work,
                    std::function<void(const Status&)> finished);
-    bool push(const QString& text, std::function<std::vector<int>(Session&)> op);
     void openSession(const ClipSources& sources, std::shared_ptr<const Clip> loaded,
                      std::shared_ptr<const ModelBundle> loadedBundle, const QString& modelPath,
                      uint64_t seed, std::function<void(const Status&)> done);
@@ -153,6 +163,7 @@ private:
     QString m_projectPath;
     QString m_face = QStringLiteral("proxy");
     std::shared_ptr<const FaceModel> m_viewFace;
+    std::optional<TrackState> m_liveBefore;  // a live edit's snapshot (beginLiveEdit)
     std::shared_ptr<const SessionViews> m_views;
     QThread* m_worker = nullptr;
     std::shared_ptr<CallbackProgress> m_progress;

@@ -158,7 +158,8 @@ void WindowEditor::clearSelectionAdjustments() {
         m_status->showMessage(tr("No intensity or smoothing in the selection"), 3000);
         return;
     }
-    m_doc->setAdjustments(std::move(kept), tr("Clear intensity and smoothing"));
+    m_doc->edit(tr("Clear intensity and smoothing"),
+                StudioDocument::adjustmentsOperation(std::move(kept)));
 }
 
 void WindowEditor::selectWindows(const QList<int>& windows) {

@@ -244,7 +244,7 @@ FaceSkeleton FlameModel::skeleton() const {
                          [&](int a, int b) { return m_weights(v, a) > m_weights(v, b); });
         float sum = 0;
         for (int i = 0; i < 4; ++i) {
-            // Slots past the joint count keep distinct ids with no weight.
+            // Slots past the joint count (a model of under four joints) weigh nothing.
             const int j = i < J ? order[size_t(i)] : i;
             const float w = i < J ? std::max(m_weights(v, j), 0.0f) : 0.0f;
             s.influenceJoints(v, i) = std::min(j, std::max(J - 1, 0));

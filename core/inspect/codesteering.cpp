@@ -97,10 +97,7 @@ Result<std::array<double, kIntents>> parseSteering(const std::string& text) {
             continue;
         const size_t eq = part.find('=');
         const std::string name = part.substr(0, eq);
-        int intent = -1;
-        for (int i = 0; i < kIntents; ++i)
-            if (name == kIntentNames[i])
-                intent = i;
+        const int intent = intentFromName(name);
         if (eq == std::string::npos || intent < 0)
             return makeError(ErrorCode::Value,
                              "--steer: '" + part +

@@ -9,7 +9,8 @@ namespace ls {
 // Per code of a bundle's codebook, the measures steering by intent (Intent) reweights with,
 // taken on the code's snippet (a run of the code decoded with the VQ decoder, as the
 // inspector's code summaries) and standardised over the codebook: (x - median) / (1.4826 MAD),
-// clipped to [-3, 3], so a strength s multiplies a code's weight by e^(s z). Columns
+// clipped to [-3, 3], so a strength s multiplies a code's weight by e^(s z / T), T the window's
+// temperature (the steering term joins the guided logits before the temperature). Columns
 // (docs/studio.md, "Steering"):
 //   0 pitch: the mean head pitch. Nod steering favours codes whose pitch differs from the
 //            previous window's code (Generator): a nod is the head going down and back up,

@@ -243,10 +243,7 @@ Result<Project> parseProject(const std::string& text, const std::string& name,
                 if (!st.is_object())
                     return makeError(ErrorCode::Format, at + ": steer: expected an object");
                 for (auto it = st.begin(); it != st.end(); ++it) {
-                    int intent = -1;
-                    for (int i = 0; i < kIntents; ++i)
-                        if (it.key() == kIntentNames[i])
-                            intent = i;
+                    const int intent = intentFromName(it.key());
                     if (intent < 0)
                         return makeError(ErrorCode::Format, at + ": steer: unknown intent '" +
                                                                 it.key() +
@@ -285,6 +282,14 @@ Result<Project> parseProject(const std::string& text, const std::string& name,
                 return makeError(ErrorCode::Format,
                                  at + ": expected {begin_frame, end_frame, expression_gain, "
                                       "rotation_gain, smoothing_frames, edge_frames}");
+            for (const char* key : {"begin_frame", "end_frame", "edge_frames"}) {
+                const int64_t v = r[key].get<int64_t>();
+                if (v < 0 || v > int64_t(frames))
+                    return makeError(ErrorCode::Value, at + ": " + key + ": " + std::to_string(v) +
+                                                           " is outside the "
+                                                           "clip's windows (0.." +
+                                                           std::to_string(frames) + ")");
+            }
             MotionAdjustment m;
             m.begin = r["begin_frame"].get<int>();
             m.end = r["end_frame"].get<int>();

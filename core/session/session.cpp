@@ -236,8 +236,10 @@ Result<std::vector<int>> Session::restore(const TrackState& state) {
         return makeError(ErrorCode::InvalidArgument,
                          "track state has " + std::to_string(state.tokens.size()) +
                              " windows, the session " + std::to_string(n));
-    for (const MotionAdjustment& adj : state.adjustments)
-        LS_TRY(checkAdjustment(adj, frameCount(), "track state: adjustment"));
+    for (size_t i = 0; i < state.adjustments.size(); ++i)
+        LS_TRY(checkAdjustment(
+            state.adjustments[i], frameCount(),
+            "adjustments[" + std::to_string(i) + "] of the clip '" + clip().name() + "'"));
     if (std::any_of(state.sampling.begin(), state.sampling.end(),
                     [](const SamplingParams& p) { return p.steered(); }))
         (void)prepareSteering();

@@ -52,15 +52,11 @@ std::string sessionProvenanceJson(Session& session, const std::string& face) {
               {"top_p", topP},
               {"guidance", guidance}};
     // Steered windows and intensity ranges, when there are any.
-    Json steer = Json::array();
-    bool steered = false;
-    for (int k = 0; k < session.windowCount(); ++k) {
-        const SamplingParams p = session.sampling(k);
-        steered = steered || p.steered();
-        steer.push_back(std::vector<double>(p.steer.begin(), p.steer.end()));
-    }
-    if (steered)
-        j["steer"] = {{"intents", {"nod", "smile", "brow", "calm"}}, {"windows", steer}};
+    std::vector<std::array<double, kIntents>> steer;
+    for (int k = 0; k < session.windowCount(); ++k)
+        steer.push_back(session.sampling(k).steer);
+    if (Json st = steeringJson(steer); !st.is_null())
+        j["steer"] = st;
     if (!session.adjustments().empty())
         j["adjustments"] = adjustmentsJson(session.adjustments());
     return j.dump();

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/base/rng.h"
@@ -36,6 +37,13 @@ enum class Intent { Nod, Smile, Brow, Calm };
 inline constexpr int kIntents = 4;
 inline constexpr const char* kIntentNames[kIntents] = {"nod", "smile", "brow", "calm"};
 inline constexpr double kMaxSteer = 3.0;  // |strength| at most
+// The Intent of a name in kIntentNames, -1 for another name.
+inline int intentFromName(const std::string& name) {
+    for (int i = 0; i < kIntents; ++i)
+        if (name == kIntentNames[i])
+            return i;
+    return -1;
+}
 
 // Per code of a codebook, robust z-scores over the codebook (core/inspect/codesteering.h): K
 // rows of {head pitch, smile, brow raise, calm}. Nod steering uses the pitch column relative to

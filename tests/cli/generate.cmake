@@ -61,11 +61,15 @@ if(NOT rc EQUAL 0)
   message(FATAL_ERROR "generate --steer failed (${rc}): ${err}")
 endif()
 file(READ ${WORK}/steered.json steered)
-string(FIND "${steered}" "\"steer\":{\"strengths\":{\"calm\":-0.5,\"nod\":1.5},\"windows\":[7,23]}" at)
-if(at EQUAL -1)
-  message(FATAL_ERROR "the steered take's provenance has no steer record")
+# Windows 6 and 7 of the per-window record: unsteered, then nod +1.5 and calm -0.5; 22 and 23
+# the other way round.
+string(FIND "${steered}" "\"intents\":[\"nod\",\"smile\",\"brow\",\"calm\"]" at)
+string(FIND "${steered}" "[0.0,0.0,0.0,0.0],[1.5,0.0,0.0,-0.5]" at2)
+string(FIND "${steered}" "[1.5,0.0,0.0,-0.5],[0.0,0.0,0.0,0.0]" at3)
+if(at EQUAL -1 OR at2 EQUAL -1 OR at3 EQUAL -1)
+  message(FATAL_ERROR "the steered take's provenance has no per-window steer record")
 endif()
-foreach(bad "wiggle=1" "nod=7" "nod")
+foreach(bad "wiggle=1" "nod=7" "nod" "nod=inf")
   execute_process(COMMAND ${CLI} generate --model ${MODEL} --audio ${conv}/speaker.wav
                           --speaker-motion ${conv}/speaker_motion.npy --out ${WORK}/bad.json
                           --steer ${bad} RESULT_VARIABLE rc ERROR_VARIABLE err)

@@ -446,12 +446,11 @@ private Q_SLOTS:
             QVERIFY(m.row(begin - 7) == original.row(begin - 7));
             QVERIFY(m.row(end + 6) == original.row(end + 6));
             dialog.setValues(0.5, 0.2, 2.0, 6);
-            QCOMPARE(undo->index(), index + 1);  // one step for all the dialog's changes
+            QCOMPARE(undo->index(), index);  // no step until OK
             auto* row = w.findChild<ls::widgets::TokenTimeline*>();
             QVERIFY(row);
             QCOMPARE(int(row->adjustedRanges().size()), 1);
             QVERIFY(row->toolTipText(25).contains("face 50%, head 20%"));
-            QVERIFY(w.windowTitle().contains("*"));
             const QString shots = QString::fromLocal8Bit(qgetenv("LS_SCREENSHOT_DIR"));
             if (!shots.isEmpty()) {
                 w.selectWindows({20, 30, 40});
@@ -464,14 +463,18 @@ private Q_SLOTS:
             dialog.reject();
         }
         QCOMPARE(undo->index(), index);
+        QVERIFY(!undo->canRedo());  // nothing cancelled is left to redo
         QVERIFY(s->adjustments().empty());
         QVERIFY(s->motion().data() == original);
         {
             ls::studio::IntensityDialog dialog(w.document(), begin, end, &w);
             dialog.setValues(0.5, 1.0, 0.0, 6);
+            dialog.setValues(0.6, 1.0, 0.0, 6);
+            dialog.setValues(0.5, 1.0, 0.0, 6);
             dialog.accept();
         }
-        QCOMPARE(undo->index(), index + 1);
+        QCOMPARE(undo->index(), index + 1);  // one step for all the dialog's changes
+        QVERIFY(w.windowTitle().contains("*"));
         QCOMPARE(s->motion().data()(200, 1), 0.5f * original(200, 1));
         const MotionMatrix halved = s->motion().data();
         undo->undo();
@@ -484,6 +487,24 @@ private Q_SLOTS:
             dialog.reject();
         }
         QCOMPARE(undo->index(), index + 1);
+        {  // An older adjustment under a newer, overlapping one is edited in place: setting its
+           // own values again changes nothing and leaves no undo step.
+            MotionAdjustment later;
+            later.begin = 180;
+            later.end = 260;
+            later.rotationGain = 2.0;
+            QVERIFY(w.document()->edit(
+                QStringLiteral("second"),
+                ls::studio::StudioDocument::adjustmentsOperation({s->adjustments()[0], later})));
+            const std::vector<MotionAdjustment> list = s->adjustments();
+            const int at = undo->index();
+            ls::studio::IntensityDialog dialog(w.document(), begin, end, &w);
+            dialog.setValues(0.6, 1.0, 0.0, 6);
+            dialog.setValues(0.5, 1.0, 0.0, 6);
+            dialog.accept();
+            QVERIFY(s->adjustments() == list);
+            QCOMPARE(undo->index(), at);
+        }
         w.selectWindows({25});
         press(&w, Qt::Key_I, Qt::ShiftModifier);
         QVERIFY(s->adjustments().empty());
@@ -539,7 +560,7 @@ private Q_SLOTS:
             dialog.redraw();
             QVERIFY(s->tokens() != steered);
             QCOMPARE(s->tokens()[50].code, before[50].code);
-            QCOMPARE(undo->index(), index + 1);
+            QCOMPARE(undo->index(), index);
             const QString shots = QString::fromLocal8Bit(qgetenv("LS_SCREENSHOT_DIR"));
             if (!shots.isEmpty()) {
                 QList<int> sel;
@@ -555,6 +576,7 @@ private Q_SLOTS:
             dialog.reject();
         }
         QCOMPARE(undo->index(), index);
+        QVERIFY(!undo->canRedo());
         QVERIFY(s->tokens() == before);
         QVERIFY(s->motion().data() == original);
         QVERIFY(!s->sampling(begin).steered());

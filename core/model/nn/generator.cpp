@@ -209,8 +209,9 @@ struct Generator::Impl {
 
     // The steering term of window k's logits ([K] double): the smile, brow and calm scores
     // times their strengths, and for nods the strength times how far each code's head pitch is
-    // from the previous window's code's (half the z difference, at most 3): a nod is the head
-    // going down and back up, so "more nods" favours a change of pitch from window to window.
+    // from the previous window's code's (half the z difference, so also within [0, 3]): a nod is
+    // the head going down and back up, so "more nods" favours a change of pitch from window to
+    // window.
     torch::Tensor steeringBias(int k, const SamplingParams& sp) const {
         const torch::Tensor strength =
             torch::tensor({0.0, sp.steer[1], sp.steer[2], sp.steer[3]}, torch::kFloat64);
@@ -218,7 +219,7 @@ struct Generator::Impl {
         const int prev = k > 0 ? entries[size_t(k - 1)].code : -1;
         if (sp.steer[0] != 0.0 && prev >= 0) {
             const torch::Tensor pitch = steering.select(1, 0);
-            bias = bias + sp.steer[0] * (0.5 * (pitch - pitch[prev]).abs()).clamp_max(3.0);
+            bias = bias + sp.steer[0] * 0.5 * (pitch - pitch[prev]).abs();
         }
         return bias;
     }
@@ -833,7 +834,9 @@ std::vector<int> Generator::finishTail(GeneratorTail&& tail) {
     g.profile.spansDecoded += t.profile.spansDecoded;
     // The tail derived from the track as it was when it was taken: if the windows it saw as
     // context, or its own windows' seeds, pins or sampling, changed since, derive them here.
-    bool same = true;
+    // Steering scores set since change the steered windows' distributions too.
+    bool same = g.steering.defined() == t.steering.defined() &&
+                (!g.steering.defined() || torch::equal(g.steering, t.steering));
     for (int k = std::max(0, begin - g.past); k < end && same; ++k) {
         const TokenEntry &a = g.entries[size_t(k)], &b = t.entries[size_t(k)];
         same = g.params[size_t(k)] == t.params[size_t(k)] && a.seed == b.seed &&
