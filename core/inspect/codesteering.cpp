@@ -4,7 +4,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "core/model/codebook.h"
+#include "core/inspect/codesummary.h"
 
 namespace ls {
 
@@ -47,12 +47,7 @@ Result<SteeringScores> codeSteeringScores(const ModelBundle& bundle) {
                              ": steering needs a codebook; this model predicts motion "
                              "directly");
     const int k = bundle.config().vq.codebookSize;
-    const int run = bundle.config().vq.tokensPerSpan();
-    std::vector<std::vector<int>> runs(static_cast<size_t>(k));
-    for (int c = 0; c < k; ++c)
-        runs[size_t(c)].assign(size_t(run), c);
-    LS_ASSIGN_OR_RETURN(std::vector<MotionSequence> normalised,
-                        decodeTokenBatch(bundle, runs, false));
+    LS_ASSIGN_OR_RETURN(std::vector<MotionSequence> normalised, decodeCodeSnippets(bundle));
     const int span = bundle.config().vq.spanFrames;
     // Per code: the mean pose (normalised), the own motion, and raw means of pitch, smile, brow.
     const size_t n = static_cast<size_t>(k);

@@ -157,16 +157,20 @@ Result<CodeSummary> summariseSnippet(const MotionSequence& snippet, const FaceMo
     return s;
 }
 
-Result<std::vector<CodeSummary>> summariseCodes(const ModelBundle& bundle, const FaceModel& face,
-                                                std::vector<MotionSequence>* snippets,
-                                                const LabelThresholds& thresholds) {
+Result<std::vector<MotionSequence>> decodeCodeSnippets(const ModelBundle& bundle) {
     const int k = bundle.config().vq.codebookSize;
     const int run = bundle.config().vq.tokensPerSpan();
     std::vector<std::vector<int>> runs(static_cast<size_t>(k));
     for (int c = 0; c < k; ++c)
         runs[size_t(c)].assign(size_t(run), c);
-    LS_ASSIGN_OR_RETURN(std::vector<MotionSequence> normalised,
-                        decodeTokenBatch(bundle, runs, false));
+    return decodeTokenBatch(bundle, runs, false);
+}
+
+Result<std::vector<CodeSummary>> summariseCodes(const ModelBundle& bundle, const FaceModel& face,
+                                                std::vector<MotionSequence>* snippets,
+                                                const LabelThresholds& thresholds) {
+    const int k = bundle.config().vq.codebookSize;
+    LS_ASSIGN_OR_RETURN(std::vector<MotionSequence> normalised, decodeCodeSnippets(bundle));
     // Re-encode all snippets in one batch: back to back, each is one encoder span.
     const int span = bundle.config().vq.spanFrames;
     MotionMatrix all(static_cast<Eigen::Index>(k) * span, kMotionDims);

@@ -64,6 +64,10 @@ void relabelAgainstCodebook(std::vector<CodeSummary>& summaries,
 Result<CodeSummary> summariseSnippet(const MotionSequence& snippet, const FaceModel& face,
                                      const LabelThresholds& thresholds = {});
 
+// Every code's snippet (K rows): a run of tokensPerSpan() copies of the code decoded with the
+// VQ decoder, in the model's normalised space. Unsupported for NoVQ models.
+Result<std::vector<MotionSequence>> decodeCodeSnippets(const ModelBundle& bundle);
+
 // Decodes every code's snippet (K rows) and summarises each, including the decode/re-encode
 // round trip. Unsupported for NoVQ models. `snippets`, when given, receives the decoded
 // snippets (denormalised).

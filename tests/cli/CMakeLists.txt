@@ -63,5 +63,7 @@ add_dependencies(tst_distributed listener-cli)
 
 add_test(NAME cli_export
   COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:listener-cli> -DWORK=${PROJECT_BINARY_DIR}/test-tmp/cli-export
-          -DVALIDATOR=${PROJECT_SOURCE_DIR}/tests/tools/gltf-validator -P ${CMAKE_CURRENT_SOURCE_DIR}/export.cmake)
+          -DVALIDATOR=${PROJECT_SOURCE_DIR}/tests/tools/gltf-validator
+          -DMODEL=${PROJECT_SOURCE_DIR}/models/studio.lsm -DDEMO=${PROJECT_SOURCE_DIR}/resources/demo
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/export.cmake)
 set_tests_properties(cli_export PROPERTIES LABELS cli TIMEOUT 300)

@@ -1,7 +1,9 @@
-# cmake -DCLI=<listener-cli> -DWORK=<dir> -DVALIDATOR=<tests/tools/gltf-validator> -P export.cmake
+# cmake -DCLI=<listener-cli> -DWORK=<dir> -DVALIDATOR=<tests/tools/gltf-validator>
+#       -DMODEL=<models/studio.lsm> -DDEMO=<resources/demo> -P export.cmake
 # listener-cli export end to end: a short FLAME JSON motion to .glb, .gltf and a Live Link Face
-# CSV (the format from the extension and from --format), the Khronos validator on the .glb where
-# it is installed, and named errors for a missing face file and a motion with NaN.
+# CSV (the format from the extension and from --format), the same for a take generated on the
+# demo clip, the Khronos validator on both .glb files where it is installed, and named errors
+# for a missing face file and a motion with NaN.
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
 
@@ -68,6 +70,31 @@ if(NODE AND EXISTS ${VALIDATOR}/node_modules/gltf-validator)
   message(STATUS "${out}")
 else()
   message(STATUS "the Khronos glTF validator is not installed: take.glb not validated")
+endif()
+
+# The demo performance: a take generated on the demo clip, exported and validated whole.
+execute_process(COMMAND ${CLI} generate --model ${MODEL} --audio ${DEMO}/speaker.mp4
+                        --speaker-motion ${DEMO}/speaker.json --out ${WORK}/demo.json
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "generate on the demo clip failed (${rc}): ${err}")
+endif()
+run_export(0 --motion ${WORK}/demo.json -o ${WORK}/demo.glb)
+if(NOT out MATCHES "binary glTF, 1400 frames at 30 fps, 50 morph targets, 4 joints")
+  message(FATAL_ERROR "export of the demo take printed: ${out}")
+endif()
+run_export(0 --motion ${WORK}/demo.json -o ${WORK}/demo.csv)
+file(STRINGS ${WORK}/demo.csv demo_lines)
+list(LENGTH demo_lines demo_n)
+if(NOT demo_n EQUAL 1401)
+  message(FATAL_ERROR "the demo take's CSV has ${demo_n} lines, expected 1 + 1400")
+endif()
+if(NODE AND EXISTS ${VALIDATOR}/node_modules/gltf-validator)
+  execute_process(COMMAND ${NODE} ${VALIDATOR}/validate.cjs ${WORK}/demo.glb RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+  if(NOT rc EQUAL 0 OR NOT out MATCHES ": 0 errors")
+    message(FATAL_ERROR "the glTF validator on the demo take: ${out}")
+  endif()
+  message(STATUS "${out}")
 endif()
 
 run_export(1 --motion ${WORK}/motion.json --face ${WORK}/missing.npz -o ${WORK}/x.glb)
