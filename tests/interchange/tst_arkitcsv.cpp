@@ -12,6 +12,7 @@
 #include "core/face/flamemodel.h"
 #include "core/face/proxyhead.h"
 #include "core/interchange/arkitcsv.h"
+#include "tests/facetestutil.h"
 #include "tests/flametestutil.h"
 #include "tests/testutil.h"
 
@@ -133,25 +134,11 @@ TEST(LiveLinkCsv, RowsFollowTheDocumentedMapping) {
     EXPECT_DOUBLE_EQ(at(25, "LeftEyeYaw"), 0.0);
 }
 
-// A face that is not the proxy head by type: the mapping is then fitted on the landmarks, and
-// for the proxy's own geometry the fit gives back the identity on its five semantic components.
-class Renamed final : public FaceModel {
-public:
-    std::string name() const override { return "renamed"; }
-    int vertexCount() const override { return m_f.vertexCount(); }
-    const Triangles& triangles() const override { return m_f.triangles(); }
-    const VertexColors& vertexColors() const override { return m_f.vertexColors(); }
-    const Vertices& neutral() const override { return m_f.neutral(); }
-    void pose(const float* frame, Vertices& out) const override { m_f.pose(frame, out); }
-    const std::vector<SurfacePoint>& landmarks() const override { return m_f.landmarks(); }
-    FaceSkeleton skeleton() const override { return m_f.skeleton(); }
-
-private:
-    ProxyHead m_f;
-};
-
 TEST(LiveLinkCsv, MappingForAnotherFaceIsFittedOnItsLandmarks) {
-    auto fitted = arkitMappingFor(Renamed());
+    // A face that is not the proxy head by type gets a mapping fitted on the landmarks; for the
+    // proxy's own geometry the fit gives back the identity on its five semantic components.
+    const ProxyHead proxyFace;
+    auto fitted = arkitMappingFor(test::Renamed(proxyFace));
     ASSERT_TRUE(fitted.ok()) << fitted.error().message;
     EXPECT_TRUE(fitted->fitted);
     for (int s = 0; s < 5; ++s)

@@ -11,28 +11,16 @@
 #include "core/face/facemeasures.h"
 #include "core/face/proxyhead.h"
 #include "core/track/motionfitter.h"
+#include "tests/facetestutil.h"
 
 namespace ls {
 namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-// The proxy head under another name: the fitter then chooses components by observability.
-class Renamed final : public FaceModel {
-public:
-    explicit Renamed(const FaceModel& f) : m_f(f) {}
-    std::string name() const override { return "renamed"; }
-    int vertexCount() const override { return m_f.vertexCount(); }
-    const Triangles& triangles() const override { return m_f.triangles(); }
-    const VertexColors& vertexColors() const override { return m_f.vertexColors(); }
-    const Vertices& neutral() const override { return m_f.neutral(); }
-    void pose(const float* frame, Vertices& out) const override { m_f.pose(frame, out); }
-    const std::vector<SurfacePoint>& landmarks() const override { return m_f.landmarks(); }
-    FaceSkeleton skeleton() const override { return m_f.skeleton(); }
-
-private:
-    const FaceModel& m_f;
-};
+// The proxy head under another name (test::Renamed): the fitter then chooses components by
+// observability.
+using test::Renamed;
 
 class NoLandmarks final : public FaceModel {
 public:
