@@ -165,7 +165,8 @@ Json ModelConfig::toJson() const {
           {"raw_scale_loss", vq.rawScaleLoss},
           {"l2_weight", vq.l2Weight},
           {"velocity_weight", vq.velocityWeight},
-          {"rotation_weight", vq.rotationWeight}}},
+          {"rotation_weight", vq.rotationWeight},
+          {"expression_weight", vq.expressionWeight}}},
         {"predictor",
          {{"speaker_input", speakerInputName(predictor.speakerInput)},
           {"no_vq", predictor.noVq},
@@ -234,6 +235,7 @@ Result<ModelConfig> ModelConfig::fromJson(const Json& json, const std::string& w
     c.vq.l2Weight = v["l2_weight"];
     c.vq.velocityWeight = v["velocity_weight"];
     c.vq.rotationWeight = v["rotation_weight"];
+    c.vq.expressionWeight = v["expression_weight"];
     const Json& p = merged["predictor"];
     LS_ASSIGN_OR_RETURN(c.predictor.speakerInput,
                         parseSpeakerInput(p["speaker_input"].get<std::string>(),
@@ -337,6 +339,9 @@ Status ModelConfig::validate(const std::string& where) const {
     if (!(vq.rotationWeight > 0) || !std::isfinite(vq.rotationWeight))
         return makeError(ErrorCode::Value,
                          where + ".vq.rotation_weight: expected a finite value > 0");
+    if (!(vq.expressionWeight > 0) || !std::isfinite(vq.expressionWeight))
+        return makeError(ErrorCode::Value,
+                         where + ".vq.expression_weight: expected a finite value > 0");
     LS_TRY(sized(train.batchSize, 4096, where + ".train.batch_size"));
     LS_TRY(positive(train.validateEvery, where + ".train.validate_every"));
     LS_TRY(positive(train.checkpointEvery, where + ".train.checkpoint_every"));

@@ -52,6 +52,11 @@ struct VqVaeConfig {
     // slow pose: next to a blink or a smile it is cheap to drop, and the shipped studio codebook
     // keeps a fifth of it (docs/model.md, "Open: a codebook that keeps nods").
     double rotationWeight = 1.0;
+    // Factor on the expression group's column weights, as rotationWeight for the rotation (1: as
+    // before). The expression group's error is a mean over 50 columns, so a blink or a smile,
+    // one column each, counts for 1/50 of it; with rotation_weight 6 the shipped codes have no
+    // room left for blinks (docs/model.md, "Open: a codebook that keeps blinks").
+    double expressionWeight = 1.0;
 
     int tokensPerSpan() const;
 };

@@ -60,6 +60,16 @@ TEST(ModelConfig, JsonRoundTripAndErrors) {
     auto badVelocity = ModelConfig::fromJson(Json{{"vq", {{"velocity_weight", -0.5}}}}, "bv.json");
     ASSERT_FALSE(badVelocity.ok());
     EXPECT_NE(badVelocity.error().message.find("bv.json.vq.velocity_weight"), std::string::npos);
+    auto expression = ModelConfig::fromJson(Json{{"vq", {{"expression_weight", 3.0}}}}, "e.json");
+    ASSERT_TRUE(expression.ok());
+    EXPECT_EQ(expression->vq.expressionWeight, 3.0);
+    EXPECT_EQ(ModelConfig::studio().vq.expressionWeight,
+              1.0);  // bundles from before it load as trained
+    auto badExpression =
+        ModelConfig::fromJson(Json{{"vq", {{"expression_weight", 0.0}}}}, "be.json");
+    ASSERT_FALSE(badExpression.ok());
+    EXPECT_NE(badExpression.error().message.find("be.json.vq.expression_weight"),
+              std::string::npos);
     EXPECT_FALSE(ModelConfig::load("no-such-config.json").ok());
 }
 

@@ -354,3 +354,20 @@ TEST(Modules, VelocityTermWeighsFrameToFrameErrorsOnly) {
                                       .item<double>();
     EXPECT_NEAR(nn::vqTrainingLoss(withVelocity, out, target, {}).item<double>(), expected, 1e-5);
 }
+
+TEST(Modules, GroupWeightsScaleTheirColumnsOnly) {
+    Eigen::VectorXf std = Eigen::VectorXf::Ones(56);
+    std[1] = 3.0f;  // a column that moves more than the rest of its group
+    VqVaeConfig c;
+    EXPECT_FALSE(nn::vqLossWeights(c, std).defined()) << "all ones: no weights";
+    c.rawScaleLoss = true;
+    c.expressionWeight = 3.0;
+    c.rotationWeight = 6.0;
+    const torch::Tensor w = nn::vqLossWeights(c, std);
+    const torch::Tensor raw = nn::rawScaleWeights(std);
+    ASSERT_TRUE(w.defined());
+    EXPECT_TRUE(torch::allclose(w.slice(0, 0, 50), 3.0 * raw.slice(0, 0, 50)));
+    EXPECT_TRUE(torch::allclose(w.slice(0, 50, 53), 6.0 * raw.slice(0, 50, 53)));
+    EXPECT_TRUE(torch::allclose(w.slice(0, 53, 56), raw.slice(0, 53, 56))) << "the jaw as before";
+    EXPECT_GT(w[1].item<float>(), w[0].item<float>());
+}

@@ -212,9 +212,10 @@ torch::Tensor rawScaleWeights(const Eigen::VectorXf& std) {
 }
 
 torch::Tensor vqLossWeights(const VqVaeConfig& config, const Eigen::VectorXf& std) {
-    if (!config.rawScaleLoss && config.rotationWeight == 1.0)
+    if (!config.rawScaleLoss && config.rotationWeight == 1.0 && config.expressionWeight == 1.0)
         return {};
     torch::Tensor w = config.rawScaleLoss ? rawScaleWeights(std) : torch::ones({kMotionChannels});
+    w.slice(0, 0, 50).mul_(config.expressionWeight);
     w.slice(0, 50, 53).mul_(config.rotationWeight);
     return w;
 }

@@ -120,7 +120,8 @@ torch::Tensor vqTrainingLoss(const VqVaeConfig& config, const VqOutput& out,
 torch::Tensor rawScaleWeights(const Eigen::VectorXf& std);
 
 // The column weights stage 1 trains with: rawScaleWeights(std) when config.rawScaleLoss (else
-// ones), the rotation columns times config.rotationWeight; undefined when all would be 1.
+// ones), the expression columns times config.expressionWeight and the rotation columns times
+// config.rotationWeight; undefined when all would be 1.
 torch::Tensor vqLossWeights(const VqVaeConfig& config, const Eigen::VectorXf& std);
 
 }  // namespace ls::nn
