@@ -63,8 +63,8 @@ TEST(ModelConfig, JsonRoundTripAndErrors) {
     auto expression = ModelConfig::fromJson(Json{{"vq", {{"expression_weight", 3.0}}}}, "e.json");
     ASSERT_TRUE(expression.ok());
     EXPECT_EQ(expression->vq.expressionWeight, 3.0);
-    EXPECT_EQ(ModelConfig::studio().vq.expressionWeight,
-              1.0);  // bundles from before it load as trained
+    // Configs and bundles from before the key load as they were trained.
+    EXPECT_EQ(ModelConfig::studio().vq.expressionWeight, 1.0);
     auto badExpression =
         ModelConfig::fromJson(Json{{"vq", {{"expression_weight", 0.0}}}}, "be.json");
     ASSERT_FALSE(badExpression.ok());
