@@ -8,12 +8,11 @@
 
 namespace ls::test {
 
-// Another face under another name (not its type): code that treats the proxy head specially
-// takes the general path for it.
-class Renamed final : public FaceModel {
+// A face that forwards everything to another one; the doubles below change one thing each.
+class ForwardingFace : public FaceModel {
 public:
-    explicit Renamed(const FaceModel& f) : m_f(f) {}
-    std::string name() const override { return "renamed"; }
+    explicit ForwardingFace(const FaceModel& f) : m_f(f) {}
+    std::string name() const override { return m_f.name(); }
     int vertexCount() const override { return m_f.vertexCount(); }
     const Triangles& triangles() const override { return m_f.triangles(); }
     const VertexColors& vertexColors() const override { return m_f.vertexColors(); }
@@ -24,6 +23,14 @@ public:
 
 private:
     const FaceModel& m_f;
+};
+
+// Another face under another name (not its type): code that treats the proxy head specially
+// takes the general path for it.
+class Renamed final : public ForwardingFace {
+public:
+    using ForwardingFace::ForwardingFace;
+    std::string name() const override { return "renamed"; }
 };
 
 }  // namespace ls::test

@@ -22,20 +22,13 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 // observability.
 using test::Renamed;
 
-class NoLandmarks final : public FaceModel {
+class NoLandmarks final : public test::ForwardingFace {
 public:
-    explicit NoLandmarks(const FaceModel& f) : m_f(f) {}
+    using ForwardingFace::ForwardingFace;
     std::string name() const override { return "bare"; }
-    int vertexCount() const override { return m_f.vertexCount(); }
-    const Triangles& triangles() const override { return m_f.triangles(); }
-    const VertexColors& vertexColors() const override { return m_f.vertexColors(); }
-    const Vertices& neutral() const override { return m_f.neutral(); }
-    void pose(const float* frame, Vertices& out) const override { m_f.pose(frame, out); }
     const std::vector<SurfacePoint>& landmarks() const override { return m_empty; }
-    FaceSkeleton skeleton() const override { return m_f.skeleton(); }
 
 private:
-    const FaceModel& m_f;
     std::vector<SurfacePoint> m_empty;
 };
 
