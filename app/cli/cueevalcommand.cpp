@@ -173,6 +173,12 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
             return fail(b.error().message);
         bundle = *b;
     }
+    if (!o.ablations.empty() && !bundle)
+        return fail("--ablations needs --model (the Full row)");
+    auto loaded = loadAblations(o);
+    if (!loaded.ok())
+        return fail(loaded.error().message);
+    const Ablations& ablations = *loaded;
 
     // Baselines asked for.
     const std::vector<std::string> known = {"random",
@@ -324,26 +330,50 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
             notes.push_back("Delayed Mirror: delay " + std::to_string(ctx.delayFrames) +
                             " frames (" + delaySource + ")");
     }
-    if (bundle) {
-        std::optional<SamplingParams> sampling;
-        if (cue.temperature > 0 || cue.topP > 0 || cue.guidance >= 0) {
-            sampling = bundle->config().sampling;
-            if (cue.temperature > 0)
-                sampling->temperature = cue.temperature;
-            if (cue.topP > 0)
-                sampling->topP = cue.topP;
-            if (cue.guidance >= 0) {
-                if (auto s = bundle->config().checkGuidance(cue.guidance, o.model); !s.ok()) {
-                    std::fprintf(stderr, "error: %s\n", s.error().message.c_str());
-                    return 1;
-                }
-                sampling->guidance = cue.guidance;
-            }
-            notes.push_back("Ours sampled at temperature " + std::to_string(sampling->temperature) +
-                            ", top-p " + std::to_string(sampling->topP) + ", guidance " +
-                            std::to_string(sampling->guidance));
+    // The sampling overrides, for the model and every ablation bundle.
+    auto samplingFor = [&](const ModelBundle& b,
+                           const std::string& path) -> Result<std::optional<SamplingParams>> {
+        if (cue.temperature <= 0 && cue.topP <= 0 && cue.guidance < 0)
+            return std::optional<SamplingParams>();
+        SamplingParams sampling = b.config().sampling;
+        if (cue.temperature > 0)
+            sampling.temperature = cue.temperature;
+        if (cue.topP > 0)
+            sampling.topP = cue.topP;
+        if (cue.guidance >= 0) {
+            LS_TRY(b.config().checkGuidance(cue.guidance, path));
+            sampling.guidance = cue.guidance;
         }
-        methods.push_back(modelCueMethod(bundle, convs, mels, "Ours", o.seed, o.samples, sampling));
+        return std::optional<SamplingParams>(sampling);
+    };
+    if (bundle) {
+        auto sampling = samplingFor(*bundle, o.model);
+        if (!sampling.ok())
+            return fail(sampling.error().message);
+        if (*sampling)
+            notes.push_back(
+                std::string(ablations.bundles.empty() ? "Ours" : "Ours and the ablations") +
+                " sampled at temperature " + std::to_string((*sampling)->temperature) + ", top-p " +
+                std::to_string((*sampling)->topP) + ", guidance " +
+                std::to_string((*sampling)->guidance));
+        methods.push_back(
+            modelCueMethod(bundle, convs, mels, "Ours", o.seed, o.samples, *sampling));
+        // Table 2's variants per cue: each bundle a method of its own (docs/evaluation.md).
+        for (size_t i = 0; i < ablations.bundles.size(); ++i) {
+            const std::shared_ptr<ModelBundle>& ab = ablations.bundles[i];
+            auto abSampling = samplingFor(*ab, o.ablations[i]);
+            if (!abSampling.ok())
+                return fail(abSampling.error().message);
+            CueMels abMels = mels;
+            if (ab->config().audio.toJson() != bundle->config().audio.toJson()) {
+                auto m = conversationMels(*convs, ab->config().audio, progress);
+                if (!m.ok())
+                    return fail(o.ablations[i] + ": " + m.error().message);
+                abMels = *m;
+            }
+            methods.push_back(modelCueMethod(ab, convs, abMels, ablations.methodNames[i], o.seed,
+                                             o.samples, *abSampling));
+        }
         if (!bundle->config().predictor.noVq) {
             methods.push_back(roundTripCueMethod(bundle, convs));
             notes.push_back(
@@ -373,6 +403,22 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
     auto report = evaluateCueResponses(*convs, methods, options, progress);
     if (!report.ok())
         return fail(report.error().message);
+    if (!ablations.bundles.empty()) {  // the variants in the order given, Full last
+        CueVariant full{"Full", {"Ours"}};
+        for (size_t i = 0; i < ablations.bundles.size(); ++i) {
+            const std::string& label = ablations.variants[i].label;
+            if (label == full.label) {
+                full.methods.push_back(ablations.methodNames[i]);
+                continue;
+            }
+            auto it = std::find_if(report->variants.begin(), report->variants.end(),
+                                   [&](const CueVariant& v) { return v.label == label; });
+            if (it == report->variants.end())
+                it = report->variants.insert(report->variants.end(), CueVariant{label, {}});
+            it->methods.push_back(ablations.methodNames[i]);
+        }
+        report->variants.push_back(std::move(full));
+    }
 
     const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
     Json info = Json::object();
@@ -383,6 +429,7 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
     info["bootstrap"] = o.bootstrap;
     info["seed"] = o.seed;
     info["baselines"] = used;
+    info["ablations"] = o.ablations;
     info["delayed_mirror_frames"] = ctx.delayFrames;
     info["train_split"] = train ? corpus + "/train" : "";
     info["train_conversations"] = pool->empty() ? "" : trainConvFolder;

@@ -1,10 +1,14 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "app/cli/launcher.h"
+#include "core/base/result.h"
+#include "core/eval/evalreport.h"
+#include "core/model/modelbundle.h"
 
 namespace ls::cli {
 
@@ -43,6 +47,19 @@ struct CueEvalCliOptions {
 
 // Runs the per-cue evaluation, prints its tables, writes cues.json / cues.md. Exit code 0 / 1.
 int runCueEval(const EvalPipelineOptions& options, const CueEvalCliOptions& cue);
+
+// The --ablations bundles of Table 2, loaded, with each one's variant (ablationRowFor: label and
+// component marks, no scores) and method name: its label when it is the only bundle of its variant,
+// "<label> bundle <i>" otherwise (i from 1 in the order given; Full bundles from 2, the --model
+// being Full's first).
+struct Ablations {
+    std::vector<std::shared_ptr<ModelBundle>> bundles;
+    std::vector<AblationRow> variants;     // per bundle
+    std::vector<std::string> methodNames;  // per bundle
+};
+// Loads `options.ablations`; errors name the file (a file given twice, also as --model: each
+// bundle of a row counts as one training seed).
+Result<Ablations> loadAblations(const EvalPipelineOptions& options);
 
 // "a,b,,c" -> {"a", "b", "c"} (the --baselines lists).
 std::vector<std::string> splitCommaList(const std::string& s);

@@ -158,7 +158,50 @@ Result<std::unique_ptr<ListenerMethod>> shareOut(Job& job, ListenerMethod& metho
         method.name(), method.stochastic(), std::move(predictions)));
 }
 
+// The Table 2 row of `variant`: `full`, or the row of its label in `rows` (appended).
+AblationRow& ablationRowOf(const AblationRow& variant, std::vector<AblationRow>& rows,
+                           AblationRow& full) {
+    if (variant.label == full.label)
+        return full;
+    for (AblationRow& r : rows)
+        if (r.label == variant.label)
+            return r;
+    return rows.emplace_back(variant);
+}
+
 }  // namespace
+
+Result<Ablations> loadAblations(const EvalPipelineOptions& o) {
+    Ablations out;
+    for (size_t i = 0; i < o.ablations.size(); ++i) {
+        const std::string& path = o.ablations[i];
+        if (std::count(o.ablations.begin(), o.ablations.begin() + long(i), path) ||
+            fs::path(path) == fs::path(o.model))
+            return makeError(ErrorCode::InvalidArgument,
+                             path + ": given twice (each bundle of a row is one training seed)");
+        LS_ASSIGN_OR_RETURN(std::shared_ptr<ModelBundle> b, ModelBundle::load(path));
+        const ModelConfig& c = b->config();
+        out.variants.push_back(
+            ablationRowFor(c.predictor.noVq, speakerInputName(c.predictor.speakerInput)));
+        out.bundles.push_back(std::move(b));
+    }
+    auto count = [&](size_t end, const std::string& label) {
+        return std::count_if(out.variants.begin(), out.variants.begin() + long(end),
+                             [&](const AblationRow& v) { return v.label == label; });
+    };
+    for (size_t i = 0; i < out.variants.size(); ++i) {
+        const std::string& label = out.variants[i].label;
+        const auto before = count(i, label);
+        const auto all = count(out.variants.size(), label);
+        if (label == "Full")
+            out.methodNames.push_back("Full bundle " + std::to_string(before + 2));
+        else if (all > 1)
+            out.methodNames.push_back(label + " bundle " + std::to_string(before + 1));
+        else
+            out.methodNames.push_back(label);
+    }
+    return out;
+}
 
 int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
     const auto start = Clock::now();
@@ -177,13 +220,10 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
                         "nn_audio, random, median, mirror, delayed_mirror, random_expression, " +
                         "random_walk");
     }
-    std::vector<std::shared_ptr<ModelBundle>> ablations;
-    for (const std::string& path : o.ablations) {
-        auto b = ModelBundle::load(path);
-        if (!b.ok())
-            return fail(b.error().message);
-        ablations.push_back(*b);
-    }
+    auto loaded = loadAblations(o);
+    if (!loaded.ok())
+        return fail(loaded.error().message);
+    const std::vector<std::shared_ptr<ModelBundle>>& ablations = loaded->bundles;
     auto train = readL2LSplit(o.data, "train");
     if (!train.ok())
         return fail(train.error().message);
@@ -276,25 +316,40 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
         evaluator->compare(*oursScores, m);
     report.table1.push_back(*oursScores);
 
-    for (size_t i = 0; i < ablations.size(); ++i) {
-        const ModelConfig& c = ablations[i]->config();
-        AblationRow row =
-            ablationRowFor(c.predictor.noVq, speakerInputName(c.predictor.speakerInput));
-        row.bundle = ablations[i]->id();
-        ModelMethod method(ablations[i], row.label, o.seed);
-        auto scores = score(method);
-        if (!scores.ok())
-            return fail(o.ablations[i] + ": " + scores.error().message);
-        timings.push_back({"ablation " + row.label, (*scores)->seconds});
-        evaluator->compare(*oursScores, **scores);
-        row.scores = std::move(**scores);
-        report.table2.push_back(std::move(row));
-    }
+    // Table 2: one row per variant, in the order the variants first appear and Full (the --model
+    // bundle, then any Full bundles of --ablations) last. A row of several bundles is one variant
+    // trained with several seeds; it shows their mean.
     if (!ablations.empty()) {
+        std::vector<AblationRow> rows;
         AblationRow full = ablationRowFor(false, "cross_attention");
-        full.bundle = (*bundle)->id();
-        full.scores = *oursScores;
-        report.table2.push_back(full);
+        full.bundles.push_back(o.model);
+        full.seeds.push_back(*oursScores);
+        for (size_t i = 0; i < ablations.size(); ++i) {
+            AblationRow& row = ablationRowOf(loaded->variants[i], rows, full);
+            const std::string& name = loaded->methodNames[i];
+            ModelMethod method(ablations[i], name, o.seed);
+            auto scores = score(method);  // in --ablations order, as on the other ranks
+            if (!scores.ok())
+                return fail(o.ablations[i] + ": " + scores.error().message);
+            timings.push_back({"ablation " + name, (*scores)->seconds});
+            row.bundles.push_back(o.ablations[i]);
+            row.seeds.push_back(std::move(**scores));
+        }
+        rows.push_back(std::move(full));
+        for (AblationRow& row : rows) {
+            if (row.seeds.size() == 1) {
+                row.scores = std::move(row.seeds.front());
+                row.seeds.clear();
+                continue;
+            }
+            auto mean = meanOverSeeds(row.label, row.seeds, evaluator->options().level);
+            if (!mean.ok())
+                return fail(mean.error().message);
+            row.scores = std::move(*mean);
+        }
+        for (size_t i = 0; i + 1 < rows.size(); ++i)
+            evaluator->compare(rows.back().scores, rows[i].scores);
+        report.table2 = std::move(rows);
     }
 
     Json info = Json::object();
@@ -412,7 +467,9 @@ void addEvaluateCommand(CLI::App& app, int& exitCode) {
                     "median, mirror, delayed_mirror, random_expression, random_walk")
         ->capture_default_str();
     cmd->add_option("--ablations", o->ablations,
-                    "Bundles trained with the Table 2 variants (NoVQ, a, m, a+m)")
+                    "Bundles trained with the Table 2 variants (NoVQ, a, m, a+m; more Full "
+                    "ones beside --model): several bundles of one variant are its training "
+                    "seeds, and its row shows their mean and spread")
         ->check(CLI::ExistingFile);
     cmd->add_option("-n,--samples", o->samples, "Samples per input for stochastic methods")
         ->capture_default_str()
@@ -439,13 +496,6 @@ void addEvaluateCommand(CLI::App& app, int& exitCode) {
             return;
         }
         if (!cue->conversations.empty()) {
-            if (!o->ablations.empty()) {
-                std::fprintf(stderr,
-                             "listener-cli eval: --ablations is for Table 2, not for "
-                             "--conversations\n");
-                exitCode = 2;
-                return;
-            }
             exitCode = runCueEval(*o, *cue);
             return;
         }

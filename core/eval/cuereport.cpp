@@ -1,8 +1,11 @@
 #include "core/eval/cuereport.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <iterator>
+#include <limits>
 #include <sstream>
 
 #include "core/base/fileio.h"
@@ -72,6 +75,120 @@ std::string subsetTitle(const CueRow& row) {
     return std::string("answered: cues the planted listener answered (event log ") + log + ")";
 }
 
+// One figure of a variant's bundles: the mean of the finite values, the lowest and highest.
+struct Spread {
+    double mean = std::numeric_limits<double>::quiet_NaN();
+    double lowest = std::numeric_limits<double>::quiet_NaN();
+    double highest = std::numeric_limits<double>::quiet_NaN();
+    int n = 0;
+};
+
+using FigureOf = double (*)(const CueMethodResult&);
+
+double lowestConversationAuc(const CueMethodResult& m) {
+    double lowest = std::numeric_limits<double>::quiet_NaN();
+    for (const CueFigures& f : m.perConversation)
+        if (std::isfinite(f.auc.value) && !(lowest <= f.auc.value))
+            lowest = f.auc.value;
+    return lowest;
+}
+
+// The figures summarised per variant, with their JSON keys and column titles.
+struct VariantFigure {
+    const char* key;
+    const char* title;
+    FigureOf get;
+    const char* format;
+};
+const VariantFigure kVariantFigures[] = {
+    {"auc", "AUC", [](const CueMethodResult& m) { return m.overall.auc.value; }, "%.2f"},
+    {"lowest_conversation_auc", "lowest conversation AUC", lowestConversationAuc, "%.2f"},
+    {"hit_rate", "hit rate", [](const CueMethodResult& m) { return m.overall.hitRate.value; },
+     "%.2f"},
+    {"false_alarm_rate", "false alarms",
+     [](const CueMethodResult& m) { return m.overall.falseAlarmRate.value; }, "%.2f"},
+    {"visible_false_alarm_rate", "visible false alarms",
+     [](const CueMethodResult& m) { return m.overall.visibleFalseAlarmRate.value; }, "%.2f"},
+    {"latency_median", "latency median",
+     [](const CueMethodResult& m) { return m.overall.latencyMedian.value; }, "%.1f"},
+    {"size_relative_to_gt", "size rel. GT",
+     [](const CueMethodResult& m) { return m.overall.sizeRelativeToGt.value; }, "%.2f"},
+};
+
+Spread spreadOver(const CueRow& row, const CueVariant& variant, FigureOf get) {
+    Spread s;
+    double sum = 0;
+    for (const std::string& name : variant.methods) {
+        const CueMethodResult* m = nullptr;
+        for (const CueMethodResult& r : row.methods)
+            if (r.method == name)
+                m = &r;
+        const double v = m ? get(*m) : std::numeric_limits<double>::quiet_NaN();
+        if (!std::isfinite(v))
+            continue;
+        sum += v;
+        s.lowest = s.n ? std::min(s.lowest, v) : v;
+        s.highest = s.n ? std::max(s.highest, v) : v;
+        ++s.n;
+    }
+    if (s.n)
+        s.mean = sum / s.n;
+    return s;
+}
+
+std::string spreadText(const Spread& s, const char* format) {
+    if (!s.n)
+        return "-";
+    std::string t = fmt(s.mean, format);
+    if (s.n > 1)
+        t += " [" + fmt(s.lowest, format) + ", " + fmt(s.highest, format) + "]";
+    return t;
+}
+
+Json variantsJson(const CueRow& row, const std::vector<CueVariant>& variants) {
+    Json out = Json::array();
+    for (const CueVariant& v : variants) {
+        Json j = {{"label", v.label}, {"bundles", v.methods.size()}};
+        for (const VariantFigure& f : kVariantFigures) {
+            const Spread s = spreadOver(row, v, f.get);
+            j[f.key] = {{"mean", number(s.mean)},
+                        {"lowest", number(s.lowest)},
+                        {"highest", number(s.highest)}};
+        }
+        out.push_back(std::move(j));
+    }
+    return out;
+}
+
+std::string variantsMarkdown(const CueReport& report) {
+    std::ostringstream s;
+    s << "\n## Table 2 per cue: the variants\n\nEach figure: the mean over a variant's bundles "
+         "(training seeds), [lowest, highest] with more than one.";
+    for (const CueVariant& v : report.variants) {
+        s << (&v == &report.variants.front() ? " " : "; ") << v.label << ":";
+        for (const std::string& m : v.methods)
+            s << " " << m;
+    }
+    s << ".\n";
+    for (const CueRow& row : report.rows) {
+        s << "\n### " << row.cue << " x " << cueResponseName(row.response) << " - "
+          << (row.answeredOnly ? "answered" : "all cues") << "\n\n| variant | bundles |";
+        for (const VariantFigure& f : kVariantFigures)
+            s << " " << f.title << " |";
+        s << "\n| --- | ---: |";
+        for (size_t i = 0; i < std::size(kVariantFigures); ++i)
+            s << " --- |";
+        s << "\n";
+        for (const CueVariant& v : report.variants) {
+            s << "| " << v.label << " | " << v.methods.size() << " |";
+            for (const VariantFigure& f : kVariantFigures)
+                s << " " << spreadText(spreadOver(row, v, f.get), f.format) << " |";
+            s << "\n";
+        }
+    }
+    return s.str();
+}
+
 }  // namespace
 
 Json cueReportJson(const CueReport& report, const Json& info) {
@@ -113,22 +230,32 @@ Json cueReportJson(const CueReport& report, const Json& info) {
                                   {"overall", figuresJson(m.overall)},
                                   {"per_conversation", per}});
         }
-        rows.push_back({{"cue", row.cue},
-                        {"response", cueResponseName(row.response)},
-                        {"subset", row.answeredOnly ? "answered" : "all"},
-                        {"threshold", number(row.threshold)},
-                        {"planted_lag_median", number(row.plantedLagMedian)},
-                        {"skipped_cues", row.skippedCues},
-                        {"methods", rowMethods}});
+        Json r = {{"cue", row.cue},
+                  {"response", cueResponseName(row.response)},
+                  {"subset", row.answeredOnly ? "answered" : "all"},
+                  {"threshold", number(row.threshold)},
+                  {"planted_lag_median", number(row.plantedLagMedian)},
+                  {"skipped_cues", row.skippedCues},
+                  {"methods", rowMethods}};
+        if (!report.variants.empty())
+            r["variants"] = variantsJson(row, report.variants);
+        rows.push_back(std::move(r));
     }
-    return {{"format", "ls-cue-eval"},
-            {"version", 1},
-            {"info", info},
-            {"options", options},
-            {"conversations", report.conversations},
-            {"methods", methods},
-            {"thresholds", thresholds},
-            {"rows", rows}};
+    Json out = {{"format", "ls-cue-eval"},
+                {"version", 1},
+                {"info", info},
+                {"options", options},
+                {"conversations", report.conversations},
+                {"methods", methods},
+                {"thresholds", thresholds},
+                {"rows", rows}};
+    if (!report.variants.empty()) {
+        Json variants = Json::array();
+        for (const CueVariant& v : report.variants)
+            variants.push_back({{"label", v.label}, {"methods", v.methods}});
+        out["variants"] = variants;
+    }
+    return out;
 }
 
 std::string cueReportMarkdown(const CueReport& report, const std::string& title,
@@ -206,6 +333,8 @@ std::string cueReportMarkdown(const CueReport& report, const std::string& title,
             s << "\n";
         }
     }
+    if (!report.variants.empty())
+        s << variantsMarkdown(report);
     return s.str();
 }
 

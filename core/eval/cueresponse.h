@@ -178,8 +178,18 @@ struct CueRow {
     std::vector<CueMethodResult> methods;  // GT first, then the methods in the order given
 };
 
+// One Table 2 variant (docs/evaluation.md, "Table 2") scored per cue: the report's methods that
+// are its bundles, one per training seed.
+struct CueVariant {
+    std::string label;                 // "a", "Full", ...
+    std::vector<std::string> methods;  // method names in the report
+};
+
 struct CueReport {
     CueResponseOptions options;
+    // Set by the caller when methods are variants' seeds; the reports then summarise each
+    // variant: the mean over its methods, and the lowest and highest of them.
+    std::vector<CueVariant> variants;
     std::vector<std::string> conversations;  // ids
     std::vector<std::string> methods;        // "GT", then the methods' names
     std::vector<int> methodSamples;          // samples of each method

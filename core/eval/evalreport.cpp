@@ -1,9 +1,11 @@
 #include "core/eval/evalreport.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <sstream>
 
 #include "core/base/fileio.h"
@@ -91,7 +93,7 @@ std::string tableRows(const std::vector<std::pair<std::string, const MethodScore
             if (e && (std::string(metric) == "variation" || std::string(metric) == "si" ||
                       std::string(metric) == "pcc")) {
                 s << fmt(e->value);
-                if (intervals)
+                if (intervals && std::isfinite(e->low))
                     s << " [" << fmt(e->low) << ", " << fmt(e->high) << "]";
             }
             s << " ";
@@ -221,6 +223,36 @@ void csvRows(std::ostringstream& s, const std::string& table, const MethodScores
     }
 }
 
+std::string seedCounts(const EvalReport& report) {
+    std::string out;
+    for (const AblationRow& r : report.table2) {
+        if (!out.empty())
+            out += ", ";
+        out += r.label + " " + std::to_string(std::max<size_t>(1, r.seeds.size()));
+    }
+    return out;
+}
+
+// A row's seed spread as scores: each metric's seed mean with the lowest and highest seed's value
+// as bounds (a row of one bundle: its value, no bounds); no significance.
+MethodScores seedSpread(const AblationRow& row) {
+    MethodScores out;
+    out.name = row.scores.name;
+    for (const auto& [key, e] : row.scores.metrics) {
+        Estimate spread{e.value, std::numeric_limits<double>::quiet_NaN(),
+                        std::numeric_limits<double>::quiet_NaN()};
+        for (const MethodScores& s : row.seeds) {
+            const auto it = s.metrics.find(key);
+            const double v =
+                it == s.metrics.end() ? std::numeric_limits<double>::quiet_NaN() : it->second.value;
+            spread.low = std::isnan(spread.low) ? v : std::min(spread.low, v);
+            spread.high = std::isnan(spread.high) ? v : std::max(spread.high, v);
+        }
+        out.metrics[key] = spread;
+    }
+    return out;
+}
+
 }  // namespace
 
 AblationRow ablationRowFor(bool noVq, const std::string& speakerInput) {
@@ -290,10 +322,32 @@ std::string table2Markdown(const EvalReport& report) {
     for (const AblationRow& r : report.table2)
         if (r.label == "Full")
             reference = r.scores.name;
-    s << "## Table 2: ablations\n\n"
-      << h << tableRows(rows, report.groundTruth, reference, false, flags) << "\n"
+    size_t seeded = 0;
+    for (const AblationRow& r : report.table2)
+        seeded = std::max(seeded, r.seeds.size());
+    s << "## Table 2: ablations\n\n";
+    if (seeded > 1)
+        s << "Rows trained with several seeds show the mean over their seeds (seeds per row: "
+          << seedCounts(report)
+          << "); the intervals and significance marks are those of that "
+             "mean over resampled test sequences, the seeds' spread is the last table.\n\n";
+    s << h << tableRows(rows, report.groundTruth, reference, false, flags) << "\n"
       << conventions() << "\n### With 95% bootstrap intervals\n\n"
       << h << tableRows(rows, report.groundTruth, reference, true, flags);
+    if (seeded > 1) {
+        // Spread rows: the mean with the lowest and highest seed as its bounds, no marks.
+        std::vector<MethodScores> spread;
+        for (const AblationRow& r : report.table2)
+            spread.push_back(seedSpread(r));
+        std::vector<std::pair<std::string, const MethodScores*>> spreadRows;
+        for (size_t i = 0; i < spread.size(); ++i)
+            spreadRows.push_back({report.table2[i].label, &spread[i]});
+        MethodScores gt = report.groundTruth;  // its value only: it has no seeds
+        for (auto& [key, e] : gt.metrics)
+            e.low = e.high = std::numeric_limits<double>::quiet_NaN();
+        s << "\n### Spread over training seeds: mean [lowest, highest seed]\n\n"
+          << h << tableRows(spreadRows, gt, reference, true, flags);
+    }
     return s.str();
 }
 
@@ -303,8 +357,14 @@ std::string reportCsv(const EvalReport& report) {
     csvRows(s, "gt", report.groundTruth);
     for (const MethodScores& m : report.table1)
         csvRows(s, "table1", m);
-    for (const AblationRow& r : report.table2)
+    for (const AblationRow& r : report.table2) {
         csvRows(s, "table2", r.scores);
+        for (size_t i = 0; i < r.seeds.size(); ++i) {  // "<label> bundle <i>", from 1
+            MethodScores seed = r.seeds[i];
+            seed.name = r.label + " bundle " + std::to_string(i + 1);
+            csvRows(s, "table2_seed", seed);
+        }
+    }
     return s.str();
 }
 
@@ -328,7 +388,11 @@ Json reportJson(const EvalReport& report) {
     for (const AblationRow& r : report.table2) {
         Json row = scoresJson(r.scores);
         row["label"] = r.label;
-        row["bundle"] = r.bundle;
+        row["bundles"] = r.bundles;
+        Json seeds = Json::array();
+        for (const MethodScores& seed : r.seeds)
+            seeds.push_back(scoresJson(seed));
+        row["seeds"] = seeds;
         row["audio"] = r.audio;
         row["motion"] = r.motion;
         row["vq"] = r.vq;

@@ -9,12 +9,15 @@
 
 namespace ls {
 
-// One row of the paper's Table 2 (ablations): which speaker inputs and components the bundle has.
+// One row of the paper's Table 2 (ablations): which speaker inputs and components the variant
+// has, and its scores: one bundle's, or with several training seeds of the variant their mean
+// (meanOverSeeds) with each seed's scores in `seeds`.
 struct AblationRow {
     std::string label;  // "NoVQ a+m", "m", "a", "a+m", "Full"
     bool audio = true, motion = true, vq = true, crossAttention = true;
-    std::string bundle;  // bundle id
+    std::vector<std::string> bundles;  // bundle files (or ids), one per seed
     MethodScores scores;
+    std::vector<MethodScores> seeds;  // empty for a row of one bundle
 };
 
 // Everything a report shows. `table1` holds the methods in display order (baselines, then the
@@ -40,6 +43,8 @@ AblationRow ablationRowFor(bool noVq, const std::string& speakerInput);
 // other row); a dagger marks a row whose value differs significantly from the reference's.
 std::string table1Markdown(const EvalReport& report);
 // Table 2 (ablations) in the paper's layout, with the same conventions; "" without ablations.
+// Rows with several seeds show the seed mean, and a last table the spread: mean [lowest,
+// highest] of the seeds' values.
 std::string table2Markdown(const EvalReport& report);
 // Long format: table, method, block, metric, value, low, high, unit_scale,
 // significant_vs_reference.

@@ -143,6 +143,62 @@ bool lowerIsBetter(const std::string& key) {
            metric == "tlcc_offset";
 }
 
+Result<MethodScores> meanOverSeeds(const std::string& name, const std::vector<MethodScores>& seeds,
+                                   double level) {
+    if (seeds.empty())
+        return makeError(ErrorCode::InvalidArgument, name + ": no seeds to average");
+    MethodScores mean;
+    mean.name = name;
+    mean.samples = seeds.front().samples;
+    const double n = double(seeds.size());
+    auto averageCurve = [&](std::vector<double> MethodScores::*curve) {
+        std::vector<double> out = seeds.front().*curve;
+        for (size_t s = 1; s < seeds.size(); ++s) {
+            const std::vector<double>& c = seeds[s].*curve;
+            if (c.size() != out.size())
+                return std::vector<double>();
+            for (size_t i = 0; i < out.size(); ++i)
+                out[i] += c[i];
+        }
+        for (double& v : out)
+            v /= n;
+        return out;
+    };
+    for (const MethodScores& s : seeds) {
+        mean.stochastic = mean.stochastic || s.stochastic;
+        mean.seconds += s.seconds;
+    }
+    mean.tlccExpression = averageCurve(&MethodScores::tlccExpression);
+    mean.tlccRotation = averageCurve(&MethodScores::tlccRotation);
+    for (const auto& [key, first] : seeds.front().metrics) {
+        double value = 0;
+        for (const MethodScores& s : seeds) {
+            const auto it = s.metrics.find(key);
+            value += it == s.metrics.end() ? kNaN : it->second.value;
+        }
+        value /= n;
+        const auto firstReps = seeds.front().replicates.find(key);
+        std::vector<double> reps;
+        if (firstReps != seeds.front().replicates.end()) {
+            reps.assign(firstReps->second.size(), 0.0);
+            for (const MethodScores& s : seeds) {
+                const auto it = s.replicates.find(key);
+                if (it == s.replicates.end() || it->second.size() != reps.size())
+                    return makeError(ErrorCode::Mismatch,
+                                     name + ": the seeds' bootstrap replicates of " + key +
+                                         " differ in number (not scored by one evaluation)");
+                for (size_t r = 0; r < reps.size(); ++r)
+                    reps[r] += it->second[r] / n;
+            }
+        }
+        mean.metrics[key] =
+            reps.empty() ? Estimate{value, kNaN, kNaN} : Bootstrap::interval(value, reps, level);
+        if (!reps.empty())
+            mean.replicates[key] = std::move(reps);
+    }
+    return mean;
+}
+
 struct Evaluator::Impl {
     std::shared_ptr<const L2LSplit> train, test;
     EvalOptions options;

@@ -61,6 +61,15 @@ struct MethodScores {
 // the ground truth's value is (variation, si, pcc, tlcc_peak, div_*).
 bool lowerIsBetter(const std::string& metricKey);
 
+// One variant trained with several seeds, as one row: every metric's value and bootstrap
+// replicates averaged over `seeds` (scored by one Evaluator, so their replicates are paired and
+// the mean's interval and significance are those of the seed mean over resampled test
+// sequences; the spread between seeds is not in them), the TLCC curves averaged, `significant`
+// empty. A metric missing or NaN in one seed is NaN. Named `name`. Errors: no seeds, or seeds with
+// different replicate counts (not scored by one Evaluator).
+Result<MethodScores> meanOverSeeds(const std::string& name, const std::vector<MethodScores>& seeds,
+                                   double level = 0.95);
+
 // The evaluation runner: ground truth and clusters are prepared once from the splits, then each
 // method is scored with the same bootstrap resamples (paired), so that differences between
 // methods can be tested.

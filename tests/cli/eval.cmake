@@ -15,9 +15,16 @@ set(tiny "\"vq\": {\"hidden\": 32, \"layers\": 1, \"heads\": 2, \"ffn\": 32, \"c
 set(tinyp "\"speaker_hidden\": 32, \"speaker_layers\": 1, \"speaker_heads\": 2, \"speaker_ffn\": 32, \"fusion_hidden\": 32, \"fusion_layers\": 1, \"fusion_heads\": 2, \"fusion_ffn\": 32")
 file(WRITE ${WORK}/a.json "{\"base\": \"studio\", ${tiny}, \"predictor\": {\"speaker_input\": \"audio\", ${tinyp}}}")
 file(WRITE ${WORK}/novq.json "{\"base\": \"studio\", ${tiny}, \"predictor\": {\"speaker_input\": \"concat\", \"no_vq\": true, ${tinyp}}}")
-foreach(variant a novq)
-  execute_process(COMMAND ${CLI} train --data ${WORK}/corpus --config ${WORK}/${variant}.json
-                          --out ${WORK}/${variant}.lsm --max-steps 3 --threads 1
+# a2: the audio-only variant again with another seed, a second bundle of the a row.
+foreach(variant a novq a2)
+  set(config ${variant})
+  set(seed 1)
+  if(variant STREQUAL "a2")
+    set(config a)
+    set(seed 2)
+  endif()
+  execute_process(COMMAND ${CLI} train --data ${WORK}/corpus --config ${WORK}/${config}.json
+                          --out ${WORK}/${variant}.lsm --max-steps 3 --threads 1 --seed ${seed}
                   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "train ${variant} failed (${rc}): ${out} ${err}")
@@ -25,7 +32,8 @@ foreach(variant a novq)
 endforeach()
 execute_process(COMMAND ${CLI} eval --model ${MODEL} --data ${WORK}/corpus --split test
                         --baselines all --samples 2 --bootstrap 20 --out ${WORK}/report
-                        --ablations ${WORK}/a.lsm ${WORK}/novq.lsm --save-predictions
+                        --ablations ${WORK}/a.lsm ${WORK}/novq.lsm ${WORK}/a2.lsm
+                        --save-predictions
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "eval failed (${rc}): ${out} ${err}")
@@ -39,7 +47,7 @@ endforeach()
 # speaker arrays of the test split, and an index.
 file(READ ${WORK}/report/predictions/index.json index)
 foreach(folder ours/sample_0 ours/sample_1 nn_motion/sample_0 delayed_mirror/sample_0
-               ours_random_walk/sample_1 a/sample_0)
+               ours_random_walk/sample_1 a_bundle_1/sample_0 a_bundle_2/sample_1)
   foreach(f p0_list_faces_clean_deca.npy p1_speak_faces_clean_deca.npy
             p1_speak_audio_clean_deca.npy)
     set(path ${WORK}/report/predictions/${folder}/test/${f})
@@ -66,12 +74,36 @@ foreach(row "| *GT* " "| NN motion " "| NN audio " "| Random " "| Median " "| Mi
   endif()
 endforeach()
 file(READ ${WORK}/report/table2.md t2)
-foreach(row "| a " "| NoVQ a+m " "| Full ")
+foreach(row "| a " "| NoVQ a+m " "| Full " "seeds per row: a 2, NoVQ a+m 1, Full 1"
+            "### Spread over training seeds")
   string(FIND "${t2}" "${row}" pos)
   if(pos LESS 0)
-    message(FATAL_ERROR "Table 2 lacks the row '${row}':\n${t2}")
+    message(FATAL_ERROR "Table 2 lacks '${row}':\n${t2}")
   endif()
 endforeach()
+# Per cue (--conversations): the a bundles as a variant of two seeds beside Full.
+execute_process(COMMAND ${CLI} eval --conversations ${WORK}/corpus/conversations/test
+                        --model ${MODEL} --ablations ${WORK}/a.lsm ${WORK}/a2.lsm
+                        --baselines none -n 1 --bootstrap 0 --out ${WORK}/cues --quiet
+                RESULT_VARIABLE cue_rc ERROR_VARIABLE cue_err OUTPUT_QUIET)
+if(NOT cue_rc EQUAL 0)
+  message(FATAL_ERROR "eval --conversations --ablations failed (${cue_rc}): ${cue_err}")
+endif()
+file(READ ${WORK}/cues/cues.md cues)
+foreach(needle "## Table 2 per cue" "a: a bundle 1 a bundle 2; Full: Ours" "| a | 2 |"
+               "| Full | 1 |")
+  string(FIND "${cues}" "${needle}" pos)
+  if(pos LESS 0)
+    message(FATAL_ERROR "cues.md lacks '${needle}':\n${cues}")
+  endif()
+endforeach()
+# The same bundle twice is refused (each bundle of a row counts as one seed).
+execute_process(COMMAND ${CLI} eval --model ${MODEL} --data ${WORK}/corpus --baselines none
+                        --ablations ${WORK}/a.lsm ${WORK}/a.lsm --out ${WORK}/twice
+                RESULT_VARIABLE twice_rc ERROR_VARIABLE twice_err OUTPUT_QUIET)
+if(twice_rc EQUAL 0 OR NOT twice_err MATCHES "a.lsm: given twice")
+  message(FATAL_ERROR "a bundle given twice was not refused (${twice_rc}): ${twice_err}")
+endif()
 string(FIND "${out}" "run time: total" pos)
 if(pos LESS 0)
   message(FATAL_ERROR "no run-time summary:\n${out}")

@@ -1,6 +1,7 @@
 // The event-locked (per cue) evaluation: measures on planted fixtures built in code, and a
 // conversation folder of a tiny synthetic corpus end to end.
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -251,6 +252,50 @@ TEST(CueResponse, PlantedNodsAfterPauseOnsetsAreFoundWithTheirLag) {
     EXPECT_GT(r.visibleFalseAlarmRate.value, 0.1);
     EXPECT_EQ(s.visibleHitRate.value, 0.0);
     EXPECT_EQ(s.visibleFalseAlarmRate.value, 0.0);
+}
+
+TEST(CueResponse, VariantsAreSummarisedAsTheMeanAndRangeOfTheirBundles) {
+    const std::vector<SynthEvent> events = plantedCues("pause_onset", "nod", 2);
+    Signals gt = idleListener(5);
+    for (const SynthEvent& e : events)
+        addNod(gt, e.responseFrame, 1 + e.frame % 3);
+    Signals late = idleListener(6);  // answers every cue, 10 frames late
+    for (const SynthEvent& e : events)
+        addNod(late, e.responseFrame + 10, 2);
+    const MotionSequence still =
+        toMotion(Signals{std::vector<double>(kFrames, 0.1234), std::vector<double>(kFrames, 0.37)});
+    auto report = evaluateCueResponses(
+        {conversationOf(events, gt)},
+        {fixedMethod("late", {toMotion(late)}), fixedMethod("still", {still})}, quickOptions());
+    ASSERT_TRUE(report.ok()) << report.error().message;
+    report->variants = {{"a", {"late", "still"}}, {"Full", {"late"}}};
+    const CueFigures& l = figures(*report, "pause_onset", CueResponse::Nod, "late");
+    const CueFigures& s = figures(*report, "pause_onset", CueResponse::Nod, "still");
+    ASSERT_GT(l.auc.value, s.auc.value);
+
+    const Json json = cueReportJson(*report);
+    EXPECT_EQ(json["variants"][0]["methods"][1], "still");
+    const Json& row = json["rows"][0];
+    ASSERT_EQ(row["cue"], "pause_onset");
+    ASSERT_EQ(row["response"], "nod");
+    const Json& a = row["variants"][0];
+    EXPECT_EQ(a["label"], "a");
+    EXPECT_EQ(a["bundles"], 2);
+    EXPECT_DOUBLE_EQ(a["auc"]["mean"].get<double>(), (l.auc.value + s.auc.value) / 2);
+    EXPECT_DOUBLE_EQ(a["auc"]["lowest"].get<double>(), s.auc.value);
+    EXPECT_DOUBLE_EQ(a["auc"]["highest"].get<double>(), l.auc.value);
+    // The still listener has no hits, so no latency: the mean is the late one's alone.
+    EXPECT_DOUBLE_EQ(a["latency_median"]["mean"].get<double>(), l.latencyMedian.value);
+    EXPECT_DOUBLE_EQ(row["variants"][1]["auc"]["mean"].get<double>(), l.auc.value);
+
+    const std::string md = cueReportMarkdown(*report, "t");
+    const size_t section = md.find("## Table 2 per cue: the variants");
+    ASSERT_NE(section, std::string::npos) << md;
+    EXPECT_NE(md.find("a: late still; Full: late.", section), std::string::npos) << md;
+    char cell[96];
+    std::snprintf(cell, sizeof cell, "| a | 2 | %.2f [%.2f, %.2f] |",
+                  (l.auc.value + s.auc.value) / 2, s.auc.value, l.auc.value);
+    EXPECT_NE(md.find(cell, section), std::string::npos) << md.substr(section);
 }
 
 TEST(CueResponse, AnInvisibleTremorIsAFalseAlarmOnlyAtTheGroundTruthsThreshold) {

@@ -1,4 +1,6 @@
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -221,6 +223,55 @@ TEST(Report, WritesTablesCsvJsonAndPlot) {
     auto t2 = readFileText(dir + "/table2.md");
     ASSERT_TRUE(t2.ok());
     EXPECT_NE(t2->find("| a | ✓ | ✗ | ✓ | ✗ "), std::string::npos);
+}
+
+TEST(Report, SeedsOfOneVariantAreAveragedWithTheirSpread) {
+    auto median = run("median");
+    auto mirror = run("mirror");
+    ASSERT_TRUE(median.ok() && mirror.ok());
+    auto mean = meanOverSeeds("a", {*median, *mirror});
+    ASSERT_TRUE(mean.ok()) << mean.error().message;
+    EXPECT_EQ(mean->name, "a");
+    const std::string key = "rotation.l2";
+    EXPECT_DOUBLE_EQ(mean->metrics.at(key).value,
+                     (median->metrics.at(key).value + mirror->metrics.at(key).value) / 2);
+    ASSERT_EQ(mean->replicates.at(key).size(), median->replicates.at(key).size());
+    EXPECT_DOUBLE_EQ(mean->replicates.at(key)[3],
+                     (median->replicates.at(key)[3] + mirror->replicates.at(key)[3]) / 2);
+    EXPECT_LE(mean->metrics.at(key).low, mean->metrics.at(key).high);
+    EXPECT_TRUE(mean->significant.empty());
+    EXPECT_FALSE(meanOverSeeds("a", {}).ok());
+    MethodScores other = *mirror;
+    other.replicates[key].pop_back();  // not from the same resamples
+    auto mismatch = meanOverSeeds("a", {*median, other});
+    ASSERT_FALSE(mismatch.ok());
+    EXPECT_NE(mismatch.error().message.find(key), std::string::npos);
+
+    EvalReport report;
+    report.groundTruth = evaluator().groundTruth();
+    AblationRow row = ablationRowFor(false, "audio");
+    row.scores = *mean;
+    row.seeds = {*median, *mirror};
+    row.bundles = {"a1.lsm", "a2.lsm"};
+    AblationRow full = ablationRowFor(false, "cross_attention");
+    full.scores = *median;
+    full.scores.name = "Ours";
+    evaluator().compare(full.scores, row.scores);
+    report.table2 = {row, full};
+    const std::string md = table2Markdown(report);
+    EXPECT_NE(md.find("seeds per row: a 2, Full 1"), std::string::npos) << md;
+    const size_t spread = md.find("### Spread over training seeds");
+    ASSERT_NE(spread, std::string::npos) << md;
+    // The spread row of a: the seed mean within the lower and the higher seed's value.
+    const double lo = std::min(median->metrics.at(key).value, mirror->metrics.at(key).value);
+    char cell[64];  // formatted as the report does
+    std::snprintf(cell, sizeof cell, std::fabs(lo) >= 0.1 ? "[%.2f, " : "[%.3g, ", lo);
+    EXPECT_NE(md.find(cell, spread), std::string::npos) << md.substr(spread);
+    const std::string csv = reportCsv(report);
+    EXPECT_NE(csv.find("table2_seed,\"a bundle 2\",rotation,l2,"), std::string::npos);
+    const Json json = reportJson(report);
+    EXPECT_EQ(json["table2"][0]["seeds"].size(), 2u);
+    EXPECT_EQ(json["table2"][0]["bundles"][1], "a2.lsm");
 }
 
 }  // namespace
