@@ -387,8 +387,10 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
         return fail(error);
     if (world.size > 1) {
         auto job = Job::join(world);
-        if (!job.ok())
-            return fail(job.error().message);
+        if (!job.ok()) {
+            fail(job.error().message);
+            return exitStatusFor(job.error());  // the launcher retries a port in use
+        }
         int code = 0;
         if (!shareOutConversations(**job, methods, convs->size(), code))
             return code;

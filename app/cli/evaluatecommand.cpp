@@ -260,8 +260,10 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
     if (std::string error; !worldFromOptions(o.parallel, world, error))
         return fail(error);
     auto job = Job::join(world);
-    if (!job.ok())
-        return fail(job.error().message);
+    if (!job.ok()) {
+        fail(job.error().message);
+        return exitStatusFor(job.error());  // the launcher retries a port in use
+    }
     // Scores `method` (on a job: from the predictions its ranks share out); nullopt on the ranks
     // other than 0, which only predict their share.
     auto score = [&](ListenerMethod& method) -> Result<std::optional<MethodScores>> {

@@ -297,8 +297,10 @@ int runBatch(const GenerateOptions& o, const std::shared_ptr<const ModelBundle>&
     if (std::string error; !worldFromOptions(o.parallel, world, error))
         return fail(error);
     auto job = Job::join(world);
-    if (!job.ok())
-        return fail(job.error().message);
+    if (!job.ok()) {
+        fail(job.error().message);
+        return exitStatusFor(job.error());  // the launcher retries a port in use
+    }
     std::error_code ec;
     fs::create_directories(o.out, ec);
     if (ec)

@@ -10,8 +10,11 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <thread>
+
+#include "core/model/job.h"
 
 namespace ls::cli {
 
@@ -146,21 +149,12 @@ bool worldFromOptions(const ParallelOptions& o, WorldOptions& world, std::string
     return true;
 }
 
-int runLocalJob(const LocalJob& job, const char* command) {
-    const int port = freeLoopbackPort();
-    if (port == 0) {
-        std::fprintf(stderr, "listener-cli %s: no free port on 127.0.0.1 for the job\n", command);
-        return 1;
-    }
-    struct sigaction stop {
-    }, oldInt{}, oldTerm{}, oldHup{};
-    stop.sa_handler = onStop;
-    sigemptyset(&stop.sa_mask);
-    g_stop = 0;
-    sigaction(SIGINT, &stop, &oldInt);
-    sigaction(SIGTERM, &stop, &oldTerm);
-    sigaction(SIGHUP, &stop, &oldHup);  // a closed terminal stops the ranks as Ctrl-C does
+namespace {
 
+// One start of the job's ranks on `port`; sets portTaken when rank 0 could not bind it (the other
+// ranks are then killed at once).
+int runAttempt(const LocalJob& job, const char* command, int port, bool& portTaken) {
+    portTaken = false;
     const pid_t launcher = getpid();
     std::vector<pid_t> pids(size_t(job.ranks), -1);
     std::vector<int> statuses(size_t(job.ranks), 0);
@@ -219,9 +213,6 @@ int runLocalJob(const LocalJob& job, const char* command) {
             for (pid_t p : pids)
                 if (p > 0)
                     waitpid(p, nullptr, 0);
-            sigaction(SIGINT, &oldInt, nullptr);
-            sigaction(SIGTERM, &oldTerm, nullptr);
-            sigaction(SIGHUP, &oldHup, nullptr);
             return 1;
         }
         pids[size_t(r)] = pid;
@@ -248,7 +239,14 @@ int runLocalJob(const LocalJob& job, const char* command) {
                 pids[size_t(r)] = -1;
                 statuses[size_t(r)] = status;
                 --alive;
-                if (failed < 0 && !succeededOrInterrupted(status)) {
+                if (r == 0 && WIFEXITED(status) && WEXITSTATUS(status) == kExitPortInUse) {
+                    portTaken = true;  // nothing ran yet: the others go at once
+                    for (pid_t p : pids)
+                        if (p > 0)
+                            kill(p, SIGKILL);
+                    continue;
+                }
+                if (failed < 0 && !portTaken && !succeededOrInterrupted(status)) {
                     failed = r;
                     std::fprintf(stderr, "listener-cli %s: rank %d (pid %d) %s%s\n", command, r,
                                  int(done), describeStatus(status).c_str(),
@@ -272,13 +270,50 @@ int runLocalJob(const LocalJob& job, const char* command) {
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    sigaction(SIGINT, &oldInt, nullptr);
-    sigaction(SIGTERM, &oldTerm, nullptr);
-    sigaction(SIGHUP, &oldHup, nullptr);
-    if (failed >= 0)
+    if (failed >= 0 || portTaken)
         return 1;
     const int first = statuses[0];
     return WIFEXITED(first) ? WEXITSTATUS(first) : 1;
+}
+
+}  // namespace
+
+int exitStatusFor(const Error& error) {
+    return Job::isPortInUse(error) ? kExitPortInUse : 1;
+}
+
+int runLocalJob(const LocalJob& job, const char* command) {
+    struct sigaction stop {
+    }, oldInt{}, oldTerm{}, oldHup{};
+    stop.sa_handler = onStop;
+    sigemptyset(&stop.sa_mask);
+    g_stop = 0;
+    sigaction(SIGINT, &stop, &oldInt);
+    sigaction(SIGTERM, &stop, &oldTerm);
+    sigaction(SIGHUP, &stop, &oldHup);  // a closed terminal stops the ranks as Ctrl-C does
+    constexpr int kAttempts = 5;
+    int code = 1;
+    for (int attempt = 0; attempt < kAttempts; ++attempt) {
+        int port = freeLoopbackPort();
+        if (const char* first = std::getenv("LS_LAUNCHER_FIRST_PORT"); first && attempt == 0)
+            port = std::atoi(first);
+        if (port <= 0) {
+            std::fprintf(stderr, "listener-cli %s: no free port on 127.0.0.1 for the job\n",
+                         command);
+            break;
+        }
+        bool portTaken = false;
+        code = runAttempt(job, command, port, portTaken);
+        if (!portTaken || g_stop)
+            break;
+        std::fprintf(
+            stderr, "listener-cli %s: port %d was taken before rank 0 could host the job%s\n",
+            command, port, attempt + 1 < kAttempts ? "; starting again on another port" : "");
+    }
+    sigaction(SIGINT, &oldInt, nullptr);
+    sigaction(SIGTERM, &oldTerm, nullptr);
+    sigaction(SIGHUP, &oldHup, nullptr);
+    return code;
 }
 
 }  // namespace ls::cli

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "core/base/error.h"
 #include "core/model/trainer.h"
 
 namespace ls::cli {
@@ -29,11 +30,20 @@ struct LocalJob {
     std::string command;
 };
 
+// The exit status of a rank 0 that could not host its job because the port was taken
+// (Job::isPortInUse); runLocalJob then starts the job again on another port.
+constexpr int kExitPortInUse = 75;
+// The exit status for a failed command: kExitPortInUse for a port in use, else 1.
+int exitStatusFor(const Error& error);
+
 // Runs the job and waits for it. Ctrl-C (SIGINT, SIGTERM or SIGHUP to the launcher) is passed to
 // every rank, which stop together after the same step (rank 0 leaves a checkpoint). A rank that
 // fails or dies stops the others: the launcher names it, gives the rest the timeout to stop on
-// their own and then kills them. Returns rank 0's exit status when every rank succeeded or was
-// interrupted, else 1.
+// their own and then kills them. The port is one that was free a moment before; when another
+// program takes it before rank 0 binds it (rank 0 exits with kExitPortInUse), the other ranks are
+// killed and the job starts again on a new port, up to 5 times (the environment variable
+// LS_LAUNCHER_FIRST_PORT names the first try's port, for tests). Returns rank 0's exit status
+// when every rank succeeded or was interrupted, else 1.
 int runLocalJob(const LocalJob& job, const char* command);
 
 // `arguments` without the options named in `drop` (each with its value, as "--x v" or

@@ -115,7 +115,7 @@ int runTrain(const TrainCliOptions& o) {
     if (!summary.ok()) {
         std::fprintf(stderr, "listener-cli train%s: %s\n", who.c_str(),
                      summary.error().message.c_str());
-        return 1;
+        return exitStatusFor(summary.error());
     }
     if (rank != 0)
         return summary->interrupted ? 130 : 0;

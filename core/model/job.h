@@ -28,6 +28,10 @@ public:
     // that stopped or cannot be reached.
     Result<std::vector<std::string>> allGather(const std::string& text, const std::string& during);
 
+    // Whether `error` (of join) says rank 0 could not host the job because its port is taken:
+    // a launcher that chose the port may retry with another.
+    static bool isPortInUse(const Error& error);
+
 private:
     struct Impl;
     Job() = default;

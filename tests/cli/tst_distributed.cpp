@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -282,9 +283,21 @@ TEST_F(Distributed, APortInUseIsAClearError) {
         {"train", "-d", corpus(), "-c", writeConfig(dir(), 12, "tiny"), "-o", dir() + "/port.lsm",
          "--rank", "0", "--world-size", "2", "--master", master, "--timeout", "5"},
         dir() + "/port.log", 30);
-    close(fd);
-    EXPECT_EQ(run.code, 1) << run.output;
+    EXPECT_EQ(run.code, 75) << run.output;  // kExitPortInUse (app/cli/launcher.h)
     EXPECT_NE(run.output.find(master + ": the port is in use"), std::string::npos) << run.output;
+    // --nproc whose chosen port is taken before rank 0 binds it (the launcher's first try made
+    // to use the held port): it starts again on another one and trains.
+    setenv("LS_LAUNCHER_FIRST_PORT", std::to_string(ntohs(a.sin_port)).c_str(), 1);
+    const CliRun retried = runCli({"train", "-d", corpus(), "-c", writeConfig(dir(), 12, "tiny"),
+                                   "-o", dir() + "/retried.lsm", "--nproc", "2", "--timeout", "20"},
+                                  dir() + "/retried.log", 60);
+    unsetenv("LS_LAUNCHER_FIRST_PORT");
+    close(fd);
+    EXPECT_EQ(retried.code, 0) << retried.output;
+    EXPECT_NE(retried.output.find("was taken before rank 0 could host the job; starting again"),
+              std::string::npos)
+        << retried.output;
+    EXPECT_TRUE(fs::exists(dir() + "/retried.lsm"));
 }
 
 TEST_F(Distributed, AMissingRankOrMasterIsNamedWithinTheTimeout) {

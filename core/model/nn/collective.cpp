@@ -35,6 +35,9 @@ std::string errorText(const std::exception& e) {
     return text;
 }
 
+// The words of the port-in-use error (Job::isPortInUse looks for them).
+constexpr const char* kPortInUse = "the port is in use";
+
 bool contains(const std::string& text, const char* what) {
     return text.find(what) != std::string::npos;
 }
@@ -156,9 +159,9 @@ Result<std::unique_ptr<Collective>> Collective::join(const WorldOptions& world) 
     } catch (const std::exception& e) {
         const std::string text = errorText(e);
         if (world.rank == 0 && (contains(text, "in use") || contains(text, "errno: 98")))
-            return makeError(ErrorCode::Io, master +
-                                                ": the port is in use (another job or program "
-                                                "holds it); choose another --master port");
+            return makeError(ErrorCode::Io, master + ": " + kPortInUse +
+                                                " (another job or program holds it); choose "
+                                                "another --master port");
         if (world.rank == 0)
             return makeError(ErrorCode::Io, me + " cannot host the job at " + master + ": " + text);
         return makeError(ErrorCode::Io, me + " cannot reach the job's master at " + master +
@@ -417,6 +420,10 @@ Result<std::unique_ptr<Job>> Job::join(const WorldOptions& world) {
 }
 
 Job::~Job() = default;
+
+bool Job::isPortInUse(const Error& error) {
+    return error.code == ErrorCode::Io && error.message.find(nn::kPortInUse) != std::string::npos;
+}
 
 Result<std::vector<std::string>> Job::allGather(const std::string& text,
                                                 const std::string& during) {
