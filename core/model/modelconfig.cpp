@@ -180,7 +180,8 @@ Json ModelConfig::toJson() const {
           {"fusion_heads", predictor.fusionHeads},
           {"fusion_ffn", predictor.fusionFfn},
           {"dropout", predictor.dropout},
-          {"speaker_dropout", predictor.speakerDropout}}},
+          {"speaker_dropout", predictor.speakerDropout},
+          {"speaker_motion_dropout", predictor.speakerMotionDropout}}},
         {"train",
          {{"batch_size", train.batchSize},
           {"vq_steps", train.vqSteps},
@@ -252,6 +253,7 @@ Result<ModelConfig> ModelConfig::fromJson(const Json& json, const std::string& w
     c.predictor.fusionFfn = p["fusion_ffn"];
     c.predictor.dropout = p["dropout"];
     c.predictor.speakerDropout = p["speaker_dropout"];
+    c.predictor.speakerMotionDropout = p["speaker_motion_dropout"];
     const Json& t = merged["train"];
     c.train.batchSize = t["batch_size"];
     c.train.vqSteps = t["vq_steps"];
@@ -329,6 +331,14 @@ Status ModelConfig::validate(const std::string& where) const {
     if (!(predictor.speakerDropout >= 0 && predictor.speakerDropout < 1))
         return makeError(ErrorCode::Value,
                          where + ".predictor.speaker_dropout: expected a value in [0, 1)");
+    if (!(predictor.speakerMotionDropout >= 0 && predictor.speakerMotionDropout < 1))
+        return makeError(ErrorCode::Value,
+                         where + ".predictor.speaker_motion_dropout: expected a value in [0, 1)");
+    if (predictor.speakerMotionDropout > 0 && predictor.speakerInput == SpeakerInput::Audio)
+        return makeError(ErrorCode::Value,
+                         where +
+                             ".predictor.speaker_motion_dropout: the audio-only speaker input has "
+                             "no motion to drop");
     if (vq.restartEvery < 0)
         return makeError(ErrorCode::Value, where + ".vq.restart_every: expected >= 0");
     if (!(vq.l2Weight >= 0) || !std::isfinite(vq.l2Weight))

@@ -82,6 +82,10 @@ struct PredictorConfig {
     // speaker encoding is replaced by the null speaker (zeros), so that the same predictor also
     // learns p(token | past tokens) without the speaker. 0: never (no guidance at sampling).
     double speakerDropout = 0.0;
+    // The share of training examples whose speaker motion alone is replaced by the mean motion
+    // (zeros after normalisation) while their audio stays, so that the encoder learns to time
+    // responses from the speech too (0: never, as the reference). For speaker inputs with motion.
+    double speakerMotionDropout = 0.0;
 
     // Whether the predictor has a null-speaker distribution to guide against (a token predictor
     // trained with speakerDropout > 0): what any guidance other than 1 needs.

@@ -70,6 +70,17 @@ TEST(ModelConfig, JsonRoundTripAndErrors) {
     ASSERT_FALSE(badExpression.ok());
     EXPECT_NE(badExpression.error().message.find("be.json.vq.expression_weight"),
               std::string::npos);
+    auto motionDrop =
+        ModelConfig::fromJson(Json{{"predictor", {{"speaker_motion_dropout", 0.5}}}}, "md.json");
+    ASSERT_TRUE(motionDrop.ok());
+    EXPECT_EQ(motionDrop->predictor.speakerMotionDropout, 0.5);
+    EXPECT_EQ(ModelConfig::studio().predictor.speakerMotionDropout, 0.0);
+    auto audioOnlyDrop = ModelConfig::fromJson(
+        Json{{"predictor", {{"speaker_input", "audio"}, {"speaker_motion_dropout", 0.5}}}},
+        "ad.json");
+    ASSERT_FALSE(audioOnlyDrop.ok());
+    EXPECT_NE(audioOnlyDrop.error().message.find("ad.json.predictor.speaker_motion_dropout"),
+              std::string::npos);
     EXPECT_FALSE(ModelConfig::load("no-such-config.json").ok());
 }
 

@@ -745,6 +745,14 @@ Result<bool> trainPredictor(Run& run) {
                 examples.speakerKeep =
                     torch::tensor(slice(keep, shard)).view({int64_t(shard.count), 1, 1});
             }
+            if (pc.speakerMotionDropout > 0) {  // drawn after the above: p = 0 keeps the stream
+                std::vector<float> keep(n);
+                for (float& x : keep)
+                    x = rng.bernoulli(pc.speakerMotionDropout) ? 0.0f : 1.0f;
+                examples.motion =
+                    examples.motion *
+                    torch::tensor(slice(keep, shard)).view({int64_t(shard.count), 1, 1});
+            }
             setRate<torch::optim::AdamOptions>(
                 optimizer, noamRate(config.train.predictorPeakLr, config.train.predictorWarmupSteps,
                                     step + 1));
