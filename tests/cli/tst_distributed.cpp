@@ -269,30 +269,46 @@ TEST_F(Distributed, ATwoRankCheckpointResumesWithOneRank) {
     EXPECT_NEAR(joinedSum, referenceSum, kMeanPredictorTolerance * referenceSum);
 }
 
+// A listening socket on a free loopback port, held until destroyed: a port in use.
+struct HeldPort {
+    int fd = socket(AF_INET, SOCK_STREAM, 0);
+    int port = 0;
+    HeldPort() {
+        sockaddr_in a{};
+        a.sin_family = AF_INET;
+        a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+        socklen_t n = sizeof(a);
+        if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)) == 0 && listen(fd, 1) == 0 &&
+            getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n) == 0)
+            port = ntohs(a.sin_port);
+    }
+    ~HeldPort() { close(fd); }
+    HeldPort(const HeldPort&) = delete;
+    HeldPort& operator=(const HeldPort&) = delete;
+};
+
 TEST_F(Distributed, APortInUseIsAClearError) {
-    const int fd = socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    socklen_t n = sizeof(a);
-    ASSERT_EQ(bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)), 0);
-    ASSERT_EQ(listen(fd, 1), 0);
-    getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n);
-    const std::string master = "127.0.0.1:" + std::to_string(ntohs(a.sin_port));
+    const HeldPort held;
+    ASSERT_GT(held.port, 0);
+    const std::string master = "127.0.0.1:" + std::to_string(held.port);
     const CliRun run = runCli(
         {"train", "-d", corpus(), "-c", writeConfig(dir(), 12, "tiny"), "-o", dir() + "/port.lsm",
          "--rank", "0", "--world-size", "2", "--master", master, "--timeout", "5"},
         dir() + "/port.log", 30);
     EXPECT_EQ(run.code, 75) << run.output;  // kExitPortInUse (app/cli/launcher.h)
     EXPECT_NE(run.output.find(master + ": the port is in use"), std::string::npos) << run.output;
-    // --nproc whose chosen port is taken before rank 0 binds it (the launcher's first try made
-    // to use the held port): it starts again on another one and trains.
-    setenv("LS_LAUNCHER_FIRST_PORT", std::to_string(ntohs(a.sin_port)).c_str(), 1);
+}
+
+// --nproc whose chosen port is taken before rank 0 binds it (the launcher's first try is made to
+// use a held port): it starts again on another one and trains.
+TEST_F(Distributed, APortTakenBeforeRankZeroBindsItIsRetried) {
+    const HeldPort held;
+    ASSERT_GT(held.port, 0);
+    setenv("LS_LAUNCHER_FIRST_PORT", std::to_string(held.port).c_str(), 1);
     const CliRun retried = runCli({"train", "-d", corpus(), "-c", writeConfig(dir(), 12, "tiny"),
                                    "-o", dir() + "/retried.lsm", "--nproc", "2", "--timeout", "20"},
                                   dir() + "/retried.log", 60);
     unsetenv("LS_LAUNCHER_FIRST_PORT");
-    close(fd);
     EXPECT_EQ(retried.code, 0) << retried.output;
     EXPECT_NE(retried.output.find("was taken before rank 0 could host the job; starting again"),
               std::string::npos)
