@@ -405,21 +405,12 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
     auto report = evaluateCueResponses(*convs, methods, options, progress);
     if (!report.ok())
         return fail(report.error().message);
-    if (!ablations.bundles.empty()) {  // the variants in the order given, Full last
-        CueVariant full{"Full", {"Ours"}};
-        for (size_t i = 0; i < ablations.bundles.size(); ++i) {
-            const std::string& label = ablations.variants[i].label;
-            if (label == full.label) {
-                full.methods.push_back(ablations.methodNames[i]);
-                continue;
-            }
-            auto it = std::find_if(report->variants.begin(), report->variants.end(),
-                                   [&](const CueVariant& v) { return v.label == label; });
-            if (it == report->variants.end())
-                it = report->variants.insert(report->variants.end(), CueVariant{label, {}});
-            it->methods.push_back(ablations.methodNames[i]);
-        }
-        report->variants.push_back(std::move(full));
+    if (!ablations.bundles.empty()) {  // Table 2's rows, Full (Ours first) last
+        for (const AblationRow& row : ablations.rows)
+            report->variants.push_back({row.label, {}});
+        report->variants.back().methods.push_back("Ours");
+        for (size_t i = 0; i < ablations.bundles.size(); ++i)
+            report->variants[ablations.rowOf[i]].methods.push_back(ablations.methodNames[i]);
     }
 
     const double seconds = std::chrono::duration<double>(Clock::now() - start).count();

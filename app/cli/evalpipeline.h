@@ -52,10 +52,13 @@ int runCueEval(const EvalPipelineOptions& options, const CueEvalCliOptions& cue)
 // component marks, no scores) and method name: its label when it is the only bundle of its variant,
 // "<label> bundle <i>" otherwise (i from 1 in the order given; Full bundles from 2, the --model
 // being Full's first).
+// `rows` are the Table 2 rows they make (label and marks, no scores): one per variant in the
+// order the variants first appear, Full (the --model's, then its bundles here) last.
 struct Ablations {
     std::vector<std::shared_ptr<ModelBundle>> bundles;
-    std::vector<AblationRow> variants;     // per bundle
     std::vector<std::string> methodNames;  // per bundle
+    std::vector<size_t> rowOf;             // per bundle: its row in `rows`
+    std::vector<AblationRow> rows;
 };
 // Loads `options.ablations`; errors name the file (a file given twice, also as --model: each
 // bundle of a row counts as one training seed).

@@ -158,21 +158,11 @@ Result<std::unique_ptr<ListenerMethod>> shareOut(Job& job, ListenerMethod& metho
         method.name(), method.stochastic(), std::move(predictions)));
 }
 
-// The Table 2 row of `variant`: `full`, or the row of its label in `rows` (appended).
-AblationRow& ablationRowOf(const AblationRow& variant, std::vector<AblationRow>& rows,
-                           AblationRow& full) {
-    if (variant.label == full.label)
-        return full;
-    for (AblationRow& r : rows)
-        if (r.label == variant.label)
-            return r;
-    return rows.emplace_back(variant);
-}
-
 }  // namespace
 
 Result<Ablations> loadAblations(const EvalPipelineOptions& o) {
     Ablations out;
+    std::vector<AblationRow> variants;  // per bundle
     for (size_t i = 0; i < o.ablations.size(); ++i) {
         const std::string& path = o.ablations[i];
         if (std::count(o.ablations.begin(), o.ablations.begin() + long(i), path) ||
@@ -181,24 +171,30 @@ Result<Ablations> loadAblations(const EvalPipelineOptions& o) {
                              path + ": given twice (each bundle of a row is one training seed)");
         LS_ASSIGN_OR_RETURN(std::shared_ptr<ModelBundle> b, ModelBundle::load(path));
         const ModelConfig& c = b->config();
-        out.variants.push_back(
+        variants.push_back(
             ablationRowFor(c.predictor.noVq, speakerInputName(c.predictor.speakerInput)));
         out.bundles.push_back(std::move(b));
     }
-    auto count = [&](size_t end, const std::string& label) {
-        return std::count_if(out.variants.begin(), out.variants.begin() + long(end),
-                             [&](const AblationRow& v) { return v.label == label; });
+    const AblationRow full = ablationRowFor(false, "cross_attention");
+    auto rowIndex = [&](const std::string& label) {
+        return size_t(std::find_if(out.rows.begin(), out.rows.end(),
+                                   [&](const AblationRow& r) { return r.label == label; }) -
+                      out.rows.begin());
     };
-    for (size_t i = 0; i < out.variants.size(); ++i) {
-        const std::string& label = out.variants[i].label;
-        const auto before = count(i, label);
-        const auto all = count(out.variants.size(), label);
-        if (label == "Full")
-            out.methodNames.push_back("Full bundle " + std::to_string(before + 2));
-        else if (all > 1)
-            out.methodNames.push_back(label + " bundle " + std::to_string(before + 1));
-        else
-            out.methodNames.push_back(label);
+    for (const AblationRow& v : variants)
+        if (v.label != full.label && rowIndex(v.label) == out.rows.size())
+            out.rows.push_back(v);
+    out.rows.push_back(full);
+    std::vector<int> size(out.rows.size(), 0), named(out.rows.size(), 0);
+    size.back() = named.back() = 1;  // Full's first bundle is the --model
+    for (const AblationRow& v : variants)
+        ++size[out.rowOf.emplace_back(rowIndex(v.label))];
+    for (size_t i = 0; i < variants.size(); ++i) {
+        const size_t row = out.rowOf[i];
+        ++named[row];
+        out.methodNames.push_back(size[row] > 1
+                                      ? variants[i].label + " bundle " + std::to_string(named[row])
+                                      : variants[i].label);
     }
     return out;
 }
@@ -322,22 +318,20 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
     // bundle, then any Full bundles of --ablations) last. A row of several bundles is one variant
     // trained with several seeds; it shows their mean.
     if (!ablations.empty()) {
-        std::vector<AblationRow> rows;
-        AblationRow full = ablationRowFor(false, "cross_attention");
-        full.bundles.push_back(o.model);
-        full.seeds.push_back(*oursScores);
+        std::vector<AblationRow> rows = loaded->rows;
+        rows.back().bundles.push_back(o.model);
+        rows.back().seeds.push_back(*oursScores);
         for (size_t i = 0; i < ablations.size(); ++i) {
-            AblationRow& row = ablationRowOf(loaded->variants[i], rows, full);
             const std::string& name = loaded->methodNames[i];
             ModelMethod method(ablations[i], name, o.seed);
             auto scores = score(method);  // in --ablations order, as on the other ranks
             if (!scores.ok())
                 return fail(o.ablations[i] + ": " + scores.error().message);
             timings.push_back({"ablation " + name, (*scores)->seconds});
+            AblationRow& row = rows[loaded->rowOf[i]];
             row.bundles.push_back(o.ablations[i]);
             row.seeds.push_back(std::move(**scores));
         }
-        rows.push_back(std::move(full));
         for (AblationRow& row : rows) {
             if (row.seeds.size() == 1) {
                 row.scores = std::move(row.seeds.front());

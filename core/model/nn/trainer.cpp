@@ -688,6 +688,15 @@ torch::Tensor encodeTokens(nn::VqVae& vq, const torch::Tensor& listener, int64_t
     return torch::cat(parts, 1);
 }
 
+// A [shard, 1, 1] mask of the global batch's n examples, each 0 with probability p (drawn for
+// all n, in order, so every rank draws the same stream) and 1 otherwise.
+torch::Tensor keepMask(Rng& rng, double p, size_t n, Shard shard) {
+    std::vector<float> keep(n);
+    for (float& x : keep)
+        x = rng.bernoulli(p) ? 0.0f : 1.0f;
+    return torch::tensor(slice(keep, shard)).view({int64_t(shard.count), 1, 1});
+}
+
 // Stage 2: the predictor, the VQ-VAE frozen; ends with the weights of the best validation
 // loss. False when cancelled (checkpoint written).
 Result<bool> trainPredictor(Run& run) {
@@ -738,21 +747,11 @@ Result<bool> trainPredictor(Run& run) {
             }
             const int mask = int(rng.uniformInt(0, 20));
             Batch examples = makeBatch(data, tokens, pc, slice(seq, shard), slice(k, shard), mask);
-            if (pc.speakerDropout > 0) {
-                std::vector<float> keep(n);
-                for (float& x : keep)
-                    x = rng.bernoulli(pc.speakerDropout) ? 0.0f : 1.0f;
-                examples.speakerKeep =
-                    torch::tensor(slice(keep, shard)).view({int64_t(shard.count), 1, 1});
-            }
-            if (pc.speakerMotionDropout > 0) {  // drawn after the above: p = 0 keeps the stream
-                std::vector<float> keep(n);
-                for (float& x : keep)
-                    x = rng.bernoulli(pc.speakerMotionDropout) ? 0.0f : 1.0f;
+            if (pc.speakerDropout > 0)
+                examples.speakerKeep = keepMask(rng, pc.speakerDropout, n, shard);
+            if (pc.speakerMotionDropout > 0)  // drawn after the above: p = 0 keeps the stream
                 examples.motion =
-                    examples.motion *
-                    torch::tensor(slice(keep, shard)).view({int64_t(shard.count), 1, 1});
-            }
+                    examples.motion * keepMask(rng, pc.speakerMotionDropout, n, shard);
             setRate<torch::optim::AdamOptions>(
                 optimizer, noamRate(config.train.predictorPeakLr, config.train.predictorWarmupSteps,
                                     step + 1));
