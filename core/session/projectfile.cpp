@@ -33,9 +33,11 @@ const char* originName(TokenOrigin origin) {
 std::string storedPath(const std::string& path, const std::string& baseDir) {
     if (path.empty() || baseDir.empty())
         return path;
+    // Lexical on both sides, as resolvedPath reads it back: resolving symlinks here would
+    // store a path that reads back as another one.
     std::error_code ec;
-    const fs::path abs = fs::weakly_canonical(fs::absolute(path), ec);
-    const fs::path base = fs::weakly_canonical(fs::absolute(baseDir), ec);
+    const fs::path abs = fs::absolute(path, ec).lexically_normal();
+    const fs::path base = fs::absolute(baseDir, ec).lexically_normal();
     const fs::path rel = abs.lexically_relative(base);
     // Relative when it stays within two levels above the project (a sibling tree), so moving
     // a project folder keeps working.
@@ -48,8 +50,14 @@ std::string storedPath(const std::string& path, const std::string& baseDir) {
     return ups <= 2 ? rel.generic_string() : abs.string();
 }
 
+// Absolute paths are normalised too ("//a/./b" is "/a/b"), as storedPath writes them, so a
+// path read from a project survives saving it again.
 std::string resolvedPath(const std::string& path, const std::string& baseDir) {
-    if (path.empty() || fs::path(path).is_absolute() || baseDir.empty())
+    if (path.empty())
+        return path;
+    if (fs::path(path).is_absolute())
+        return fs::path(path).lexically_normal().string();
+    if (baseDir.empty())
         return path;
     return (fs::path(baseDir) / path).lexically_normal().string();
 }

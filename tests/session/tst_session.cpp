@@ -263,6 +263,23 @@ TEST(Project, RoundTripReproducesMotionBitIdentically) {
     EXPECT_EQ(fs::path(movedProject->clip.audio).parent_path(), fs::path(moved));
 }
 
+TEST(Project, AbsolutePathsSurviveSavingAgain) {
+    // Found by fuzz_project: an absolute path with doubled slashes or "." read back as another
+    // string once saved, so a reopened project named another face file.
+    const std::string dir = "/projects/take";
+    const std::string text = R"({"format": "listener-studio/project", "version": 1,
+        "clip": {"audio": "clip.wav"}, "model": {"path": "../m.lsm"},
+        "face": "//faces/./rig//head.json", "seed": "0000000000000007", "windows": []})";
+    auto project = parseProject(text, "a.lsproj", dir);
+    ASSERT_TRUE(project.ok()) << project.error().message;
+    EXPECT_EQ(project->face, "/faces/rig/head.json");
+    auto again = parseProject(projectToJson(*project, dir), "b.lsproj", dir);
+    ASSERT_TRUE(again.ok()) << again.error().message;
+    EXPECT_EQ(again->face, project->face);
+    EXPECT_EQ(again->modelPath, "/projects/m.lsm");
+    EXPECT_EQ(again->clip.audio, "/projects/take/clip.wav");
+}
+
 TEST(Project, BadFilesGiveNamedErrors) {
     const auto dir = test::scratchDir("session_project_bad");
     auto session = makeSession(writeClip(dir, 4.0));
