@@ -62,8 +62,9 @@ void print(const ModelBenchmark& b, bool reference) {
 void addBenchCommand(CLI::App& app, int& exitCode) {
     struct Options {
         // The shipped model's recipe beside the two built-in configs (paths from the repo root).
-        std::vector<std::string> configs{"reference", "studio", "models/configs/listening.json"};
-        std::vector<std::string> models{"models/configs/listening.json=models/studio.lsm"};
+        std::vector<std::string> configs{"reference", "studio",
+                                         "models/configs/listening-concat.json"};
+        std::vector<std::string> models{"models/configs/listening-concat.json=models/studio.lsm"};
         int threads = 2;
         bool quick = false;
         bool cpuTime = false;

@@ -36,7 +36,7 @@ set_tests_properties(cli_inspect PROPERTIES LABELS render TIMEOUT 600
 # planted policy"): two trainings of ~2.5 min each, so it runs alone.
 add_test(NAME recipe_follows_the_planted_lag
   COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:listener-cli>
-          -DRECIPE=${PROJECT_SOURCE_DIR}/models/configs/listening.json
+          -DRECIPE=${PROJECT_SOURCE_DIR}/models/configs/listening-concat.json
           -DWORK=${PROJECT_BINARY_DIR}/test-tmp/recipe-lags -P ${CMAKE_CURRENT_SOURCE_DIR}/recipe_lags.cmake)
 set_tests_properties(recipe_follows_the_planted_lag PROPERTIES LABELS "cli;recipe" TIMEOUT 1500
   RUN_SERIAL TRUE)

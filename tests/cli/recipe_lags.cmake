@@ -1,4 +1,4 @@
-# cmake -DCLI=<listener-cli> -DRECIPE=<models/configs/listening.json> -DWORK=<dir> -P recipe_lags.cmake
+# cmake -DCLI=<listener-cli> -DRECIPE=<models/configs/listening-concat.json> -DWORK=<dir> -P recipe_lags.cmake
 # "Any planted policy" (issue 16): the shipped recipe, shortened (1500 VQ-VAE and 1500 predictor
 # steps on 20 conversations), trained on two corpora whose planted listener nods 10 and 26 frames
 # after a pause. The learned latency (median frames from pause onset to the generated nod, per-cue

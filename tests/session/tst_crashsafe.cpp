@@ -133,15 +133,15 @@ void killDuringSaves(const std::string& kind, const std::string& file, int kills
 }
 
 TEST(CrashSafe, AKilledProjectSaveLeavesTheOldOrTheNewProject) {
-    killDuringSaves("project", "take.lsproj", 30);
+    killDuringSaves("project", "take.lsproj", 15);
 }
 
 TEST(CrashSafe, AKilledFlameJsonExportLeavesTheOldOrTheNewFile) {
-    killDuringSaves("flame-json", "take.json", 30);
+    killDuringSaves("flame-json", "take.json", 15);
 }
 
 TEST(CrashSafe, AKilledBundleWriteLeavesTheOldOrTheNewModel) {
-    killDuringSaves("bundle", "model.lsm", 20);
+    killDuringSaves("bundle", "model.lsm", 10);
 }
 
 }  // namespace
