@@ -487,6 +487,7 @@ void addEvaluateCommand(CLI::App& app, int& exitCode) {
                 std::max(1, int(std::thread::hardware_concurrency()) / o->parallel.nproc);
             job.threadsOption = false;
             job.timeoutSeconds = o->parallel.timeout;
+            job.bindCpus = o->parallel.bindCpus;
             job.arguments = withoutOptions(arguments(), {"--nproc", "--timeout"});
             exitCode = runLocalJob(job, "eval");
             return;

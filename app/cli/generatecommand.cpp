@@ -371,6 +371,7 @@ int runGenerate(const GenerateOptions& o) {
             std::max(1, int(std::thread::hardware_concurrency()) / o.parallel.nproc);
         job.threadsOption = false;
         job.timeoutSeconds = o.parallel.timeout;
+        job.bindCpus = o.parallel.bindCpus;
         job.arguments = withoutOptions(arguments(), {"--nproc", "--timeout"});
         return runLocalJob(job, "generate");
     }

@@ -14,6 +14,7 @@
 #include <cstring>
 #include <thread>
 
+#include "core/base/cpuset.h"
 #include "core/model/job.h"
 
 namespace ls::cli {
@@ -112,6 +113,11 @@ void addParallelOptions(CLI::App* cmd, ParallelOptions& o, const std::string& wh
         ->check(CLI::PositiveNumber)
         ->capture_default_str()
         ->group(group);
+    cmd->add_flag_function(
+           "--no-cpu-binding", [&o](int64_t) { o.bindCpus = false; },
+           "With --nproc: let the scheduler place the ranks (by default each rank runs on its "
+           "own CPUs when all ranks' threads fit the CPUs this process may use)")
+        ->group(group);
     rank->needs(world)->needs(master)->excludes(nproc);
     world->needs(rank);
     master->needs(rank);
@@ -158,7 +164,9 @@ int runAttempt(const LocalJob& job, const char* command, int port, bool& portTak
     const pid_t launcher = getpid();
     std::vector<pid_t> pids(size_t(job.ranks), -1);
     std::vector<int> statuses(size_t(job.ranks), 0);
+    const std::vector<int> cpus = job.bindCpus ? allowedCpus() : std::vector<int>{};
     for (int r = 0; r < job.ranks; ++r) {
+        const std::vector<int> slice = cpuSliceOfRank(cpus, job.ranks, job.threadsPerRank, r);
         std::vector<std::string> args{"listener-cli"};
         args.insert(args.end(), job.arguments.begin(), job.arguments.end());
         for (const std::string& a : {std::string("--rank"), std::to_string(r),
@@ -189,6 +197,7 @@ int runAttempt(const LocalJob& job, const char* command, int port, bool& portTak
             signal(SIGHUP, SIG_DFL);
             // The command the user typed, for the ranks' provenance records.
             setenv("LS_JOB_COMMAND", job.command.c_str(), 1);
+            bindToCpus(slice);  // before exec: every thread the rank starts inherits it
             if (!job.threadsOption)
                 setenv("OMP_NUM_THREADS", std::to_string(job.threadsPerRank).c_str(), 1);
             if (!job.logPath.empty()) {
@@ -291,6 +300,22 @@ int runLocalJob(const LocalJob& job, const char* command) {
     sigaction(SIGINT, &stop, &oldInt);
     sigaction(SIGTERM, &stop, &oldTerm);
     sigaction(SIGHUP, &stop, &oldHup);  // a closed terminal stops the ranks as Ctrl-C does
+    if (job.bindCpus) {
+        const std::vector<int> cpus = allowedCpus();
+        std::string where;
+        for (int r = 0; r < job.ranks; ++r) {
+            const std::vector<int> slice = cpuSliceOfRank(cpus, job.ranks, job.threadsPerRank, r);
+            if (slice.empty())
+                break;
+            where += r ? " | " : "";
+            for (size_t i = 0; i < slice.size(); ++i)
+                where += (i ? "," : "") + std::to_string(slice[i]);
+        }
+        if (!where.empty())
+            std::fprintf(stderr,
+                         "listener-cli %s: ranks bound to CPUs %s (--no-cpu-binding: not)\n",
+                         command, where.c_str());
+    }
     constexpr int kAttempts = 5;
     int code = 1;
     for (int attempt = 0; attempt < kAttempts; ++attempt) {

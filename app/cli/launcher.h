@@ -28,6 +28,9 @@ struct LocalJob {
     bool threadsOption = true;
     // The launcher's own command line, recorded by the ranks (LS_JOB_COMMAND) in provenance.
     std::string command;
+    // Each rank bound to its own CPUs when all ranks' threads fit the CPUs this process may use
+    // (cpuSliceOfRank, core/base/cpuset.h); false: the scheduler places them (--no-cpu-binding).
+    bool bindCpus = true;
 };
 
 // The exit status of a rank 0 that could not host its job because the port was taken
@@ -59,10 +62,11 @@ struct ParallelOptions {
     int nproc = 1, rank = -1, worldSize = -1;
     std::string master;
     double timeout = 300;
+    bool bindCpus = true;  // false with --no-cpu-binding
 };
 
-// Adds --nproc, --rank, --world-size, --master and --timeout to `cmd`; `what` says what the
-// ranks share ("the batch", "the clips").
+// Adds --nproc, --rank, --world-size, --master, --timeout and --no-cpu-binding to `cmd`; `what`
+// says what the ranks share ("the batch", "the clips").
 void addParallelOptions(CLI::App* cmd, ParallelOptions& o, const std::string& what);
 
 // This process' place from --rank/--world-size/--master (size 1 without --rank); false with a

@@ -57,6 +57,7 @@ int runLocalTrain(const TrainCliOptions& o, const ModelConfig& config) {
     job.ranks = nproc;
     job.threadsPerRank = o.threads > 0 ? o.threads : std::max(1, config.train.threads / nproc);
     job.timeoutSeconds = o.parallel.timeout;
+    job.bindCpus = o.parallel.bindCpus;
     job.arguments = withoutOptions(arguments(), {"--nproc", "--threads", "--timeout"});
     job.command = o.command;
     std::fprintf(stderr, "training config '%s' on %s with %d local ranks x %d threads -> %s\n",

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <set>
 
+#include "core/base/cpuset.h"
 #include "core/base/fileio.h"
 #include "core/base/json.h"
 #include "core/base/memorytuning.h"
@@ -41,6 +42,26 @@ TEST(Result, ValuesErrorsAndPropagation) {
     EXPECT_EQ(r.error().withContext("file.npy").describe(), "value error: file.npy: odd: 3");
     Status s;
     EXPECT_TRUE(s.ok());
+}
+
+TEST(CpuSet, EachLocalRankGetsItsOwnSliceWhenTheyFit) {
+    const std::vector<int> cpus{0, 1, 4, 5};  // a cpuset with holes
+    EXPECT_EQ(cpuSliceOfRank(cpus, 2, 1, 0), (std::vector<int>{0}));
+    EXPECT_EQ(cpuSliceOfRank(cpus, 2, 1, 1), (std::vector<int>{1}));
+    EXPECT_EQ(cpuSliceOfRank(cpus, 2, 2, 1), (std::vector<int>{4, 5}));
+    EXPECT_EQ(cpuSliceOfRank(cpus, 1, 4, 0), cpus);
+    EXPECT_TRUE(cpuSliceOfRank(cpus, 3, 2, 0).empty());  // 6 threads on 4 CPUs: not bound
+    EXPECT_TRUE(cpuSliceOfRank(cpus, 2, 1, 2).empty());  // no such rank
+    EXPECT_TRUE(cpuSliceOfRank({}, 1, 1, 0).empty());
+    EXPECT_TRUE(bindToCpus({}) == false);
+
+    // This process: binding to the first allowed CPU takes, and the mask can be given back.
+    const std::vector<int> mine = allowedCpus();
+    ASSERT_FALSE(mine.empty());
+    ASSERT_TRUE(bindToCpus({mine.front()}));
+    EXPECT_EQ(allowedCpus(), (std::vector<int>{mine.front()}));
+    ASSERT_TRUE(bindToCpus(mine));
+    EXPECT_EQ(allowedCpus(), mine);
 }
 
 TEST(Rng, DeterministicAndWellSpread) {

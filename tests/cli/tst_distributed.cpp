@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "core/base/cpuset.h"
 #include "core/base/json.h"
 #include "tests/cliprocess.h"
 #include "tests/testutil.h"
@@ -132,6 +133,13 @@ TEST_F(Distributed, TwoRanksFollowOneProcessWithTheSameGlobalBatch) {
                               dir() + "/two.log");
     ASSERT_EQ(two.code, 0) << two.output;
     EXPECT_NE(two.output.find("2 ranks:"), std::string::npos) << two.output;
+    // Two 1-thread ranks fit any machine with two CPUs: each gets its own.
+    if (allowedCpus().size() >= 2) {
+        const std::vector<int> cpus = allowedCpus();
+        const std::string bound =
+            "ranks bound to CPUs " + std::to_string(cpus[0]) + " | " + std::to_string(cpus[1]);
+        EXPECT_NE(two.output.find(bound), std::string::npos) << two.output;
+    }
 
     const auto single = readStepLog(dir() + "/one.rank0");
     const auto rank0 = readStepLog(dir() + "/two.rank0");
