@@ -2,6 +2,7 @@
 #include <memory>
 
 #include "app/cli/commands.h"
+#include "core/base/json.h"
 #include "core/base/memorytuning.h"
 #include "core/model/benchmark.h"
 #include "core/model/modelbundle.h"
@@ -57,6 +58,26 @@ void print(const ModelBenchmark& b, bool reference) {
     row("peak RSS so far", b.peakRssMiB, "MiB", 0, true);
 }
 
+// The first key of the model's own sections (vq, predictor) in which the two configs differ, as
+// "vq.codebook_size: 128 in the config, 256 in the bundle"; empty when they describe the same model
+// (training and sampling settings may differ).
+std::string architectureDifference(const ModelConfig& config, const ModelConfig& bundle) {
+    const Json mine = config.toJson(), theirs = bundle.toJson();
+    for (const char* section : {"vq", "predictor"}) {
+        const Json a = mine.value(section, Json::object()),
+                   b = theirs.value(section, Json::object());
+        for (const auto& [key, value] : a.items())
+            if (!b.contains(key) || b[key] != value)
+                return std::string(section) + "." + key + ": " + value.dump() + " in the config, " +
+                       (b.contains(key) ? b[key].dump() : std::string("absent")) + " in the bundle";
+        for (const auto& [key, value] : b.items())
+            if (!a.contains(key))
+                return std::string(section) + "." + key + ": absent in the config, " +
+                       value.dump() + " in the bundle";
+    }
+    return {};
+}
+
 }  // namespace
 
 void addBenchCommand(CLI::App& app, int& exitCode) {
@@ -101,11 +122,24 @@ void addBenchCommand(CLI::App& app, int& exitCode) {
                 if (eq == std::string::npos || m.substr(0, eq) != name)
                     continue;
                 auto loaded = ModelBundle::load(m.substr(eq + 1));
-                if (loaded.ok())
-                    trained = *loaded;
-                else
+                if (!loaded.ok()) {
                     std::fprintf(stderr, "listener-cli bench: %s (using an untrained model)\n",
                                  loaded.error().message.c_str());
+                    continue;
+                }
+                // The figures pair the config's training with the bundle's generation: the two
+                // must be the same model.
+                const std::string differs = architectureDifference(*config, (*loaded)->config());
+                if (!differs.empty()) {
+                    std::fprintf(stderr,
+                                 "listener-cli bench: %s was trained with config '%s', whose "
+                                 "model is not that of '%s' (%s)\n",
+                                 m.substr(eq + 1).c_str(), (*loaded)->config().name.c_str(),
+                                 name.c_str(), differs.c_str());
+                    exitCode = 2;
+                    return;
+                }
+                trained = *loaded;
             }
             if (o->cpuTime)
                 std::printf("\n(timings are process CPU time)\n");

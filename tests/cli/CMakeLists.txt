@@ -12,6 +12,12 @@ set_tests_properties(cli_generate PROPERTIES LABELS cli TIMEOUT 300)
 add_test(NAME cli_bench_quick COMMAND listener-cli bench --quick --config studio)
 set_tests_properties(cli_bench_quick PROPERTIES LABELS cli TIMEOUT 300
   PASS_REGULAR_EXPRESSION "resample one window")
+# A bundle of another config is refused, naming the difference (the default model has 256 codes).
+add_test(NAME cli_bench_refuses_a_bundle_of_another_config
+  COMMAND listener-cli bench --quick --config studio
+          --model studio=${PROJECT_SOURCE_DIR}/models/studio.lsm)
+set_tests_properties(cli_bench_refuses_a_bundle_of_another_config PROPERTIES LABELS cli
+  PASS_REGULAR_EXPRESSION "studio.lsm was trained with config '[^']+', whose model is not that of 'studio' \\(vq.codebook_size: 128 in the config, 256 in the bundle\\)")
 
 # listener-cli render needs an X display for the offscreen VTK renderer (run under xvfb-run).
 add_test(NAME cli_render
