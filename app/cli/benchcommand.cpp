@@ -63,18 +63,11 @@ void print(const ModelBenchmark& b, bool reference) {
 // (training and sampling settings may differ).
 std::string architectureDifference(const ModelConfig& config, const ModelConfig& bundle) {
     const Json mine = config.toJson(), theirs = bundle.toJson();
-    for (const char* section : {"vq", "predictor"}) {
-        const Json a = mine.value(section, Json::object()),
-                   b = theirs.value(section, Json::object());
-        for (const auto& [key, value] : a.items())
-            if (!b.contains(key) || b[key] != value)
+    for (const char* section : {"vq", "predictor"})
+        for (const auto& [key, value] : mine[section].items())
+            if (const Json other = theirs[section].value(key, Json()); other != value)
                 return std::string(section) + "." + key + ": " + value.dump() + " in the config, " +
-                       (b.contains(key) ? b[key].dump() : std::string("absent")) + " in the bundle";
-        for (const auto& [key, value] : b.items())
-            if (!a.contains(key))
-                return std::string(section) + "." + key + ": absent in the config, " +
-                       value.dump() + " in the bundle";
-    }
+                       other.dump() + " in the bundle";
     return {};
 }
 

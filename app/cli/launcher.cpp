@@ -157,16 +157,31 @@ bool worldFromOptions(const ParallelOptions& o, WorldOptions& world, std::string
 
 namespace {
 
-// One start of the job's ranks on `port`; sets portTaken when rank 0 could not bind it (the other
-// ranks are then killed at once).
-int runAttempt(const LocalJob& job, const char* command, int port, bool& portTaken) {
+// The CPUs each rank is bound to (LocalJob::bindCpus): one slice per rank, or none at all.
+std::vector<std::vector<int>> cpuSlicesOf(const LocalJob& job) {
+    std::vector<std::vector<int>> slices;
+    if (!job.bindCpus)
+        return slices;
+    const std::vector<int> cpus = allowedCpus();
+    for (int r = 0; r < job.ranks; ++r) {
+        std::vector<int> slice = cpuSliceOfRank(cpus, job.ranks, job.threadsPerRank, r);
+        if (slice.empty())
+            return {};
+        slices.push_back(std::move(slice));
+    }
+    return slices;
+}
+
+// One start of the job's ranks on `port`, rank r bound to slices[r] when given; sets portTaken
+// when rank 0 could not bind it (the other ranks are then killed at once).
+int runAttempt(const LocalJob& job, const std::vector<std::vector<int>>& slices,
+               const char* command, int port, bool& portTaken) {
     portTaken = false;
     const pid_t launcher = getpid();
     std::vector<pid_t> pids(size_t(job.ranks), -1);
     std::vector<int> statuses(size_t(job.ranks), 0);
-    const std::vector<int> cpus = job.bindCpus ? allowedCpus() : std::vector<int>{};
     for (int r = 0; r < job.ranks; ++r) {
-        const std::vector<int> slice = cpuSliceOfRank(cpus, job.ranks, job.threadsPerRank, r);
+        const std::vector<int> slice = slices.empty() ? std::vector<int>{} : slices[size_t(r)];
         std::vector<std::string> args{"listener-cli"};
         args.insert(args.end(), job.arguments.begin(), job.arguments.end());
         for (const std::string& a : {std::string("--rank"), std::to_string(r),
@@ -300,21 +315,14 @@ int runLocalJob(const LocalJob& job, const char* command) {
     sigaction(SIGINT, &stop, &oldInt);
     sigaction(SIGTERM, &stop, &oldTerm);
     sigaction(SIGHUP, &stop, &oldHup);  // a closed terminal stops the ranks as Ctrl-C does
-    if (job.bindCpus) {
-        const std::vector<int> cpus = allowedCpus();
+    const std::vector<std::vector<int>> slices = cpuSlicesOf(job);
+    if (!slices.empty()) {
         std::string where;
-        for (int r = 0; r < job.ranks; ++r) {
-            const std::vector<int> slice = cpuSliceOfRank(cpus, job.ranks, job.threadsPerRank, r);
-            if (slice.empty())
-                break;
-            where += r ? " | " : "";
-            for (size_t i = 0; i < slice.size(); ++i)
-                where += (i ? "," : "") + std::to_string(slice[i]);
-        }
-        if (!where.empty())
-            std::fprintf(stderr,
-                         "listener-cli %s: ranks bound to CPUs %s (--no-cpu-binding: not)\n",
-                         command, where.c_str());
+        for (size_t r = 0; r < slices.size(); ++r)
+            for (size_t i = 0; i < slices[r].size(); ++i)
+                where += (i ? "," : r ? " | " : "") + std::to_string(slices[r][i]);
+        std::fprintf(stderr, "listener-cli %s: ranks bound to CPUs %s (--no-cpu-binding: not)\n",
+                     command, where.c_str());
     }
     constexpr int kAttempts = 5;
     int code = 1;
@@ -328,7 +336,7 @@ int runLocalJob(const LocalJob& job, const char* command) {
             break;
         }
         bool portTaken = false;
-        code = runAttempt(job, command, port, portTaken);
+        code = runAttempt(job, slices, command, port, portTaken);
         if (!portTaken || g_stop)
             break;
         std::fprintf(

@@ -134,8 +134,7 @@ TEST_F(Distributed, TwoRanksFollowOneProcessWithTheSameGlobalBatch) {
     ASSERT_EQ(two.code, 0) << two.output;
     EXPECT_NE(two.output.find("2 ranks:"), std::string::npos) << two.output;
     // Two 1-thread ranks fit any machine with two CPUs: each gets its own.
-    if (allowedCpus().size() >= 2) {
-        const std::vector<int> cpus = allowedCpus();
+    if (const std::vector<int> cpus = allowedCpus(); cpus.size() >= 2) {
         const std::string bound =
             "ranks bound to CPUs " + std::to_string(cpus[0]) + " | " + std::to_string(cpus[1]);
         EXPECT_NE(two.output.find(bound), std::string::npos) << two.output;
