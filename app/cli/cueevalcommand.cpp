@@ -330,38 +330,18 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
             notes.push_back("Delayed Mirror: delay " + std::to_string(ctx.delayFrames) +
                             " frames (" + delaySource + ")");
     }
-    // The sampling overrides, for the model and every ablation bundle.
-    auto samplingFor = [&](const ModelBundle& b,
-                           const std::string& path) -> Result<std::optional<SamplingParams>> {
-        if (cue.temperature <= 0 && cue.topP <= 0 && cue.guidance < 0)
-            return std::optional<SamplingParams>();
-        SamplingParams sampling = b.config().sampling;
-        if (cue.temperature > 0)
-            sampling.temperature = cue.temperature;
-        if (cue.topP > 0)
-            sampling.topP = cue.topP;
-        if (cue.guidance >= 0) {
-            LS_TRY(b.config().checkGuidance(cue.guidance, path));
-            sampling.guidance = cue.guidance;
-        }
-        return std::optional<SamplingParams>(sampling);
-    };
     if (bundle) {
-        auto sampling = samplingFor(*bundle, o.model);
+        auto sampling = samplingOverride(o, *bundle, o.model);
         if (!sampling.ok())
             return fail(sampling.error().message);
         if (*sampling)
-            notes.push_back(
-                std::string(ablations.bundles.empty() ? "Ours" : "Ours and the ablations") +
-                " sampled at temperature " + std::to_string((*sampling)->temperature) + ", top-p " +
-                std::to_string((*sampling)->topP) + ", guidance " +
-                std::to_string((*sampling)->guidance));
+            notes.push_back(samplingNote(**sampling, !ablations.bundles.empty()));
         methods.push_back(
             modelCueMethod(bundle, convs, mels, "Ours", o.seed, o.samples, *sampling));
         // Table 2's variants per cue: each bundle a method of its own (docs/evaluation.md).
         for (size_t i = 0; i < ablations.bundles.size(); ++i) {
             const std::shared_ptr<ModelBundle>& ab = ablations.bundles[i];
-            auto abSampling = samplingFor(*ab, o.ablations[i]);
+            auto abSampling = samplingOverride(o, *ab, o.ablations[i]);
             if (!abSampling.ok())
                 return fail(abSampling.error().message);
             CueMels abMels = mels;

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,9 @@ struct EvalPipelineOptions {
     std::string out;               // report folder
     bool quiet = false;            // no tables on stdout
     bool savePredictions = false;  // every method's outputs as L2L splits under <out>/predictions
+    // The sampling of Ours and the ablations (Table 1, Table 2 and per cue).
+    double temperature = -1, topP = -1;  // <= 0: the bundle's
+    double guidance = -1;                // < 0: the bundle's
     // Ranks that share the work: each predicts its share of the test sequences (or
     // conversations) for every method, rank 0 gathers them and scores the whole set (the same
     // report as one process).
@@ -41,8 +45,6 @@ struct CueEvalCliOptions {
     std::string trainConversations;          // for Random; "" = found beside the conversations
     int randomMoments = 200;                 // per conversation and row
     int windowFrames = 60;                   // response window (and random-moment separation)
-    double temperature = -1, topP = -1;      // the model's sampling; <= 0: the bundle's
-    double guidance = -1;                    // < 0: the bundle's
 };
 
 // Runs the per-cue evaluation, prints its tables, writes cues.json / cues.md. Exit code 0 / 1.
@@ -63,6 +65,15 @@ struct Ablations {
 // Loads `options.ablations`; errors name the file (a file given twice, also as --model: each
 // bundle of a row counts as one training seed).
 Result<Ablations> loadAblations(const EvalPipelineOptions& options);
+
+// The sampling that options' --temperature / --top-p / --guidance give bundle `b` (read from
+// `path`, named in errors): nullopt when none is given (the bundle's own), an error for a
+// guidance scale the bundle was not trained for.
+Result<std::optional<SamplingParams>> samplingOverride(const EvalPipelineOptions& options,
+                                                       const ModelBundle& b,
+                                                       const std::string& path);
+// A note for the report saying which sampling replaced the bundles' ("" when none did).
+std::string samplingNote(const SamplingParams& sampling, bool withAblations);
 
 // "a,b,,c" -> {"a", "b", "c"} (the --baselines lists).
 std::vector<std::string> splitCommaList(const std::string& s);

@@ -27,6 +27,31 @@ namespace fs = std::filesystem;
 
 namespace ls::cli {
 
+Result<std::optional<SamplingParams>> samplingOverride(const EvalPipelineOptions& options,
+                                                       const ModelBundle& b,
+                                                       const std::string& path) {
+    if (options.temperature <= 0 && options.topP <= 0 && options.guidance < 0)
+        return std::optional<SamplingParams>();
+    SamplingParams sampling = b.config().sampling;
+    if (options.temperature > 0)
+        sampling.temperature = options.temperature;
+    if (options.topP > 0)
+        sampling.topP = options.topP;
+    if (options.guidance >= 0) {
+        LS_TRY(b.config().checkGuidance(options.guidance, path));
+        sampling.guidance = options.guidance;
+    }
+    return std::optional<SamplingParams>(sampling);
+}
+
+std::string samplingNote(const SamplingParams& sampling, bool withAblations) {
+    char text[160];
+    std::snprintf(text, sizeof text, "%s sampled at temperature %g, top-p %g, guidance %g",
+                  withAblations ? "Ours and the ablations" : "Ours", sampling.temperature,
+                  sampling.topP, sampling.guidance);
+    return text;
+}
+
 std::vector<std::string> splitCommaList(const std::string& s) {
     std::vector<std::string> out;
     std::stringstream ss(s);
@@ -296,13 +321,28 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
         timings.push_back({(*scores)->name, (*scores)->seconds});
         report.table1.push_back(std::move(**scores));
     }
-    ModelMethod ours(*bundle, "Ours", o.seed);
+    // Sampling overrides, checked for every bundle before any work.
+    auto oursSampling = samplingOverride(o, **bundle, o.model);
+    if (!oursSampling.ok())
+        return fail(oursSampling.error().message);
+    std::vector<std::optional<SamplingParams>> ablationSampling;
+    for (size_t i = 0; i < ablations.size(); ++i) {
+        auto s = samplingOverride(o, *ablations[i], o.ablations[i]);
+        if (!s.ok())
+            return fail(s.error().message);
+        ablationSampling.push_back(*s);
+    }
+    if (*oursSampling) {
+        const std::string note = samplingNote(**oursSampling, !ablations.empty());
+        report.title += "; " + note;
+    }
+    ModelMethod ours(*bundle, "Ours", o.seed, *oursSampling);
     auto oursResult = score(ours);
     if (!oursResult.ok())
         return fail(oursResult.error().message);
     if (!*oursResult) {  // a rank other than 0: its share of the ablations' predictions, then done
         for (size_t i = 0; i < ablations.size(); ++i) {
-            ModelMethod method(ablations[i], "ablation", o.seed);
+            ModelMethod method(ablations[i], "ablation", o.seed, ablationSampling[i]);
             if (auto shared = score(method); !shared.ok())
                 return fail(o.ablations[i] + ": " + shared.error().message);
         }
@@ -323,7 +363,7 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
         rows.back().seeds.push_back(*oursScores);
         for (size_t i = 0; i < ablations.size(); ++i) {
             const std::string& name = loaded->methodNames[i];
-            ModelMethod method(ablations[i], name, o.seed);
+            ModelMethod method(ablations[i], name, o.seed, ablationSampling[i]);
             auto scores = score(method);  // in --ablations order, as on the other ranks
             if (!scores.ok())
                 return fail(o.ablations[i] + ": " + scores.error().message);
@@ -363,6 +403,10 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
     for (const std::string& a : o.ablations)
         ab.push_back(a);
     info["ablations"] = ab;
+    if (*oursSampling)
+        info["sampling"] = Json{{"temperature", (*oursSampling)->temperature},
+                                {"top_p", (*oursSampling)->topP},
+                                {"guidance", (*oursSampling)->guidance}};
     if (auto synth = readJsonFile((fs::path(o.data) / "synth_config.json").string()); synth.ok())
         info["synthetic_corpus"] = Json{{"simulation", true},
                                         {"seed", synth->value("seed", Json())},
@@ -442,16 +486,14 @@ void addEvaluateCommand(CLI::App& app, int& exitCode) {
                     "distance from cues)")
         ->capture_default_str()
         ->check(CLI::Range(10, 600));
-    cmd->add_option("--temperature", cue->temperature,
-                    "With --conversations: the model's sampling temperature (default: the "
-                    "bundle's)")
+    cmd->add_option("--temperature", o->temperature,
+                    "The model's sampling temperature, for Ours and the ablations (default: "
+                    "each bundle's)")
         ->check(CLI::PositiveNumber);
-    cmd->add_option("--top-p", cue->topP,
-                    "With --conversations: the model's nucleus top-p (default: the bundle's)")
+    cmd->add_option("--top-p", o->topP, "The model's nucleus top-p (default: each bundle's)")
         ->check(CLI::Range(0.0, 1.0));
-    cmd->add_option("--guidance", cue->guidance,
-                    "With --conversations: the model's classifier-free guidance scale (default: "
-                    "the bundle's)")
+    cmd->add_option("--guidance", o->guidance,
+                    "The model's classifier-free guidance scale (default: each bundle's)")
         ->check(CLI::Range(0.0, 10.0));
     cmd->add_option("--split", o->split, "Split to evaluate on")->capture_default_str();
     cmd->add_flag("--save-predictions", o->savePredictions,

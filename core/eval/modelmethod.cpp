@@ -6,8 +6,11 @@
 namespace ls {
 
 ModelMethod::ModelMethod(std::shared_ptr<const ModelBundle> bundle, std::string label,
-                         uint64_t seed)
-    : m_bundle(std::move(bundle)), m_label(std::move(label)), m_seed(seed) {}
+                         uint64_t seed, std::optional<SamplingParams> sampling)
+    : m_bundle(std::move(bundle)),
+      m_label(std::move(label)),
+      m_seed(seed),
+      m_sampling(std::move(sampling)) {}
 
 Result<MotionSequence> ModelMethod::predict(const EvalInput& input, int sample) {
     if (!input.mel || !input.speaker)
@@ -18,6 +21,8 @@ Result<MotionSequence> ModelMethod::predict(const EvalInput& input, int sample) 
         return makeError(generator.error().code, m_label + " on test sequence " +
                                                      std::to_string(input.index) + ": " +
                                                      generator.error().message);
+    if (m_sampling)
+        generator->setSampling(0, generator->windowCount(), *m_sampling);
     LS_TRY(generator->generate());
     MotionSequence out = generator->motion();
     if (out.frames() != input.speaker->frames())

@@ -119,3 +119,33 @@ execute_process(COMMAND ${CLI} evaluate --model ${MODEL} --data ${WORK}/corpus -
 if(rc EQUAL 0 OR NOT err MATCHES "unknown baseline 'telepathy'")
   message(FATAL_ERROR "a bad baseline was not refused (${rc}): ${err}")
 endif()
+# Table 1 under other sampling (--temperature / --top-p / --guidance apply to Ours and the
+# ablations, not only per cue): the report says which, and Ours' outputs change.
+execute_process(COMMAND ${CLI} eval --model ${MODEL} --data ${WORK}/corpus --split test
+                        --baselines none --bootstrap 0 --temperature 0.5 --guidance 1
+                        --save-predictions --out ${WORK}/sampled --quiet
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "eval --temperature --guidance failed (${rc}): ${err}")
+endif()
+file(READ ${WORK}/sampled/table1.md t1)
+if(NOT t1 MATCHES "Ours sampled at temperature 0.5, top-p 0.9, guidance 1")
+  message(FATAL_ERROR "Table 1 does not name the sampling:\n${t1}")
+endif()
+file(READ ${WORK}/sampled/report.json report)
+string(JSON sampled_t GET "${report}" info sampling temperature)
+if(NOT sampled_t EQUAL 0.5)
+  message(FATAL_ERROR "report.json info.sampling.temperature is '${sampled_t}'")
+endif()
+file(SHA256 ${WORK}/sampled/predictions/ours/sample_0/test/p0_list_faces_clean_deca.npy sampled_h)
+file(SHA256 ${WORK}/report/predictions/ours/sample_0/test/p0_list_faces_clean_deca.npy default_h)
+if(sampled_h STREQUAL default_h)
+  message(FATAL_ERROR "Ours' outputs did not change with --temperature 0.5 --guidance 1")
+endif()
+# A guidance scale an ablation bundle was not trained for is refused, naming it, before any work.
+execute_process(COMMAND ${CLI} eval --model ${MODEL} --data ${WORK}/corpus --baselines none
+                        --ablations ${WORK}/a.lsm --guidance 2 --out ${WORK}/badguidance
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(rc EQUAL 0 OR NOT err MATCHES "a.lsm: guidance 2.0+ needs a token predictor")
+  message(FATAL_ERROR "a guidance the ablation cannot take was not refused (${rc}): ${err}")
+endif()
