@@ -1,11 +1,15 @@
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "app/cli/commands.h"
+#include "core/audio/melspectrogram.h"
 #include "core/base/json.h"
 #include "core/base/memorytuning.h"
 #include "core/model/benchmark.h"
 #include "core/model/modelbundle.h"
+#include "core/synth/conversation.h"
+#include "core/synth/synthconfig.h"
 
 namespace ls::cli {
 
@@ -46,6 +50,13 @@ void print(const ModelBenchmark& b, bool reference) {
     row("resample one window + redecode, p95", b.resampleP95Ms, "ms", 0, true);
     std::printf("  %-42s %9.1f steps, %.1f spans decoded\n", "  per resample, mean",
                 b.resampleStepsMean, b.resampleSpansMean);
+    if (!b.clipLabel.empty()) {
+        std::printf("  on %s:\n", b.clipLabel.c_str());
+        row("  resample one window + redecode, p50", b.clipResampleP50Ms, "ms", 0, true);
+        row("  resample one window + redecode, p95", b.clipResampleP95Ms, "ms", 0, true);
+        std::printf("  %-42s %9.1f steps, %.1f spans decoded\n", "    per resample, mean",
+                    b.clipResampleStepsMean, b.clipResampleSpansMean);
+    }
     row("resample, next windows pinned, p50", b.resampleBoundedP50Ms, "ms", 0, true);
     row("resample, next windows pinned, p95", b.resampleBoundedP95Ms, "ms", 0, true);
     row("VQ-VAE training, batch 32", b.vqTrainSequencesPerSecond, "seq/s", kRefVqTrain, false);
@@ -69,6 +80,20 @@ std::string architectureDifference(const ModelConfig& config, const ModelConfig&
                 return std::string(section) + "." + key + ": " + value.dump() + " in the config, " +
                        other.dump() + " in the bundle";
     return {};
+}
+
+// A 3-minute synthetic conversation's speaker side (the default synth config, seed 1) for the
+// bundle's audio features: what resampling meets on speech rather than on noise.
+BenchClip syntheticClip(const ModelBundle& bundle) {
+    SynthConfig config;
+    config.conversationSeconds = 180;
+    const Conversation c = generateConversation(config, 1);
+    BenchClip clip;
+    clip.label = "speech: a synthetic conversation (synth seed 1, 180 s)";
+    clip.mel = MelSpectrogram(bundle.config().audio)
+                   .computeForMotion(c.speakerAudio, c.speaker.frames());
+    clip.speaker = c.speaker;
+    return clip;
 }
 
 }  // namespace
@@ -136,7 +161,12 @@ void addBenchCommand(CLI::App& app, int& exitCode) {
             }
             if (o->cpuTime)
                 std::printf("\n(timings are process CPU time)\n");
-            print(runModelBenchmark(*config, o->threads, o->quick, trained, o->cpuTime), true);
+            std::optional<BenchClip> clip;
+            if (trained)
+                clip = syntheticClip(*trained);
+            print(runModelBenchmark(*config, o->threads, o->quick, trained, o->cpuTime,
+                                    clip ? &*clip : nullptr),
+                  true);
         }
     });
 }

@@ -3,7 +3,10 @@
 #include <memory>
 #include <string>
 
+#include <Eigen/Core>
+
 #include "core/model/modelconfig.h"
+#include "core/motion/motionsequence.h"
 
 namespace ls {
 
@@ -34,6 +37,11 @@ struct ModelBenchmark {
     // Resampling a window whose next pastTokens windows are pinned, so re-derivation stops
     // there whatever the weights (the best case a trained model's edits approach).
     double resampleBoundedP50Ms = 0, resampleBoundedP95Ms = 0;
+    // The same resample figures on a real speaker clip (BenchClip), beside those on noise: how
+    // far a resample's change runs on depends on the input. 0 without a clip.
+    std::string clipLabel;
+    double clipResampleP50Ms = 0, clipResampleP95Ms = 0;
+    double clipResampleStepsMean = 0, clipResampleSpansMean = 0;
     // Training throughput at batch 32.
     double vqTrainSequencesPerSecond = 0, predictorTrainSequencesPerSecond = 0;
     double vqTrainForwardMs = 0, vqTrainBackwardMs = 0, vqTrainOptimizerMs = 0;  // one VQ step
@@ -44,15 +52,23 @@ struct ModelBenchmark {
         generationModel;  // the bundle id used for generation/resample ("untrained" if none)
 };
 
+// A speaker clip to resample on (a trained bundle only): mel features for the bundle's audio
+// config (MelSpectrogram::computeForMotion) and the speaker's motion.
+struct BenchClip {
+    std::string label;
+    Eigen::MatrixXf mel;
+    MotionSequence speaker;
+};
+
 // Runs the benchmark on an untrained model of `config` (timings do not depend on the weights).
 // `quick` shortens every loop (for tests); the figures are then rough.
 // `trained`, when given (and of the same architecture), is used for the generation and resample
 // figures, whose cost depends on how peaked the distributions are.
 // `cpuTime` times with this process's CPU time instead of the wall clock (the breakdown from
 // GeneratorProfile stays on the wall clock): on a shared machine, with one thread, it leaves out
-// the time other programs hold the cores.
+// the time other programs hold the cores. `clip` (with `trained`) adds the clip resample figures.
 ModelBenchmark runModelBenchmark(const ModelConfig& config, int threads, bool quick = false,
                                  std::shared_ptr<const class ModelBundle> trained = nullptr,
-                                 bool cpuTime = false);
+                                 bool cpuTime = false, const BenchClip* clip = nullptr);
 
 }  // namespace ls

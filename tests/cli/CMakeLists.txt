@@ -12,6 +12,12 @@ set_tests_properties(cli_generate PROPERTIES LABELS cli TIMEOUT 300)
 add_test(NAME cli_bench_quick COMMAND listener-cli bench --quick --config studio)
 set_tests_properties(cli_bench_quick PROPERTIES LABELS cli TIMEOUT 300
   PASS_REGULAR_EXPRESSION "resample one window")
+# With a trained bundle, resampling is measured on speech too (a synthetic conversation).
+add_test(NAME cli_bench_resamples_on_speech
+  COMMAND listener-cli bench --quick --config ${PROJECT_SOURCE_DIR}/models/configs/listening-concat.json
+          --model ${PROJECT_SOURCE_DIR}/models/configs/listening-concat.json=${PROJECT_SOURCE_DIR}/models/studio.lsm)
+set_tests_properties(cli_bench_resamples_on_speech PROPERTIES LABELS cli TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "on speech: a synthetic conversation \\(synth seed 1, 180 s\\):\n +resample one window \\+ redecode, p50 +[0-9.]+ ms")
 # A bundle of another config is refused, naming the difference (the default model has 256 codes).
 add_test(NAME cli_bench_refuses_a_bundle_of_another_config
   COMMAND listener-cli bench --quick --config studio

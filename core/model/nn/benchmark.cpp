@@ -47,7 +47,8 @@ double peakRssMiB() {
 }  // namespace
 
 ModelBenchmark runModelBenchmark(const ModelConfig& config, int threads, bool quick,
-                                 std::shared_ptr<const ModelBundle> trained, bool cpuTime) {
+                                 std::shared_ptr<const ModelBundle> trained, bool cpuTime,
+                                 const BenchClip* clip) {
     g_cpuTime = cpuTime;
     torch::set_num_threads(threads);
     ModelBenchmark r;
@@ -125,19 +126,39 @@ ModelBenchmark runModelBenchmark(const ModelConfig& config, int threads, bool qu
             p95 = t[std::min(t.size() - 1, size_t(double(t.size()) * 0.95))];
         };
         const int edits = quick ? 5 : 60;
-        std::vector<double> t;
+        // Resamples `edits` random windows of `gen` (drawn from `pick`), timing each with its
+        // re-decoding.
+        auto timeResamples = [&](Generator& gen, Rng& pick, int count) {
+            std::vector<double> times;
+            gen.resetProfile();
+            for (int i = 0; i < count; ++i) {
+                const int k = int(pick.uniformInt(0, gen.windowCount() - 1));
+                const double s0 = nowMs();
+                gen.resample(k);
+                (void)gen.motion();
+                times.push_back(nowMs() - s0);
+            }
+            return times;
+        };
         Rng rng(3);
-        g->resetProfile();
-        for (int i = 0; i < edits; ++i) {
-            const int k = int(rng.uniformInt(0, g->windowCount() - 1));
-            const double s0 = nowMs();
-            g->resample(k);
-            (void)g->motion();
-            t.push_back(nowMs() - s0);
-        }
+        std::vector<double> t = timeResamples(*g, rng, edits);
         percentiles(t, r.resampleP50Ms, r.resampleP95Ms);
         r.resampleStepsMean = double(g->profile().steps) / edits;
         r.resampleSpansMean = double(g->profile().spansDecoded) / edits;
+        if (clip && model == trained) {
+            auto c = Generator::create(model, clip->mel, &clip->speaker, 1);
+            if (c.ok() && c->generate().ok()) {
+                (void)c->motion();
+                // More edits than on noise: how far a change runs varies more on speech.
+                const int clipEdits = quick ? 5 : 300;
+                Rng clipPick(3);
+                std::vector<double> ct = timeResamples(*c, clipPick, clipEdits);
+                percentiles(ct, r.clipResampleP50Ms, r.clipResampleP95Ms);
+                r.clipResampleStepsMean = double(c->profile().steps) / clipEdits;
+                r.clipResampleSpansMean = double(c->profile().spansDecoded) / clipEdits;
+                r.clipLabel = clip->label;
+            }
+        }
         t.clear();
         const int pins = int(p);
         for (int i = 0; i < edits && g->windowCount() > pins + 1; ++i) {
