@@ -90,8 +90,8 @@ BenchClip syntheticClip(const ModelBundle& bundle) {
     const Conversation c = generateConversation(config, 1);
     BenchClip clip;
     clip.label = "speech: a synthetic conversation (synth seed 1, 180 s)";
-    clip.mel = MelSpectrogram(bundle.config().audio)
-                   .computeForMotion(c.speakerAudio, c.speaker.frames());
+    clip.mel =
+        MelSpectrogram(bundle.config().audio).computeForMotion(c.speakerAudio, c.speaker.frames());
     clip.speaker = c.speaker;
     return clip;
 }
