@@ -255,6 +255,20 @@ Json cueReportJson(const CueReport& report, const Json& info) {
             variants.push_back({{"label", v.label}, {"methods", v.methods}});
         out["variants"] = variants;
     }
+    auto axes = [](const std::array<double, 3>& v) {
+        return Json::array({number(v[0]), number(v[1]), number(v[2])});
+    };
+    Json posture = Json::array();
+    for (const PostureFigures& p : report.posture)
+        posture.push_back({{"method", p.method},
+                           {"spread", axes(p.spread)},
+                           {"posture_spread", axes(p.postureSpread)},
+                           {"motion_spread", axes(p.motionSpread)},
+                           {"spread_relative_to_gt", axes(p.spreadRelativeToGt)},
+                           {"posture_spread_relative_to_gt", axes(p.postureSpreadRelativeToGt)},
+                           {"motion_spread_relative_to_gt", axes(p.motionSpreadRelativeToGt)}});
+    out["posture"] = posture;
+    out["options"]["posture_frames"] = o.postureFrames;
     return out;
 }
 
@@ -330,6 +344,27 @@ std::string cueReportMarkdown(const CueReport& report, const std::string& title,
             s << "\nPer-sample AUC, " << m.method << ":";
             for (double a : m.overall.sampleAuc)
                 s << " " << fmt(a);
+            s << "\n";
+        }
+    }
+    if (!report.posture.empty()) {
+        s << "\n## Head posture\n\nThe spread (standard deviation over a conversation, mean over "
+             "conversations and samples) of each head rotation axis in rad, split into the "
+             "posture (the "
+          << o.postureFrames
+          << "-frame centred average) and the motion about it, each with its ratio to the "
+             "GT's.\n\n| method | pitch | pitch posture | pitch motion | yaw | yaw posture | yaw "
+             "motion | roll | roll posture | roll motion |\n| --- | --- | --- | --- | --- | --- | "
+             "--- | --- | --- | --- |\n";
+        auto cell = [](double v, double relative) {
+            return fmt(v, "%.3f") + " (" + fmt(relative, "%.2f") + "x)";
+        };
+        for (const PostureFigures& p : report.posture) {
+            s << "| " << p.method << " |";
+            for (size_t a = 0; a < 3; ++a)
+                s << " " << cell(p.spread[a], p.spreadRelativeToGt[a]) << " | "
+                  << cell(p.postureSpread[a], p.postureSpreadRelativeToGt[a]) << " | "
+                  << cell(p.motionSpread[a], p.motionSpreadRelativeToGt[a]) << " |";
             s << "\n";
         }
     }

@@ -417,6 +417,61 @@ double weightedQuantile(const std::vector<double>& values, const std::vector<dou
     return a + (pos - lowRank) * (b - a);
 }
 
+namespace {
+
+double stdDev(const std::vector<double>& x) {
+    if (x.empty())
+        return 0;
+    double mean = 0, sq = 0;
+    for (double v : x)
+        mean += v;
+    mean /= double(x.size());
+    for (double v : x)
+        sq += (v - mean) * (v - mean);
+    return std::sqrt(sq / double(x.size()));
+}
+
+// Accumulates PostureFigures over a method's conversations and samples.
+struct PostureTally {
+    std::array<double, 3> spread{}, posture{}, motion{};
+    int takes = 0;
+
+    void add(const MotionSequence& m, int postureFrames) {
+        for (size_t a = 0; a < 3; ++a) {
+            std::vector<double> x(size_t(m.frames()));
+            for (int t = 0; t < m.frames(); ++t)
+                x[size_t(t)] = double(m.data()(t, kRotationOffset + int(a)));
+            const std::vector<double> slow = centredMovingAverage(x, postureFrames);
+            std::vector<double> rest(x.size());
+            for (size_t t = 0; t < x.size(); ++t)
+                rest[t] = x[t] - slow[t];
+            spread[a] += stdDev(x);
+            posture[a] += stdDev(slow);
+            motion[a] += stdDev(rest);
+        }
+        ++takes;
+    }
+
+    PostureFigures figures(const std::string& method, const PostureFigures* gt) const {
+        PostureFigures f;
+        f.method = method;
+        const double n = std::max(1, takes);
+        auto relative = [](double v, double g) { return g > 0 ? v / g : kNaN; };
+        for (size_t a = 0; a < 3; ++a) {
+            f.spread[a] = spread[a] / n;
+            f.postureSpread[a] = posture[a] / n;
+            f.motionSpread[a] = motion[a] / n;
+            const PostureFigures& g = gt ? *gt : f;
+            f.spreadRelativeToGt[a] = relative(f.spread[a], g.spread[a]);
+            f.postureSpreadRelativeToGt[a] = relative(f.postureSpread[a], g.postureSpread[a]);
+            f.motionSpreadRelativeToGt[a] = relative(f.motionSpread[a], g.motionSpread[a]);
+        }
+        return f;
+    }
+};
+
+}  // namespace
+
 Result<CueReport> evaluateCueResponses(const std::vector<CueConversation>& conversations,
                                        const std::vector<CueMethod>& methods,
                                        const CueResponseOptions& options, Progress& progress) {
@@ -523,6 +578,7 @@ Result<CueReport> evaluateCueResponses(const std::vector<CueConversation>& conve
 
     std::vector<RowObservations> gtObs;
     for (const CueMethod& method : all) {
+        PostureTally posture;
         const int samples = std::max(method.samples, 1);
         report.methods.push_back(method.name);
         report.methodSamples.push_back(samples);
@@ -549,6 +605,7 @@ Result<CueReport> evaluateCueResponses(const std::vector<CueConversation>& conve
                                          std::to_string(motion->frames()) + " frames, expected " +
                                          std::to_string(conv.frames()));
                 LS_TRY(motion->checkFinite(method.name + " on " + conv.id));
+                posture.add(*motion, o.postureFrames);
                 for (int ri = 0; ri < nResp; ++ri) {
                     const CueResponse resp = responses[size_t(ri)];
                     const ResponseSignals sig = responseSignals(*motion, resp, o);
@@ -577,6 +634,8 @@ Result<CueReport> evaluateCueResponses(const std::vector<CueConversation>& conve
         }
         if (gtObs.empty())
             gtObs = obs;
+        report.posture.push_back(
+            posture.figures(method.name, report.posture.empty() ? nullptr : &report.posture[0]));
         for (size_t r = 0; r < plans.size(); ++r) {
             const RowPlan& p = plans[r];
             const uint64_t rowSeed = mixSeed(o.seed, 0x63756573ull + r);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -57,6 +58,7 @@ struct CueResponseOptions {
     int minRandomMoments = 20;         // fewer (a conversation of short utterances): no AUC
                                        // or false alarms for it, only hits and sizes
     double thresholdPercentile = 95;   // threshold: this percentile of GT random-moment sizes
+    int postureFrames = 31;            // head posture: the centred 31-frame (1 s) average
     int bootstrap = 200;               // bootstrap resamples (0: no intervals)
     double level = 0.95;               // confidence level of the intervals
     uint64_t seed = 1;                 // random moments and bootstrap
@@ -185,6 +187,20 @@ struct CueVariant {
     std::vector<std::string> methods;  // method names in the report
 };
 
+// How a method moves the head over whole conversations (docs/evaluation.md, "Head posture"): the
+// spread (standard deviation over a conversation, averaged over conversations and samples) of
+// each head rotation axis, split into the posture (the centred postureFrames average of the axis)
+// and the motion about it (the rest: nods, shakes, jitter).
+struct PostureFigures {
+    std::string method;
+    std::array<double, 3> spread{};         // pitch, yaw, roll (rad)
+    std::array<double, 3> postureSpread{};  // of the posture
+    std::array<double, 3> motionSpread{};   // of the motion about it
+    // The same relative to the GT's (NaN where the GT's is 0).
+    std::array<double, 3> spreadRelativeToGt{}, postureSpreadRelativeToGt{},
+        motionSpreadRelativeToGt{};
+};
+
 struct CueReport {
     CueResponseOptions options;
     // Set by the caller when methods are variants' seeds; the reports then summarise each
@@ -195,6 +211,7 @@ struct CueReport {
     std::vector<int> methodSamples;          // samples of each method
     std::vector<double> thresholds;          // per cueResponses() entry
     std::vector<CueRow> rows;                // per cue type, response: "all", then "answered"
+    std::vector<PostureFigures> posture;     // "GT", then the methods
 };
 
 // Scores the ground truth (each conversation's own listener, as method "GT") and then every

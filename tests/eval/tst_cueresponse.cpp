@@ -330,6 +330,49 @@ TEST(CueResponse, AnInvisibleTremorIsAFalseAlarmOnlyAtTheGroundTruthsThreshold) 
     EXPECT_DOUBLE_EQ(n.hitRate.value, f.hitRate.value);
 }
 
+TEST(CueResponse, HeadPostureSplitsTheSpreadIntoPostureAndMotion) {
+    const std::vector<SynthEvent> events = plantedCues("pause_onset", "nod", 3);
+    Signals gt = idleListener(6);
+    for (const SynthEvent& e : events)
+        addNod(gt, e.responseFrame, 2);
+    // A head that wanders (an extra 0.05 rad sway with a 9 s period: posture) and one that
+    // trembles (0.015 rad at 2.5 Hz: motion about the posture).
+    Signals wander = gt, tremor = gt;
+    for (int t = 0; t < kFrames; ++t) {
+        wander.pitch[size_t(t)] += 0.05 * std::sin(2 * kPi * t / (9.0 * 30.0));
+        tremor.pitch[size_t(t)] += 0.015 * std::sin(2 * kPi * 2.5 * t / 30.0);
+    }
+    auto report = evaluateCueResponses(
+        {conversationOf(events, gt)},
+        {fixedMethod("Wander", {toMotion(wander)}), fixedMethod("Tremor", {toMotion(tremor)})},
+        quickOptions());
+    ASSERT_TRUE(report.ok()) << report.error().message;
+    ASSERT_EQ(report->posture.size(), 3u);
+    const PostureFigures& g = report->posture[0];
+    const PostureFigures& w = report->posture[1];
+    const PostureFigures& tr = report->posture[2];
+    EXPECT_EQ(g.method, "GT");
+    EXPECT_DOUBLE_EQ(g.spreadRelativeToGt[0], 1.0);
+    EXPECT_NEAR(g.postureSpread[0], 0.022, 0.004);  // the sway's 0.03 + 0.01 rad sines
+    // Pitch: the wandering head's posture spreads over twice the GT's, its motion does not.
+    EXPECT_GT(w.postureSpreadRelativeToGt[0], 1.8);
+    EXPECT_NEAR(w.motionSpreadRelativeToGt[0], 1.0, 0.05);
+    // The trembling head's motion spreads more, its posture does not.
+    EXPECT_GT(tr.motionSpreadRelativeToGt[0], 1.3);
+    EXPECT_NEAR(tr.postureSpreadRelativeToGt[0], 1.0, 0.02);
+    // No yaw or roll anywhere: no ratio.
+    EXPECT_DOUBLE_EQ(g.spread[1], 0.0);
+    EXPECT_TRUE(std::isnan(w.spreadRelativeToGt[1]));
+
+    const Json j = cueReportJson(*report);
+    ASSERT_EQ(j.at("posture").size(), 3u);
+    EXPECT_NEAR(j.at("posture")[1].at("posture_spread_relative_to_gt")[0].get<double>(),
+                w.postureSpreadRelativeToGt[0], 1e-9);
+    const std::string md = cueReportMarkdown(*report, "fixture", "");
+    EXPECT_NE(md.find("## Head posture"), std::string::npos);
+    EXPECT_NE(md.find("| Wander | "), std::string::npos);
+}
+
 TEST(CueResponse, MirrorSmilesAfterLaughsAreFoundWithTheirLag) {
     const std::vector<SynthEvent> events = plantedCues("laugh", "mirror_smile", 4);
     Signals gt = idleListener(6);
