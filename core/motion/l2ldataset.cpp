@@ -19,12 +19,15 @@ std::string arrayPath(const std::string& dir, const std::string& split, int pers
         .string();
 }
 
-// Reads an (N, T, W) float array, keeping the first `keep` columns of each frame.
-Result<std::vector<float>> readFrames(const std::string& path, int expectFrames, int width,
+// Reads an (N, T, W) float array, keeping the first `keep` columns of each frame. With
+// `expectFrames` <= 0 any T >= 1 is taken and returned there.
+Result<std::vector<float>> readFrames(const std::string& path, int& expectFrames, int width,
                                       int keep, int* count) {
     LS_ASSIGN_OR_RETURN(NpyArray a, readNpy(path));
     if (!a.isNumeric())
         return makeError(ErrorCode::Unsupported, path + ": expected a float array, found strings");
+    if (expectFrames <= 0 && a.shape.size() == 3 && a.shape[1] > 0)
+        expectFrames = int(a.shape[1]);
     if (a.shape.size() != 3 || int(a.shape[1]) != expectFrames ||
         (int(a.shape[2]) != width && !(width == kDecaDims && int(a.shape[2]) == kMotionDims)))
         return makeError(ErrorCode::Shape,
@@ -104,16 +107,20 @@ Result<L2LSplit> readL2LSplit(const std::string& channelDir, const std::string& 
     L2LSplit data;
     const std::string listenerPath = arrayPath(channelDir, split, listenerSide, "list_faces");
     const std::string speakerPath = arrayPath(channelDir, split, speakerSide, "speak_faces");
+    // T follows the listener array (the released data: 64; synth's window_frames otherwise); the
+    // paired arrays must agree with it.
+    data.frames = 0;
     LS_ASSIGN_OR_RETURN(data.listener,
-                        readFrames(listenerPath, kL2LFrames, kDecaDims, kMotionDims, &data.count));
+                        readFrames(listenerPath, data.frames, kDecaDims, kMotionDims, &data.count));
     int n = 0;
     LS_ASSIGN_OR_RETURN(data.speaker,
-                        readFrames(speakerPath, kL2LFrames, kDecaDims, kMotionDims, &n));
+                        readFrames(speakerPath, data.frames, kDecaDims, kMotionDims, &n));
     LS_TRY(checkCount(speakerPath, data.count, n, listenerPath));
     if (options.readAudio) {
         const std::string audioPath = arrayPath(channelDir, split, speakerSide, "speak_audio");
-        LS_ASSIGN_OR_RETURN(data.audio, readFrames(audioPath, kL2LFrames * kAudioPerMotionFrame,
-                                                   kMelBins, kMelBins, &n));
+        int audioFrames = data.frames * kAudioPerMotionFrame;
+        LS_ASSIGN_OR_RETURN(data.audio,
+                            readFrames(audioPath, audioFrames, kMelBins, kMelBins, &n));
         LS_TRY(checkCount(audioPath, data.count, n, listenerPath));
     }
     const std::string filesPath = arrayPath(channelDir, split, speakerSide, "speak_files");

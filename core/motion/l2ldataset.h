@@ -40,8 +40,10 @@ struct L2LReadOptions {
 int defaultListenerSide(const std::string& channelDir);
 
 // Reads `<channelDir>/<split>/p{L}_list_faces_clean_deca.npy` with
-// `p{1-L}_speak_{faces,audio,files}_clean_deca.npy`. Errors name the file and the problem
-// (missing, wrong rank/extent, row counts that differ between the paired files).
+// `p{1-L}_speak_{faces,audio,files}_clean_deca.npy`. T is the listener array's (64 in the released
+// data; synth's window_frames otherwise); the paired arrays must have T (audio 4T) frames. Errors
+// name the file and the problem (missing, wrong rank/extent, row counts that differ between the
+// paired files).
 Result<L2LSplit> readL2LSplit(const std::string& channelDir, const std::string& split,
                               const L2LReadOptions& options = {});
 // Writes the same files with 184-wide faces (detail columns zero) and float32 dtype.

@@ -18,6 +18,11 @@ add_test(NAME cli_bench_resamples_on_speech
           --model ${PROJECT_SOURCE_DIR}/models/configs/listening-concat.json=${PROJECT_SOURCE_DIR}/models/studio.lsm)
 set_tests_properties(cli_bench_resamples_on_speech PROPERTIES LABELS cli TIMEOUT 300
   PASS_REGULAR_EXPRESSION "on speech: a synthetic conversation \\(synth seed 1, 180 s\\):\n +resample one window \\+ redecode, p50 +[0-9.]+ ms")
+# A config whose past is longer than a span's tokens (past_tokens 8) is measured too.
+add_test(NAME cli_bench_a_longer_past
+  COMMAND listener-cli bench --quick --config ${CMAKE_CURRENT_SOURCE_DIR}/configs/past-tokens-8.json)
+set_tests_properties(cli_bench_a_longer_past PROPERTIES LABELS cli TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "decode \\+ re-encode \\+ predict step +[0-9.]+ ms")
 # A bundle of another config is refused, naming the difference (the default model has 256 codes).
 add_test(NAME cli_bench_refuses_a_bundle_of_another_config
   COMMAND listener-cli bench --quick --config studio

@@ -9,22 +9,23 @@
 using namespace ls;
 
 namespace {
-L2LSplit makeSplit(int n) {
+L2LSplit makeSplit(int n, int frames = 64) {
     L2LSplit s;
     s.count = n;
-    s.listener.resize(size_t(n) * 64 * 56);
-    s.speaker.resize(size_t(n) * 64 * 56);
-    s.audio.resize(size_t(n) * 256 * 128);
+    s.frames = frames;
+    s.listener.resize(size_t(n) * size_t(frames) * 56);
+    s.speaker.resize(size_t(n) * size_t(frames) * 56);
+    s.audio.resize(size_t(n) * 4 * size_t(frames) * 128);
     for (size_t i = 0; i < s.listener.size(); ++i) {
         s.listener[i] = float(i % 97) * 0.01f;
         s.speaker[i] = -float(i % 89) * 0.01f;
     }
     for (size_t i = 0; i < s.audio.size(); ++i)
         s.audio[i] = float(i % 13);
-    for (int i = 0; i < n * 64; ++i) {
+    for (int i = 0; i < n * frames; ++i) {
         s.files.push_back("conv_000.wav");
         s.files.push_back("synthetic");
-        s.files.push_back(std::to_string(i % 64));
+        s.files.push_back(std::to_string(i % frames));
     }
     return s;
 }
@@ -51,6 +52,30 @@ TEST(L2LDataset, WriteReadRoundTripWithReleasedShapes) {
     EXPECT_EQ(back->audio, s.audio);
     EXPECT_EQ(back->files, s.files);
     EXPECT_EQ(back->listenerSequence(2).frames(), 64);
+}
+
+// synth's window_frames: sequences of another length read back with it, and the paired arrays
+// must agree with the listener's.
+TEST(L2LDataset, SequencesOfAnotherLengthReadBack) {
+    const std::string dir = test::scratchDir("l2l/long");
+    const L2LSplit s = makeSplit(2, 128);
+    ASSERT_TRUE(writeL2LSplit(dir, "train", s).ok());
+    auto back = readL2LSplit(dir, "train");
+    ASSERT_TRUE(back.ok()) << back.error().message;
+    EXPECT_EQ(back->frames, 128);
+    EXPECT_EQ(back->listener, s.listener);
+    EXPECT_EQ(back->audio, s.audio);
+    EXPECT_EQ(back->files, s.files);
+    EXPECT_EQ(back->speakerSequence(1).frames(), 128);
+
+    ASSERT_TRUE(writeNpy(dir + "/train/p1_speak_audio_clean_deca.npy",
+                         NpyArray::fromFloats({2, 256, 128}, std::vector<float>(2 * 256 * 128)))
+                    .ok());
+    auto audio = readL2LSplit(dir, "train");
+    ASSERT_FALSE(audio.ok());
+    EXPECT_EQ(audio.error().code, ErrorCode::Shape);
+    EXPECT_NE(audio.error().message.find("expected shape (N, 512, 128)"), std::string::npos)
+        << audio.error().message;
 }
 
 TEST(L2LDataset, FallonListensOnTheOtherSide) {

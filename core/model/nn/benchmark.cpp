@@ -84,7 +84,10 @@ ModelBenchmark runModelBenchmark(const ModelConfig& config, int threads, bool qu
         // The reference's autoregressive step: decode the past, re-encode it, predict.
         r.fullStepMs = medianMs(repeats, [&] {
             const torch::Tensor decoded = s.vq->decodeIndices(idx);
-            const torch::Tensor codes = s.vq->encodeIndices(decoded);
+            torch::Tensor codes = s.vq->encodeIndices(decoded);
+            // A past of another length than a span's tokens: the span's codes, repeated.
+            if (codes.size(1) != p)
+                codes = codes.repeat({1, (p + codes.size(1) - 1) / codes.size(1)}).narrow(1, 0, p);
             s.predictor(s.predictor->speakerEncoder()(audio, motion), codes, visible);
         });
     }
