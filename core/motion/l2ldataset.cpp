@@ -31,7 +31,8 @@ Result<std::vector<float>> readFrames(const std::string& path, int& expectFrames
     if (a.shape.size() != 3 || int(a.shape[1]) != expectFrames ||
         (int(a.shape[2]) != width && !(width == kDecaDims && int(a.shape[2]) == kMotionDims)))
         return makeError(ErrorCode::Shape,
-                         path + ": expected shape (N, " + std::to_string(expectFrames) + ", " +
+                         path + ": expected shape (N, " +
+                             (expectFrames > 0 ? std::to_string(expectFrames) : "T") + ", " +
                              std::to_string(width) + "), found " + a.shapeString());
     LS_ASSIGN_OR_RETURN(std::vector<float> all, a.toFloats());
     const size_t n = a.shape[0], t = a.shape[1], w = a.shape[2];
@@ -119,8 +120,7 @@ Result<L2LSplit> readL2LSplit(const std::string& channelDir, const std::string& 
     if (options.readAudio) {
         const std::string audioPath = arrayPath(channelDir, split, speakerSide, "speak_audio");
         int audioFrames = data.frames * kAudioPerMotionFrame;
-        LS_ASSIGN_OR_RETURN(data.audio,
-                            readFrames(audioPath, audioFrames, kMelBins, kMelBins, &n));
+        LS_ASSIGN_OR_RETURN(data.audio, readFrames(audioPath, audioFrames, kMelBins, kMelBins, &n));
         LS_TRY(checkCount(audioPath, data.count, n, listenerPath));
     }
     const std::string filesPath = arrayPath(channelDir, split, speakerSide, "speak_files");

@@ -76,6 +76,16 @@ TEST(L2LDataset, SequencesOfAnotherLengthReadBack) {
     EXPECT_EQ(audio.error().code, ErrorCode::Shape);
     EXPECT_NE(audio.error().message.find("expected shape (N, 512, 128)"), std::string::npos)
         << audio.error().message;
+
+    // A listener array of the wrong rank: no T to follow.
+    ASSERT_TRUE(writeNpy(dir + "/train/p0_list_faces_clean_deca.npy",
+                         NpyArray::fromFloats({2, 184}, std::vector<float>(2 * 184)))
+                    .ok());
+    auto rank = readL2LSplit(dir, "train");
+    ASSERT_FALSE(rank.ok());
+    EXPECT_NE(rank.error().message.find("expected shape (N, T, 184), found (2, 184)"),
+              std::string::npos)
+        << rank.error().message;
 }
 
 TEST(L2LDataset, FallonListensOnTheOtherSide) {
