@@ -1,6 +1,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Linked into every ls_add_gtest executable: a passing test process removes its scratch folders.
+add_library(ls_test_scratch OBJECT scratchcleanup.cpp)
+target_include_directories(ls_test_scratch PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(ls_test_scratch PRIVATE GTest::gtest ls_warnings)
+
 # The environment of tests that open an offscreen GL context (VTK, under Xvfb). LeakSanitizer
 # is off for them in the sanitizer builds: Mesa's driver is unloaded at exit and the blocks its
 # globals held are then reported as leaked (none are with the driver kept loaded).

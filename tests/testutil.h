@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <unistd.h>
 
@@ -21,11 +22,21 @@ inline std::string scratchDir(const std::string& name) {
     return dir.string();
 }
 
+// The process scratch directories made so far. A gtest process whose tests all passed removes
+// them as it ends (tests/scratchcleanup.cpp): one folder per ctest case would otherwise pile up
+// gigabytes over a run. A failing process keeps its folders to look at.
+inline std::vector<std::string>& processScratchDirs() {
+    static std::vector<std::string> dirs;
+    return dirs;
+}
+
 // A scratch directory private to this test process: ctest runs the cases of one gtest binary
 // as parallel processes, so a fixture shared by a process's cases must not share a folder with
 // another process.
 inline std::string processScratchDir(const std::string& name) {
-    return scratchDir(name + "-" + std::to_string(::getpid()));
+    std::string dir = scratchDir(name + "-" + std::to_string(::getpid()));
+    processScratchDirs().push_back(dir);
+    return dir;
 }
 
 // Progress that asks to cancel once `n` units are reported done (Ctrl-C in the middle of work).

@@ -535,7 +535,7 @@ TEST(CueConversationFolders, SynthCorpusEndToEnd) {
 }
 
 TEST(CueConversationFolders, ErrorsNameTheFile) {
-    const std::string dir = test::scratchDir("cue-errors-" + std::to_string(::getpid()));
+    const std::string dir = test::processScratchDir("cue-errors");
     auto none = findConversationFolders({dir});
     ASSERT_FALSE(none.ok());
     EXPECT_NE(none.error().message.find(dir), std::string::npos);
