@@ -56,6 +56,11 @@ void print(const ModelBenchmark& b, bool reference) {
         row("  resample one window + redecode, p95", b.clipResampleP95Ms, "ms", 0, true);
         std::printf("  %-42s %9.1f steps, %.1f spans decoded\n", "    per resample, mean",
                     b.clipResampleStepsMean, b.clipResampleSpansMean);
+        std::printf("  %-42s %9.2f ms: steps %.2f, decoding %.2f, cross-fading %.2f, rest %.2f\n",
+                    "    time per resample, mean", b.clipResampleMeanMs, b.clipResampleStepMs,
+                    b.clipResampleDecodeMs, b.clipResampleAssembleMs,
+                    b.clipResampleMeanMs - b.clipResampleStepMs - b.clipResampleDecodeMs -
+                        b.clipResampleAssembleMs);
     }
     row("resample, next windows pinned, p50", b.resampleBoundedP50Ms, "ms", 0, true);
     row("resample, next windows pinned, p95", b.resampleBoundedP95Ms, "ms", 0, true);

@@ -42,6 +42,11 @@ struct ModelBenchmark {
     std::string clipLabel;
     double clipResampleP50Ms = 0, clipResampleP95Ms = 0;
     double clipResampleStepsMean = 0, clipResampleSpansMean = 0;
+    // Where a resample's time goes on that clip, mean ms per resample: all of it, the predictor
+    // steps, the span decoding and the cross-fading (GeneratorProfile); the rest is sampling and
+    // bookkeeping.
+    double clipResampleMeanMs = 0, clipResampleStepMs = 0, clipResampleDecodeMs = 0,
+           clipResampleAssembleMs = 0;
     // Training throughput at batch 32.
     double vqTrainSequencesPerSecond = 0, predictorTrainSequencesPerSecond = 0;
     double vqTrainForwardMs = 0, vqTrainBackwardMs = 0, vqTrainOptimizerMs = 0;  // one VQ step

@@ -17,7 +17,7 @@ add_test(NAME cli_bench_resamples_on_speech
   COMMAND listener-cli bench --quick --config ${PROJECT_SOURCE_DIR}/models/configs/listening-concat.json
           --model ${PROJECT_SOURCE_DIR}/models/configs/listening-concat.json=${PROJECT_SOURCE_DIR}/models/studio.lsm)
 set_tests_properties(cli_bench_resamples_on_speech PROPERTIES LABELS cli TIMEOUT 300
-  PASS_REGULAR_EXPRESSION "on speech: a synthetic conversation \\(synth seed 1, 180 s\\):\n +resample one window \\+ redecode, p50 +[0-9.]+ ms")
+  PASS_REGULAR_EXPRESSION "on speech: a synthetic conversation \\(synth seed 1, 180 s\\):\n +resample one window \\+ redecode, p50 +[0-9.]+ ms[^\n]*\n[^\n]*\n[^\n]*\n +time per resample, mean +[0-9.]+ ms: steps [0-9.]+, decoding [0-9.]+")
 # A config whose past is longer than a span's tokens (past_tokens 8) is measured too.
 add_test(NAME cli_bench_a_longer_past
   COMMAND listener-cli bench --quick --config ${CMAKE_CURRENT_SOURCE_DIR}/configs/past-tokens-8.json)

@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <array>
 #include <vector>
@@ -155,6 +156,33 @@ TEST(Modules, PredictorStepperMatchesTheModule) {
             }
         }
     }
+}
+
+// A guided step runs its two sequences on two threads where OpenMP allows two: the bits are
+// those of one thread, and its speaker row is the unguided step's, bit for bit (a resample
+// re-derives windows that generation derived inside a parallel region, on one thread).
+TEST(Modules, PredictorStepperGivesTheSameBitsOnOneOrTwoThreads) {
+    const ModelConfig c = ModelConfig::studio();
+    nn::Predictor predictor(c.predictor, c.vq.codebookSize);
+    predictor->eval();
+    torch::NoGradGuard noGrad;
+    const int64_t p = c.predictor.pastTokens;
+    nn::PredictorStepper stepper(*predictor);
+    stepper.setSpeaker(torch::randn({5, p + 1, c.predictor.fusionHidden}));
+    const int before = omp_get_max_threads();
+    const std::vector<std::vector<int64_t>> pasts = {{-1, -1, -1, -1}, {3, 0, 127, 64}};
+    for (int64_t k = 0; k < 5; ++k) {
+        for (const auto& past : pasts) {
+            omp_set_num_threads(2);
+            const torch::Tensor two = stepper.guidedLogits(k, past.data());
+            omp_set_num_threads(1);
+            const torch::Tensor one = stepper.guidedLogits(k, past.data());
+            const torch::Tensor alone = stepper.logits(k, past.data());
+            EXPECT_TRUE(torch::equal(two, one)) << "window " << k;
+            EXPECT_TRUE(torch::equal(one[0], alone)) << "window " << k;
+        }
+    }
+    omp_set_num_threads(before);
 }
 
 // nn::batchedMatmul against torch::matmul: values and both gradients, for b as given and used

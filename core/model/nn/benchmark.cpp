@@ -159,6 +159,13 @@ ModelBenchmark runModelBenchmark(const ModelConfig& config, int threads, bool qu
                 percentiles(ct, r.clipResampleP50Ms, r.clipResampleP95Ms);
                 r.clipResampleStepsMean = double(c->profile().steps) / clipEdits;
                 r.clipResampleSpansMean = double(c->profile().spansDecoded) / clipEdits;
+                double total = 0;
+                for (double ms : ct)
+                    total += ms;
+                r.clipResampleMeanMs = total / clipEdits;
+                r.clipResampleStepMs = c->profile().stepMs / clipEdits;
+                r.clipResampleDecodeMs = c->profile().decodeMs / clipEdits;
+                r.clipResampleAssembleMs = c->profile().assembleMs / clipEdits;
                 r.clipLabel = clip->label;
             }
         }

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <thread>
 
 #include "core/base/rng.h"
@@ -194,6 +195,15 @@ struct Generator::Impl {
     // Window k's distribution over codes: guided logits, steered, then temperature.
     std::vector<float> distribution(int k) {
         const SamplingParams& sp = params[size_t(k)];
+        const bool steered = sp.steered() && steering.defined() && !config.predictor.noVq;
+        if (!steered) {
+            // Plain loops over the K logits: a handful of tensor operations here cost a
+            // predictor step's tenth in dispatch alone.
+            const bool g = guided(k);
+            const torch::Tensor l = logits(k, g).contiguous();
+            return guidedSoftmax(l.data_ptr<float>(), g ? l.data_ptr<float>() + codes : nullptr,
+                                 codes, sp.guidance, sp.temperature);
+        }
         torch::Tensor l;
         if (!guided(k)) {
             l = logits(k);
@@ -202,9 +212,30 @@ struct Generator::Impl {
             const torch::Tensor speaker = pair[0], null = pair[1];
             l = null + sp.guidance * (speaker - null);
         }
-        if (sp.steered() && steering.defined() && !config.predictor.noVq)
-            l = l.to(torch::kFloat64) + steeringBias(k, sp);
+        l = l.to(torch::kFloat64) + steeringBias(k, sp);
         return distributionFromLogits(l, sp.temperature);
+    }
+
+    // softmax((null + guidance (speaker - null)) / temperature) in double, as float; without
+    // `null` the speaker's logits alone.
+    static std::vector<float> guidedSoftmax(const float* speaker, const float* null, int n,
+                                            double guidance, double temperature) {
+        std::vector<double> z(static_cast<size_t>(n));
+        const double t = std::max(temperature, 1e-4);
+        double top = -std::numeric_limits<double>::infinity();
+        for (int c = 0; c < n; ++c) {
+            const double l = null ? double(null[c] + float(guidance) * (speaker[c] - null[c]))
+                                  : double(speaker[c]);
+            z[size_t(c)] = l / t;
+            top = std::max(top, z[size_t(c)]);
+        }
+        double sum = 0;
+        for (double& v : z)
+            sum += (v = std::exp(v - top));
+        std::vector<float> p(static_cast<size_t>(n));
+        for (int c = 0; c < n; ++c)
+            p[size_t(c)] = float(z[size_t(c)] / sum);
+        return p;
     }
 
     // The steering term of window k's logits ([K] double): the smile, brow and calm scores

@@ -2,8 +2,11 @@
 
 #include "core/model/nn/vqvae.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <limits>
 
 namespace ls::nn {
@@ -157,16 +160,16 @@ PredictorStepper::PredictorStepper(PredictorImpl& p, int64_t firstWindow)
                            l0.qkvWeight, l0.qkvBias)
                          .contiguous();
     }
-    // Room for two sequences side by side (a guided step: the speaker's and the null's).
-    const size_t t = size_t(2 * m_past + 1), d = size_t(m_dim), rows = 2 * t;
-    m_rowPtr.assign(rows, nullptr);
-    m_qkvPtr.assign(rows, nullptr);
-    m_x.assign(rows * d, 0.0f);
-    m_n.assign(rows * d, 0.0f);
-    m_y.assign(rows * d, 0.0f);
-    m_qkv.assign(rows * 3 * d, 0.0f);
-    m_ff.assign(rows * size_t(m_ffn), 0.0f);
-    m_probs.assign(t, 0.0f);
+    // One set of buffers per sequence (a guided step: the speaker's and the null's).
+    const size_t t = size_t(2 * m_past + 1), d = size_t(m_dim);
+    for (Work& w : m_work) {
+        w.x.assign(t * d, 0.0f);
+        w.n.assign(t * d, 0.0f);
+        w.y.assign(t * d, 0.0f);
+        w.qkv.assign(t * 3 * d, 0.0f);
+        w.ff.assign(t * size_t(m_ffn), 0.0f);
+        w.probs.assign(t, 0.0f);
+    }
 }
 
 PredictorStepper::Block PredictorStepper::makeBlock(const torch::Tensor& speaker,
@@ -235,76 +238,67 @@ const float* ptr(const torch::Tensor& t) {
 
 }  // namespace
 
-void PredictorStepper::layer(const Layer& l, bool qkvReady, bool lastOnly, int64_t seqs) {
+void PredictorStepper::layer(const Layer& l, bool qkvReady, bool lastOnly, Work& w) const {
     const int64_t t = 2 * m_past + 1, d = m_dim, h = m_heads, dh = d / h, f = l.ffn;
-    float *x = m_x.data(), *n = m_n.data(), *qkv = m_qkv.data(), *y = m_y.data();
-    // The sequences' rows are stacked: sequence s has rows [s t, s t + t) of x and qkv.
+    float *x = w.x.data(), *n = w.n.data(), *qkv = w.qkv.data(), *y = w.y.data();
     if (!qkvReady) {
-        layerNormRows(x, seqs * t, d, ptr(l.norm1Weight), ptr(l.norm1Bias), l.eps1, n);
-        if (lastOnly) {  // keys and values of every row, the query of each last row only
+        layerNormRows(x, t, d, ptr(l.norm1Weight), ptr(l.norm1Bias), l.eps1, n);
+        if (lastOnly) {  // keys and values of every row, the query of the last row only
             // (rows [0, D) of the stacked weights are Q's, [D, 3D) K's and V's)
-            const float *w = ptr(l.qkvWeight), *b = ptr(l.qkvBias);
-            fillRows(qkv + d, seqs * t, 2 * d, 3 * d, b + d);
-            sgemm(false, true, seqs * t, 2 * d, d, n, d, w + d * d, d, 1.0f, qkv + d, 3 * d);
-            for (int64_t sq = 0; sq < seqs; ++sq) {
-                const int64_t r = sq * t + t - 1;
-                fillRows(qkv + r * 3 * d, 1, d, 3 * d, b);
-                sgemm(false, true, 1, d, d, n + r * d, d, w, d, 1.0f, qkv + r * 3 * d, 3 * d);
-            }
+            const float *wt = ptr(l.qkvWeight), *b = ptr(l.qkvBias);
+            fillRows(qkv + d, t, 2 * d, 3 * d, b + d);
+            sgemm(false, true, t, 2 * d, d, n, d, wt + d * d, d, 1.0f, qkv + d, 3 * d);
+            const int64_t r = t - 1;
+            fillRows(qkv + r * 3 * d, 1, d, 3 * d, b);
+            sgemm(false, true, 1, d, d, n + r * d, d, wt, d, 1.0f, qkv + r * 3 * d, 3 * d);
         } else {
-            fillRows(qkv, seqs * t, 3 * d, 3 * d, ptr(l.qkvBias));
-            sgemm(false, true, seqs * t, 3 * d, d, n, d, ptr(l.qkvWeight), d, 1.0f, qkv, 3 * d);
+            fillRows(qkv, t, 3 * d, 3 * d, ptr(l.qkvBias));
+            sgemm(false, true, t, 3 * d, d, n, d, ptr(l.qkvWeight), d, 1.0f, qkv, 3 * d);
         }
     }
-    // Attention of the query rows [first, t) of each sequence over that sequence's t rows, per
-    // head: a handful of rows, so plain loops (a product call would cost more than its
-    // arithmetic). Output row i of sequence s goes to row s tq + i.
-    const int64_t first = lastOnly ? t - 1 : 0, tq = t - first;
+    // Attention of the query rows [first, t) over the t rows, per head: a handful of rows, so
+    // plain loops (a product call would cost more than its arithmetic). Output row i goes to
+    // row i.
+    const int64_t first = lastOnly ? t - 1 : 0, rows = t - first;
     const float scale = float(1.0 / std::sqrt(double(dh)));
     float* attended = n;  // the normalised rows are consumed: reuse their buffer
-    float* p = m_probs.data();
-    for (int64_t sq = 0; sq < seqs; ++sq) {
-        const float* base = qkv + sq * t * 3 * d;
-        for (int64_t i = 0; i < tq; ++i) {
-            const float* q = base + (first + i) * 3 * d;
-            for (int64_t hh = 0; hh < h; ++hh) {
-                const int64_t o = hh * dh;
-                float top = -std::numeric_limits<float>::infinity();
-                for (int64_t j = 0; j < t; ++j) {
-                    const float* k = base + j * 3 * d + d;
-                    float s = 0;
-                    for (int64_t e = 0; e < dh; ++e)
-                        s += q[o + e] * k[o + e];
-                    p[j] = s * scale;
-                    top = std::max(top, p[j]);
-                }
-                float sum = 0;
-                for (int64_t j = 0; j < t; ++j)
-                    sum += (p[j] = std::exp(p[j] - top));
-                float* a = attended + (sq * tq + i) * d + o;
-                std::fill(a, a + dh, 0.0f);
-                for (int64_t j = 0; j < t; ++j) {
-                    const float* v = base + j * 3 * d + 2 * d;
-                    const float w = p[j] / sum;
-                    for (int64_t e = 0; e < dh; ++e)
-                        a[e] += w * v[o + e];
-                }
+    float* p = w.probs.data();
+    for (int64_t i = 0; i < rows; ++i) {
+        const float* q = qkv + (first + i) * 3 * d;
+        for (int64_t hh = 0; hh < h; ++hh) {
+            const int64_t o = hh * dh;
+            float top = -std::numeric_limits<float>::infinity();
+            for (int64_t j = 0; j < t; ++j) {
+                const float* k = qkv + j * 3 * d + d;
+                float s = 0;
+                for (int64_t e = 0; e < dh; ++e)
+                    s += q[o + e] * k[o + e];
+                p[j] = s * scale;
+                top = std::max(top, p[j]);
+            }
+            float sum = 0;
+            for (int64_t j = 0; j < t; ++j)
+                sum += (p[j] = std::exp(p[j] - top));
+            float* a = attended + i * d + o;
+            std::fill(a, a + dh, 0.0f);
+            for (int64_t j = 0; j < t; ++j) {
+                const float* v = qkv + j * 3 * d + 2 * d;
+                const float wj = p[j] / sum;
+                for (int64_t e = 0; e < dh; ++e)
+                    a[e] += wj * v[o + e];
             }
         }
     }
     // y = x + attended W_out^T + b_out (the query rows), then x = y + FFN(LN(y)).
-    const int64_t rows = seqs * tq;
-    for (int64_t sq = 0; sq < seqs; ++sq) {
-        for (int64_t i = 0; i < tq; ++i) {
-            const float *xr = x + (sq * t + first + i) * d, *b = ptr(l.outBias);
-            float* yr = y + (sq * tq + i) * d;
-            for (int64_t e = 0; e < d; ++e)
-                yr[e] = xr[e] + b[e];
-        }
+    for (int64_t i = 0; i < rows; ++i) {
+        const float *xr = x + (first + i) * d, *b = ptr(l.outBias);
+        float* yr = y + i * d;
+        for (int64_t e = 0; e < d; ++e)
+            yr[e] = xr[e] + b[e];
     }
     sgemm(false, true, rows, d, d, attended, d, ptr(l.outWeight), d, 1.0f, y, d);
     layerNormRows(y, rows, d, ptr(l.norm2Weight), ptr(l.norm2Bias), l.eps2, n);
-    float* hidden = m_ff.data();
+    float* hidden = w.ff.data();
     fillRows(hidden, rows, f, f, ptr(l.ff1Bias));
     sgemm(false, true, rows, f, d, n, d, ptr(l.ff1Weight), d, 1.0f, hidden, f);
     for (int64_t i = 0; i < rows * f; ++i)  // exact (erf) GELU, as F::gelu
@@ -327,63 +321,81 @@ torch::Tensor PredictorStepper::guidedLogits(int64_t window, const int64_t* past
     return run(window, pastCodes, true);
 }
 
-torch::Tensor PredictorStepper::run(int64_t window, const int64_t* pastCodes, bool withNull) {
-    SingleThreaded oneThread;  // products of 9 rows: a second thread costs more than it saves
-    const int64_t t = 2 * m_past + 1, d = m_dim, seqs = withNull ? 2 : 1;
-    // The block holding window w (blocks are in window order).
-    auto blockOf = [this](int64_t w) -> const Block& {
-        const auto it =
-            std::upper_bound(m_blocks.begin(), m_blocks.end(), w,
-                             [](int64_t value, const Block& b) { return value < b.firstWindow; });
-        return *(it - 1);
-    };
+void PredictorStepper::runSequence(int64_t window, const int64_t* pastCodes, int64_t sq, Work& w,
+                                   float* out) const {
+    const int64_t t = 2 * m_past + 1, d = m_dim;
+    // Layer-0 rows: the past codes' (listener table), then the speaker's: the block holding the
+    // window for sequence 0, the null speaker's for sequence 1.
     const float* listenerRows = ptr(m_listener.rows);
     const float* listenerQkv = m_listener.qkv.defined() ? ptr(m_listener.qkv) : nullptr;
-    for (int64_t sq = 0; sq < seqs; ++sq) {
-        for (int64_t j = 0; j < m_past; ++j) {
-            const int64_t c = pastCodes[j];
-            const int64_t row = j * (m_codes + 1) + (c >= 0 && c < m_codes ? c : m_codes);
-            m_rowPtr[size_t(sq * t + j)] = listenerRows + row * d;
-            m_qkvPtr[size_t(sq * t + j)] = listenerQkv ? listenerQkv + row * 3 * d : nullptr;
-        }
-        // Sequence 1 reads the null speaker's rows.
-        const Block& b = sq == 0 ? blockOf(window) : m_null;
-        const int64_t base = sq == 0 ? (window - b.firstWindow) * (m_past + 1) : 0;
-        const float* rows = ptr(b.rows);
-        const float* qkv = b.qkv.defined() ? ptr(b.qkv) : nullptr;
-        for (int64_t i = 0; i <= m_past; ++i) {
-            m_rowPtr[size_t(sq * t + m_past + i)] = rows + (base + i) * d;
-            m_qkvPtr[size_t(sq * t + m_past + i)] = qkv ? qkv + (base + i) * 3 * d : nullptr;
-        }
+    for (int64_t j = 0; j < m_past; ++j) {
+        const int64_t c = pastCodes[j];
+        const int64_t row = j * (m_codes + 1) + (c >= 0 && c < m_codes ? c : m_codes);
+        std::copy_n(listenerRows + row * d, d, w.x.data() + j * d);
+        if (listenerQkv)
+            std::copy_n(listenerQkv + row * 3 * d, 3 * d, w.qkv.data() + j * 3 * d);
     }
-    for (int64_t r = 0; r < seqs * t; ++r) {
-        std::copy_n(m_rowPtr[size_t(r)], d, m_x.data() + r * d);
-        if (m_qkvPtr[size_t(r)])
-            std::copy_n(m_qkvPtr[size_t(r)], 3 * d, m_qkv.data() + r * 3 * d);
+    const Block* b = &m_null;
+    int64_t base = 0;
+    if (sq == 0) {  // blocks are in window order
+        const auto it =
+            std::upper_bound(m_blocks.begin(), m_blocks.end(), window,
+                             [](int64_t value, const Block& x) { return value < x.firstWindow; });
+        b = &*(it - 1);
+        base = (window - b->firstWindow) * (m_past + 1);
     }
-    if (!m_layers.empty()) {  // layer 0's projections of the window's own speaker rows
-        const Layer& l0 = m_layers.front();
-        const int64_t first = m_past, rows = m_past + 1;
-        layerNormRows(m_x.data() + first * d, rows, d, ptr(l0.norm1Weight), ptr(l0.norm1Bias),
-                      l0.eps1, m_n.data());
-        float* qkv = m_qkv.data() + first * 3 * d;
-        fillRows(qkv, rows, 3 * d, 3 * d, ptr(l0.qkvBias));
-        sgemm(false, true, rows, 3 * d, d, m_n.data(), d, ptr(l0.qkvWeight), d, 1.0f, qkv, 3 * d);
+    std::copy_n(ptr(b->rows) + base * d, (m_past + 1) * d, w.x.data() + m_past * d);
+    if (!m_layers.empty()) {
+        float* qkv = w.qkv.data() + m_past * 3 * d;
+        if (b->qkv.defined()) {
+            std::copy_n(ptr(b->qkv) + base * 3 * d, (m_past + 1) * 3 * d, qkv);
+        } else {  // layer 0's projections of the window's own speaker rows
+            const Layer& l0 = m_layers.front();
+            const int64_t rows = m_past + 1;
+            layerNormRows(w.x.data() + m_past * d, rows, d, ptr(l0.norm1Weight), ptr(l0.norm1Bias),
+                          l0.eps1, w.n.data());
+            fillRows(qkv, rows, 3 * d, 3 * d, ptr(l0.qkvBias));
+            sgemm(false, true, rows, 3 * d, d, w.n.data(), d, ptr(l0.qkvWeight), d, 1.0f, qkv,
+                  3 * d);
+        }
     }
     const size_t n = m_layers.size();
     for (size_t i = 0; i < n; ++i)
-        layer(m_layers[i], i == 0, i + 1 == n, seqs);
-    // Each sequence's predicted-token row: row s after the last layer (which computes those rows
-    // only), the last input row of each sequence without layers.
-    for (int64_t sq = 0; sq < seqs; ++sq) {
-        const float* last = n == 0 ? m_x.data() + (sq * t + t - 1) * d : m_x.data() + sq * d;
-        layerNormRows(last, 1, d, ptr(m_normWeight), ptr(m_normBias), m_normEps,
-                      m_n.data() + sq * d);
-    }
+        layer(m_layers[i], i == 0, i + 1 == n, w);
+    // The predicted-token row: row 0 after the last layer (which computes that row only), the
+    // last input row without layers.
+    const float* last = n == 0 ? w.x.data() + (t - 1) * d : w.x.data();
+    layerNormRows(last, 1, d, ptr(m_normWeight), ptr(m_normBias), m_normEps, w.n.data());
+    fillRows(out, 1, m_codes, m_codes, ptr(m_headBias));
+    sgemm(false, true, 1, m_codes, d, w.n.data(), d, ptr(m_headWeight), d, 1.0f, out, m_codes);
+}
+
+torch::Tensor PredictorStepper::run(int64_t window, const int64_t* pastCodes, bool withNull) {
+    // Each sequence's products are of 9 rows: single-threaded (a second thread inside one costs
+    // more than it saves); a guided step's two sequences take a thread each where allowed.
+    const bool twoThreads = withNull && omp_get_max_threads() >= 2;
+    SingleThreaded oneThread;
+    const int64_t seqs = withNull ? 2 : 1;
     torch::Tensor out = torch::empty({seqs, m_codes}, torch::kFloat);
-    fillRows(out.data_ptr<float>(), seqs, m_codes, m_codes, ptr(m_headBias));
-    sgemm(false, true, seqs, m_codes, d, m_n.data(), d, ptr(m_headWeight), d, 1.0f,
-          out.data_ptr<float>(), m_codes);
+    float* o = out.data_ptr<float>();
+    if (!twoThreads) {
+        for (int64_t sq = 0; sq < seqs; ++sq)
+            runSequence(window, pastCodes, sq, m_work[sq], o + sq * m_codes);
+    } else {
+        // An exception must not leave an OpenMP region: each thread keeps its own.
+        std::exception_ptr failed[2];
+#pragma omp parallel for num_threads(2) schedule(static, 1)
+        for (int64_t sq = 0; sq < 2; ++sq) {
+            try {
+                runSequence(window, pastCodes, sq, m_work[sq], o + sq * m_codes);
+            } catch (...) {
+                failed[sq] = std::current_exception();
+            }
+        }
+        for (const std::exception_ptr& e : failed)
+            if (e)
+                std::rethrow_exception(e);
+    }
     return withNull ? out : out[0];  // [2, K] or [K]
 }
 

@@ -61,7 +61,10 @@ TORCH_MODULE(Predictor);
 // - Q/K/V of each later layer are one fused matrix product;
 // - the last layer computes attention, FFN and the head for the predicted token only;
 // - a step is a few small products (oneDNN) and plain loops over preallocated buffers, with no
-//   tensor operations: at 2P+1 = 9 rows, per-operation dispatch cost more than the arithmetic.
+//   tensor operations: at 2P+1 = 9 rows, per-operation dispatch cost more than the arithmetic;
+// - a guided step's two sequences (the speaker's, the null speaker's) run on two threads when
+//   the caller's OpenMP setting allows two, each single-threaded on its own buffers: the same
+//   bits either way.
 // It keeps the predictor's weights (fused ones copied): rebuild it if they change. A step runs
 // on the stepper's own buffers: one stepper serves one thread at a time.
 class PredictorStepper {
@@ -101,10 +104,19 @@ private:
         torch::Tensor rows, qkv;
     };
     Block makeBlock(const torch::Tensor& speaker, int64_t firstWindow) const;
-    // One pre-LN layer over `seqs` (1 or 2) stacked sequences of 2P+1 rows in m_x, in place;
-    // layer 0's Q/K/V rows are already in m_qkv (`qkvReady`). With `lastOnly`, computes each
-    // sequence's last row only, into m_x's rows 0 (and 1).
-    void layer(const Layer& l, bool qkvReady, bool lastOnly, int64_t seqs);
+    // Work buffers for one sequence of 2P+1 rows (a step is a few small products: no tensors,
+    // no allocations). A guided step runs its two sequences on buffers of their own, on two
+    // threads where the caller allows two.
+    struct Work {
+        std::vector<float> x, n, y, qkv, ff;  // [2P+1, D|D|D|3D|FFN]
+        std::vector<float> probs;             // [2P+1] one head's attention weights
+    };
+    // One pre-LN layer over the 2P+1 rows of w.x, in place; layer 0's Q/K/V rows are already
+    // in w.qkv (`qkvReady`). With `lastOnly`, computes the last row only, into w.x's row 0.
+    void layer(const Layer& l, bool qkvReady, bool lastOnly, Work& w) const;
+    // Sequence `sq` of a step (0: the window's speaker, 1: the null speaker) into out[K].
+    void runSequence(int64_t window, const int64_t* pastCodes, int64_t sq, Work& w,
+                     float* out) const;
     torch::Tensor run(int64_t window, const int64_t* pastCodes, bool withNull);
 
     int64_t m_past = 4, m_codes = 0, m_dim = 0, m_heads = 1, m_first = 0, m_windows = 0, m_ffn = 0;
@@ -117,10 +129,7 @@ private:
     // speaker's P + 1 rows (zero features, position only), then each block of windows.
     Block m_listener, m_null;
     std::vector<Block> m_blocks;
-    // Per-step work buffers (a step is a few small products: no tensors, no allocations).
-    std::vector<const float*> m_rowPtr, m_qkvPtr;   // [2 (2P+1)] the step's layer-0 rows
-    std::vector<float> m_x, m_n, m_y, m_qkv, m_ff;  // [2 (2P+1), D|D|D|3D|FFN]: two sequences
-    std::vector<float> m_probs;                     // [2P+1] one head's attention weights
+    Work m_work[2];  // the speaker's sequence and the null speaker's
 };
 
 }  // namespace ls::nn
