@@ -235,24 +235,40 @@ TEST(Generator, HandEditsMatchAFullRederivation) {
 // generate() decodes spans while it steps: a generation cancelled part-way leaves the rest of the
 // clip to be decoded on demand, and generating again gives the same tokens and motion, bit for
 // bit, as one uninterrupted run.
+// Unguided steps run on one thread while a second decodes the spans whose windows are final;
+// guided ones take both threads and leave the decoding to motion(). Either way a cancelled
+// generation resumes to an uninterrupted one's tokens and motion, bit for bit.
 TEST(Generator, CancelledGenerationResumesToTheSameMotion) {
     const Clip c = clip(600, 3);
-    Generator whole = make(c, 21);
-    for (int64_t at : {0, 8, 40}) {
-        auto g = Generator::create(testModel(), c.mel, &c.speaker, 21);
-        ASSERT_TRUE(g.ok());
-        test::CancelAfter cancel(at);
-        const Status s = g->generate(cancel);
-        ASSERT_FALSE(s.ok());
-        EXPECT_EQ(s.error().code, ErrorCode::Cancelled);
-        if (at >= 40) {  // the spans whose windows were final were decoded while stepping
-            EXPECT_GT(g->profile().spansDecoded, 0) << "cancelled at " << at;
+    ModelConfig tinyConfig = ModelConfig::studio();
+    tinyConfig.vq.layers = 1;
+    std::shared_ptr<ModelBundle> tiny = ModelBundle::create(tinyConfig, 11);
+    tiny->state().vq->eval();
+    tiny->state().predictor->eval();
+    for (const std::shared_ptr<const ModelBundle>& model :
+         {testModel(), std::shared_ptr<const ModelBundle>(tiny)}) {
+        auto whole = Generator::create(model, c.mel, &c.speaker, 21);
+        ASSERT_TRUE(whole.ok());
+        ASSERT_TRUE(whole->generate().ok());
+        const bool guided =
+            whole->sampling(0).guidance != 1.0 && model->config().predictor.hasNullSpeaker();
+        for (int64_t at : {0, 8, 40}) {
+            auto g = Generator::create(model, c.mel, &c.speaker, 21);
+            ASSERT_TRUE(g.ok());
+            test::CancelAfter cancel(at);
+            const Status s = g->generate(cancel);
+            ASSERT_FALSE(s.ok());
+            EXPECT_EQ(s.error().code, ErrorCode::Cancelled);
+            if (guided)  // nothing decoded yet
+                EXPECT_EQ(g->profile().spansDecoded, 0) << "cancelled at " << at;
+            else if (at >= 40)  // the spans whose windows were final were decoded while stepping
+                EXPECT_GT(g->profile().spansDecoded, 0) << "cancelled at " << at;
+            EXPECT_EQ(g->motion().frames(), 600)
+                << "motion of a partial generation, cancelled at " << at;
+            ASSERT_TRUE(g->generate().ok());
+            EXPECT_EQ(codes(*g), codes(*whole)) << "cancelled at " << at;
+            EXPECT_TRUE(g->motion().data() == whole->motion().data()) << "cancelled at " << at;
         }
-        EXPECT_EQ(g->motion().frames(), 600)
-            << "motion of a partial generation, cancelled at " << at;
-        ASSERT_TRUE(g->generate().ok());
-        EXPECT_EQ(codes(*g), codes(whole)) << "cancelled at " << at;
-        EXPECT_TRUE(g->motion().data() == whole.motion().data()) << "cancelled at " << at;
     }
 }
 

@@ -649,8 +649,13 @@ const ModelBundle& Generator::bundle() const {
 
 Status Generator::generate(Progress& progress) {
     // The overlap relies on ATen's OpenMP backend running task 0 (the stepping, which never
-    // waits) on the calling thread, or both tasks in order on it.
-    if (m_impl->config.predictor.noVq || !AT_PARALLEL_OPENMP)
+    // waits) on the calling thread, or both tasks in order on it. A guided step spends a second
+    // thread on its null-speaker sequence (PredictorStepper), which gains more than decoding
+    // beside the steps: then the spans are decoded after them, by motion(), on both threads.
+    bool guided = false;
+    for (int k = 0; k < m_impl->windows && !guided; ++k)
+        guided = m_impl->guided(k);
+    if (m_impl->config.predictor.noVq || !AT_PARALLEL_OPENMP || guided)
         m_impl->derive(0, m_impl->windows, false, &progress);
     else
         m_impl->generateOverlapped(progress);
