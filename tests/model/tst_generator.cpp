@@ -259,10 +259,11 @@ TEST(Generator, CancelledGenerationResumesToTheSameMotion) {
             const Status s = g->generate(cancel);
             ASSERT_FALSE(s.ok());
             EXPECT_EQ(s.error().code, ErrorCode::Cancelled);
-            if (guided)  // nothing decoded yet
+            if (guided) {  // nothing decoded yet
                 EXPECT_EQ(g->profile().spansDecoded, 0) << "cancelled at " << at;
-            else if (at >= 40)  // the spans whose windows were final were decoded while stepping
+            } else if (at >= 40) {  // the spans whose windows were final were decoded meanwhile
                 EXPECT_GT(g->profile().spansDecoded, 0) << "cancelled at " << at;
+            }
             EXPECT_EQ(g->motion().frames(), 600)
                 << "motion of a partial generation, cancelled at " << at;
             ASSERT_TRUE(g->generate().ok());

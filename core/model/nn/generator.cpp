@@ -192,40 +192,34 @@ struct Generator::Impl {
         return params[size_t(k)].guidance != 1.0 && config.predictor.hasNullSpeaker();
     }
 
-    // Window k's distribution over codes: guided logits, steered, then temperature.
+    // Window k's distribution over codes: guided logits, steered, then temperature; plain loops
+    // over the K logits (a handful of tensor operations here cost a predictor step's tenth in
+    // dispatch alone).
     std::vector<float> distribution(int k) {
         const SamplingParams& sp = params[size_t(k)];
-        const bool steered = sp.steered() && steering.defined() && !config.predictor.noVq;
-        if (!steered) {
-            // Plain loops over the K logits: a handful of tensor operations here cost a
-            // predictor step's tenth in dispatch alone.
-            const bool g = guided(k);
-            const torch::Tensor l = logits(k, g).contiguous();
-            return guidedSoftmax(l.data_ptr<float>(), g ? l.data_ptr<float>() + codes : nullptr,
-                                 codes, sp.guidance, sp.temperature);
-        }
-        torch::Tensor l;
-        if (!guided(k)) {
-            l = logits(k);
-        } else {
-            const torch::Tensor pair = logits(k, true);
-            const torch::Tensor speaker = pair[0], null = pair[1];
-            l = null + sp.guidance * (speaker - null);
-        }
-        l = l.to(torch::kFloat64) + steeringBias(k, sp);
-        return distributionFromLogits(l, sp.temperature);
+        const bool g = guided(k);
+        const torch::Tensor l = logits(k, g).contiguous();
+        torch::Tensor bias;
+        if (sp.steered() && steering.defined() && !config.predictor.noVq)
+            bias = steeringBias(k, sp).contiguous();
+        return guidedSoftmax(l.data_ptr<float>(), g ? l.data_ptr<float>() + codes : nullptr,
+                             bias.defined() ? bias.data_ptr<double>() : nullptr, codes, sp.guidance,
+                             sp.temperature);
     }
 
-    // softmax((null + guidance (speaker - null)) / temperature) in double, as float; without
-    // `null` the speaker's logits alone.
-    static std::vector<float> guidedSoftmax(const float* speaker, const float* null, int n,
-                                            double guidance, double temperature) {
+    // softmax((null + guidance (speaker - null) + bias) / temperature) in double, as float;
+    // without `null` the speaker's logits alone, without `bias` none.
+    static std::vector<float> guidedSoftmax(const float* speaker, const float* null,
+                                            const double* bias, int n, double guidance,
+                                            double temperature) {
         std::vector<double> z(static_cast<size_t>(n));
         const double t = std::max(temperature, 1e-4);
         double top = -std::numeric_limits<double>::infinity();
         for (int c = 0; c < n; ++c) {
-            const double l = null ? double(null[c] + float(guidance) * (speaker[c] - null[c]))
-                                  : double(speaker[c]);
+            double l = null ? double(null[c] + float(guidance) * (speaker[c] - null[c]))
+                            : double(speaker[c]);
+            if (bias)
+                l += bias[c];
             z[size_t(c)] = l / t;
             top = std::max(top, z[size_t(c)]);
         }
@@ -253,14 +247,6 @@ struct Generator::Impl {
             bias = bias + sp.steer[0] * 0.5 * (pitch - pitch[prev]).abs();
         }
         return bias;
-    }
-
-    static std::vector<float> distributionFromLogits(const torch::Tensor& l, double temperature) {
-        const torch::Tensor p =
-            torch::softmax(l.to(torch::kFloat64) / std::max(temperature, 1e-4), 0)
-                .to(torch::kFloat32)
-                .contiguous();
-        return std::vector<float>(p.data_ptr<float>(), p.data_ptr<float>() + p.numel());
     }
 
     void markDirty(int k) {
