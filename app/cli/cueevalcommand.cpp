@@ -22,6 +22,7 @@
 #include "core/metrics/synchrony.h"
 #include "core/model/job.h"
 #include "core/model/modelbundle.h"
+#include "core/synth/synthconfig.h"
 
 namespace fs = std::filesystem;
 
@@ -70,6 +71,20 @@ std::string corpusBeside(const std::string& path) {
             if (fs::is_regular_file(root / "train" / "p0_list_faces_clean_deca.npy", ec))
                 return root.string();
             return "";
+        }
+    return "";
+}
+
+// <corpus>/conversations/<split>[/conv_NNN] -> <corpus>/synth_config.json, if it exists.
+std::string synthConfigBeside(const std::string& path) {
+    fs::path p = fs::path(path).lexically_normal();
+    if (p.filename().empty())
+        p = p.parent_path();
+    for (int up = 0; up < 3 && !p.empty(); ++up, p = p.parent_path())
+        if (p.filename() == "conversations") {
+            std::error_code ec;
+            const fs::path config = p.parent_path() / "synth_config.json";
+            return fs::is_regular_file(config, ec) ? config.string() : "";
         }
     return "";
 }
@@ -362,6 +377,24 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
         }
     }
 
+    // The planted listener itself, redrawn: what a perfect model of the policy scores.
+    const std::string policyPath = o.policyConfig.empty()
+                                       ? synthConfigBeside(cue.conversations.front())
+                                       : (o.policyConfig == "none" ? "" : o.policyConfig);
+    if (!policyPath.empty()) {
+        auto config = loadSynthConfig(policyPath);
+        if (!config.ok())
+            return fail(config.error().message);
+        methods.push_back(plantedPolicyCueMethod(
+            convs, std::make_shared<const SynthConfig>(std::move(*config)), o.seed, o.samples));
+        notes.push_back(
+            "Planted policy: the synthetic listener redrawn over the same cues with "
+            "the policy of " +
+            policyPath +
+            " (another take of the GT's own stochastic policy: what a perfect model "
+            "of it scores)");
+    }
+
     WorldOptions world;
     if (std::string error; !worldFromOptions(o.parallel, world, error))
         return fail(error);
@@ -407,6 +440,7 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
     info["train_split"] = train ? corpus + "/train" : "";
     info["train_conversations"] = pool->empty() ? "" : trainConvFolder;
     info["simulation"] = simulation;
+    info["policy_config"] = policyPath;
     info["notes"] = notes;
     info["seconds"] = seconds;
     std::string title = "Event-locked evaluation (per cue)";

@@ -26,6 +26,10 @@ struct EvalPipelineOptions {
     std::string out;               // report folder
     bool quiet = false;            // no tables on stdout
     bool savePredictions = false;  // every method's outputs as L2L splits under <out>/predictions
+    // Synth config whose listener policy the "Planted policy" reference row redraws: "" = the
+    // corpus' synth_config.json when there is one (Table 1: --data; per cue: the corpus the
+    // conversations lie in), "none" = no such row.
+    std::string policyConfig;
     // The sampling of Ours and the ablations (Table 1, Table 2 and per cue).
     double temperature = -1, topP = -1;  // <= 0: the bundle's
     double guidance = -1;                // < 0: the bundle's

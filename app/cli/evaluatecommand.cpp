@@ -20,8 +20,10 @@
 #include "core/eval/evalreport.h"
 #include "core/eval/evaluator.h"
 #include "core/eval/modelmethod.h"
+#include "core/eval/plantedpolicy.h"
 #include "core/model/job.h"
 #include "core/model/modelbundle.h"
+#include "core/synth/synthconfig.h"
 
 namespace fs = std::filesystem;
 
@@ -321,6 +323,29 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
         timings.push_back({(*scores)->name, (*scores)->seconds});
         report.table1.push_back(std::move(**scores));
     }
+    // The planted listener itself, redrawn: what a perfect model of the synthetic policy scores.
+    std::string policyPath = o.policyConfig == "none" ? "" : o.policyConfig;
+    if (o.policyConfig.empty()) {
+        std::error_code ec;
+        const fs::path beside = fs::path(o.data) / "synth_config.json";
+        if (fs::is_regular_file(beside, ec))
+            policyPath = beside.string();
+    }
+    if (!policyPath.empty()) {
+        auto config = loadSynthConfig(policyPath);
+        if (!config.ok())
+            return fail(config.error().message);
+        auto method = makePlantedPolicyMethod(*testPtr, o.data, *config, o.seed);
+        if (!method.ok())
+            return fail(method.error().message);
+        auto scores = score(**method);
+        if (!scores.ok())
+            return fail(scores.error().message);
+        if (*scores) {
+            timings.push_back({(*scores)->name, (*scores)->seconds});
+            report.table1.push_back(std::move(**scores));
+        }
+    }
     // Sampling overrides, checked for every bundle before any work.
     auto oursSampling = samplingOverride(o, **bundle, o.model);
     if (!oursSampling.ok())
@@ -407,6 +432,7 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
         info["sampling"] = Json{{"temperature", (*oursSampling)->temperature},
                                 {"top_p", (*oursSampling)->topP},
                                 {"guidance", (*oursSampling)->guidance}};
+    info["policy_config"] = policyPath;
     if (auto synth = readJsonFile((fs::path(o.data) / "synth_config.json").string()); synth.ok())
         info["synthetic_corpus"] = Json{{"simulation", true},
                                         {"seed", synth->value("seed", Json())},
@@ -477,6 +503,11 @@ void addEvaluateCommand(CLI::App& app, int& exitCode) {
                     "Per-cue evaluation: folder of training conversations for the Random "
                     "baseline (default: conversations/train beside --conversations)")
         ->check(CLI::ExistingDirectory);
+    cmd->add_option("--policy-config", o->policyConfig,
+                    "Synth config whose listener policy is redrawn for the 'Planted policy' "
+                    "reference row (another take of the planted listener: what a perfect model "
+                    "of it scores); default: the corpus' synth_config.json when there is one; "
+                    "'none': no such row");
     cmd->add_option("--random-moments", cue->randomMoments,
                     "Per-cue evaluation: random moments per conversation and row")
         ->capture_default_str()

@@ -4,4 +4,5 @@
 ls_add_core_library(eval
   SOURCES baselines.cpp modelmethod.cpp evaluator.cpp evalreport.cpp lineplot.cpp
           cueresponse.cpp cueconversation.cpp cuemethods.cpp cuereport.cpp cuemarks.cpp
+          plantedpolicy.cpp
   PUBLIC_LIBS ls_metrics ls_face ls_model ls_motion ls_synth ls_plot)

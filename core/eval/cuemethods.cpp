@@ -6,6 +6,7 @@
 #include "core/base/rng.h"
 #include "core/model/codebook.h"
 #include "core/model/generator.h"
+#include "core/synth/conversation.h"
 
 namespace ls {
 
@@ -76,6 +77,29 @@ CueMethod roundTripCueMethod(std::shared_ptr<const ModelBundle> bundle,
     m.name = "VQ round trip";
     m.listener = [bundle, conversations](int c, int) -> Result<MotionSequence> {
         return roundTripPerformance(bundle, conversations->at(size_t(c)).listener);
+    };
+    return m;
+}
+
+CueMethod plantedPolicyCueMethod(CueConversations conversations,
+                                 std::shared_ptr<const SynthConfig> config, uint64_t seed,
+                                 int samples) {
+    CueMethod m;
+    m.name = "Planted policy";
+    m.samples = std::max(samples, 1);
+    m.listener = [conversations, config, seed](int c, int sample) -> Result<MotionSequence> {
+        const CueConversation& conv = conversations->at(size_t(c));
+        if (conv.frames() < 1)
+            return makeError(ErrorCode::InvalidArgument, conv.id + ": no frames to redraw");
+        if (std::abs(config->fps - conv.listener.fps()) > 1e-6)
+            return makeError(ErrorCode::Mismatch,
+                             conv.id + ": the synth config's frame rate (" +
+                                 std::to_string(config->fps) + " fps) is not the conversation's (" +
+                                 std::to_string(conv.listener.fps()) + " fps)");
+        const uint64_t s =
+            mixSeed(mixSeed(mixSeed(seed, 0x706f6c696379ull), uint64_t(c)), uint64_t(sample) + 1);
+        MotionSequence listener = redrawListener(conv.events, *config, conv.frames(), s);
+        return listener;
     };
     return m;
 }

@@ -13,6 +13,7 @@
 #include "core/eval/cueresponse.h"
 #include "core/model/generator.h"
 #include "core/model/modelbundle.h"
+#include "core/synth/synthconfig.h"
 
 namespace ls {
 
@@ -44,6 +45,18 @@ CueMethod modelCueMethod(std::shared_ptr<const ModelBundle> bundle, CueConversat
 // What the codebook keeps of every response: the ceiling of the model's row.
 CueMethod roundTripCueMethod(std::shared_ptr<const ModelBundle> bundle,
                              CueConversations conversations);
+
+// "Planted policy": the synthetic listener redrawn over each conversation's cues
+// (redrawListener, core/synth) with the policy and style of `config`, each sample seeded by
+// mixSeed(mixSeed(mixSeed(seed, tag), conversation), sample + 1). Not a method: another take of
+// the planted stochastic listener itself, so the figures a perfect model of that policy would
+// reach. It shows what the GT row cannot: the GT's random moments avoid the GT's own responses,
+// while any other take (a model's, this one's) answers other cues in other ways, and those
+// answers land on the GT's random moments. Meaningful where the conversations were planted with
+// `config`'s listener (a synthetic corpus' synth_config.json).
+CueMethod plantedPolicyCueMethod(CueConversations conversations,
+                                 std::shared_ptr<const SynthConfig> config, uint64_t seed,
+                                 int samples);
 
 // "Random": the listener motion of a random conversation of `pool` (seeded per conversation and
 // sample) from its first frame, cut to length (looped when shorter). With an empty pool: the

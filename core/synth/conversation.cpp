@@ -766,6 +766,30 @@ Json SynthEvent::toJson() const {
     return j;
 }
 
+MotionSequence redrawListener(const std::vector<SynthEvent>& events, const SynthConfig& config,
+                              int frames, uint64_t seed, std::vector<SynthEvent>* responses) {
+    if (Status s = config.validate("synth config"); !s.ok())
+        throw std::invalid_argument(s.error().describe());
+    if (frames < 1)
+        throw std::invalid_argument("redrawListener: frames must be at least 1");
+    std::vector<SynthEvent> cues;
+    cues.reserve(events.size());
+    for (const SynthEvent& e : events) {
+        SynthEvent cue;
+        cue.type = e.type;
+        cue.frame = e.frame;
+        cue.endFrame = e.endFrame;
+        cues.push_back(std::move(cue));
+    }
+    Rng listenerRng(mixSeed(seed, kListenerStream));
+    MotionSequence listener = listenerMotion(cues, config, frames, seed, listenerRng);
+    if (config.smoothMotion)
+        listener = bilateralSmooth(listener);
+    if (responses)
+        *responses = std::move(cues);
+    return listener;
+}
+
 Conversation generateConversation(const SynthConfig& config, uint64_t seed) {
     if (Status s = config.validate("synth config"); !s.ok())
         throw std::invalid_argument(s.error().describe());

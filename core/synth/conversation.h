@@ -68,4 +68,16 @@ struct Conversation {
 // valid (SynthConfig::validate); an invalid one is a broken invariant (std::invalid_argument).
 Conversation generateConversation(const SynthConfig& config, uint64_t seed);
 
+// Another draw of the planted listener over the same cues: the policy and style of
+// `config.listener` applied to the cues of `events` (their types, frames and end frames; any
+// response fields are ignored), with the responses and the idle motion (blinks, sway, posture,
+// noise) drawn from `seed` the way generateConversation draws them from a conversation's seed.
+// Given a conversation's own seed and config, it reproduces that conversation's listener
+// exactly. `responses`, when not null, receives the cues with the responses this draw chose.
+// What a perfect model of the planted stochastic listener generates: the floor of the figures
+// (per cue, Table 1) that any model of it can reach. `frames` >= 1; `config` must be valid.
+MotionSequence redrawListener(const std::vector<SynthEvent>& events, const SynthConfig& config,
+                              int frames, uint64_t seed,
+                              std::vector<SynthEvent>* responses = nullptr);
+
 }  // namespace ls

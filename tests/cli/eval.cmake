@@ -47,7 +47,7 @@ endforeach()
 # speaker arrays of the test split, and an index.
 file(READ ${WORK}/report/predictions/index.json index)
 foreach(folder ours/sample_0 ours/sample_1 nn_motion/sample_0 delayed_mirror/sample_0
-               ours_random_walk/sample_1 a_bundle_1/sample_0 a_bundle_2/sample_1)
+               ours_random_walk/sample_1 planted_policy/sample_1 a_bundle_1/sample_0 a_bundle_2/sample_1)
   foreach(f p0_list_faces_clean_deca.npy p1_speak_faces_clean_deca.npy
             p1_speak_audio_clean_deca.npy)
     set(path ${WORK}/report/predictions/${folder}/test/${f})
@@ -67,7 +67,8 @@ foreach(folder ours/sample_0 ours/sample_1 nn_motion/sample_0 delayed_mirror/sam
 endforeach()
 file(READ ${WORK}/report/table1.md t1)
 foreach(row "| *GT* " "| NN motion " "| NN audio " "| Random " "| Median " "| Mirror "
-            "| Delayed Mirror " "| Random Expression " "| Ours Random Walk " "| Ours ")
+            "| Delayed Mirror " "| Random Expression " "| Ours Random Walk "
+            "| Planted policy " "| Ours ")
   string(FIND "${t1}" "${row}" pos)
   if(pos LESS 0)
     message(FATAL_ERROR "Table 1 lacks the row '${row}':\n${t1}")
@@ -91,7 +92,7 @@ if(NOT cue_rc EQUAL 0)
 endif()
 file(READ ${WORK}/cues/cues.md cues)
 foreach(needle "## Table 2 per cue" "a: a bundle 1 a bundle 2; Full: Ours" "| a | 2 |"
-               "| Full | 1 |")
+               "| Full | 1 |" "| Planted policy |")
   string(FIND "${cues}" "${needle}" pos)
   if(pos LESS 0)
     message(FATAL_ERROR "cues.md lacks '${needle}':\n${cues}")

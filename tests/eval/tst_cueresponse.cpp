@@ -510,16 +510,31 @@ TEST(CueConversationFolders, SynthCorpusEndToEnd) {
     ctx.delayFrames = 17;
     auto mirror = baselineCueMethod("delayed_mirror", ctx, convs, nullptr, 1);
     ASSERT_TRUE(mirror.ok()) << mirror.error().message;
-    std::vector<CueMethod> methods = {randomCueMethod(convs, pool, 3, 2), *mirror};
+    auto synth = loadSynthConfig(corpusDir() + "/synth_config.json");
+    ASSERT_TRUE(synth.ok()) << synth.error().message;
+    const CueMethod policy =
+        plantedPolicyCueMethod(convs, std::make_shared<const SynthConfig>(*synth), 5, 2);
+    std::vector<CueMethod> methods = {randomCueMethod(convs, pool, 3, 2), *mirror, policy};
     CueResponseOptions o = quickOptions();
     auto report = evaluateCueResponses(*convs, methods, o);
     ASSERT_TRUE(report.ok()) << report.error().message;
-    EXPECT_EQ(report->methods, (std::vector<std::string>{"GT", "Random", "Delayed Mirror"}));
+    EXPECT_EQ(report->methods,
+              (std::vector<std::string>{"GT", "Random", "Delayed Mirror", "Planted policy"}));
     const CueFigures& g = figures(*report, "pause_onset", CueResponse::Nod, "GT", true);
     EXPECT_GT(g.cues, 3);
     EXPECT_GT(g.auc.value, 0.8);
     EXPECT_GT(g.hitRate.value, 0.6);
     EXPECT_EQ(figures(*report, "pause_onset", CueResponse::Nod, "Random").samples, 2);
+    // The planted policy redrawn: another take of the GT's listener, as responsive over all
+    // cues, but not the GT's own motion.
+    const CueFigures& p = figures(*report, "pause_onset", CueResponse::Nod, "Planted policy");
+    EXPECT_EQ(p.samples, 2);
+    EXPECT_GT(p.auc.value, 0.75);
+    auto redrawn = policy.listener(0, 0);
+    ASSERT_TRUE(redrawn.ok()) << redrawn.error().message;
+    EXPECT_EQ(redrawn->frames(), convs->at(0).frames());
+    EXPECT_FALSE(redrawn->data() == convs->at(0).listener.data());
+    EXPECT_TRUE(policy.listener(0, 0)->data() == redrawn->data());
 
     const std::string out = corpusDir() + "/report";
     ASSERT_TRUE(writeCueReport(*report, out, "Cues").ok());

@@ -11,6 +11,7 @@
 #include "core/eval/evalreport.h"
 #include "core/eval/evaluator.h"
 #include "core/eval/modelmethod.h"
+#include "core/eval/plantedpolicy.h"
 #include "core/model/modelbundle.h"
 #include "core/synth/corpus.h"
 #include "core/synth/synthconfig.h"
@@ -22,6 +23,7 @@ namespace {
 // A small synthetic corpus (written once per test process) and its splits.
 struct Corpus {
     std::shared_ptr<const L2LSplit> train, test;
+    std::string dir;
 };
 
 const Corpus& corpus() {
@@ -36,7 +38,7 @@ const Corpus& corpus() {
         auto test = readL2LSplit(dir, "test");
         EXPECT_TRUE(train.ok() && test.ok());
         return Corpus{std::make_shared<L2LSplit>(std::move(*train)),
-                      std::make_shared<L2LSplit>(std::move(*test))};
+                      std::make_shared<L2LSplit>(std::move(*test)), dir};
     }();
     return c;
 }
@@ -105,6 +107,46 @@ TEST(Evaluator, OracleHasZeroDistanceAndGroundTruthStatistics) {
     EXPECT_LE(value(gt, "rotation.si"), std::log(9.0) + 1e-9);
     EXPECT_GE(evaluator().trainingLag(), 0);
     EXPECT_EQ(gt.tlccExpression.size(), 61u);
+}
+
+TEST(PlantedPolicy, RedrawsTheListenerOfEachWindowsConversation) {
+    auto config = loadSynthConfig(corpus().dir + "/synth_config.json");
+    ASSERT_TRUE(config.ok()) << config.error().message;
+    const L2LSplit& test = *corpus().test;
+    auto method = makePlantedPolicyMethod(test, corpus().dir, *config, 3);
+    ASSERT_TRUE(method.ok()) << method.error().message;
+    EXPECT_EQ((*method)->name(), "Planted policy");
+    EXPECT_TRUE((*method)->stochastic());
+    // Consecutive windows are cut from one take of the conversation (windows every 32 frames).
+    ASSERT_GE(test.count, 2);
+    ASSERT_EQ(std::stoi(test.files[size_t(test.frames) * 3 + 2]) - std::stoi(test.files[2]), 32);
+    auto a = (*method)->predict({0, nullptr, nullptr}, 0);
+    auto b = (*method)->predict({1, nullptr, nullptr}, 0);
+    auto c = (*method)->predict({0, nullptr, nullptr}, 1);
+    ASSERT_TRUE(a.ok() && b.ok() && c.ok());
+    EXPECT_EQ(a->frames(), test.frames);
+    EXPECT_TRUE(a->data().bottomRows(32) == b->data().topRows(32));
+    EXPECT_FALSE(a->data() == c->data());
+    EXPECT_FALSE(a->data() == test.listenerSequence(0).data());
+    // Another take of the same policy: the ground truth's amount of motion.
+    auto s = evaluator().evaluate(**method);
+    ASSERT_TRUE(s.ok()) << s.error().message;
+    const MethodScores& gt = evaluator().groundTruth();
+    for (const char* block : {"expression.variation", "rotation.variation"}) {
+        EXPECT_GT(value(*s, block), 0.5 * value(gt, block)) << block;
+        EXPECT_LT(value(*s, block), 2.0 * value(gt, block)) << block;
+    }
+
+    L2LSplit anonymous = test;
+    anonymous.files.clear();
+    auto noFiles = makePlantedPolicyMethod(anonymous, corpus().dir, *config, 3);
+    ASSERT_FALSE(noFiles.ok());
+    EXPECT_NE(noFiles.error().message.find("files strings"), std::string::npos);
+    auto elsewhere = makePlantedPolicyMethod(test, corpus().dir + "/missing", *config, 3);
+    ASSERT_FALSE(elsewhere.ok());
+    EXPECT_NE(elsewhere.error().message.find("missing/conversations/test/conv_000/events.json"),
+              std::string::npos)
+        << elsewhere.error().message;
 }
 
 TEST(Baselines, MedianIsStillAndMirrorIsSynchronous) {

@@ -536,6 +536,43 @@ TEST(ListenerPolicy, ChangingAProbabilityOnlyFlipsChoices) {
     EXPECT_TRUE(a.speaker.data() == b.speaker.data());
 }
 
+TEST(ListenerPolicy, RedrawnListenerKeepsTheCuesAndRedrawsTheResponses) {
+    SynthConfig c = tinyConfig();
+    c.conversationSeconds = 60;
+    c.smoothMotion = true;
+    const Conversation conv = generateConversation(c, 41);
+    const int frames = conv.listener.frames();
+    // The conversation's own seed reproduces its listener and its responses exactly.
+    std::vector<SynthEvent> same;
+    const MotionSequence own = redrawListener(conv.events, c, frames, conv.seed, &same);
+    EXPECT_TRUE(own.data() == conv.listener.data());
+    ASSERT_EQ(same.size(), conv.events.size());
+    for (size_t i = 0; i < same.size(); ++i) {
+        EXPECT_EQ(same[i].response, conv.events[i].response);
+        EXPECT_EQ(same[i].responseFrame, conv.events[i].responseFrame);
+    }
+    // Another seed: the same cues, other choices, other motion.
+    std::vector<SynthEvent> other;
+    const MotionSequence redrawn = redrawListener(conv.events, c, frames, conv.seed + 1, &other);
+    EXPECT_EQ(redrawn.frames(), frames);
+    EXPECT_TRUE(redrawn.checkFinite("redrawn listener").ok());
+    EXPECT_FALSE(redrawn.data() == conv.listener.data());
+    ASSERT_EQ(other.size(), conv.events.size());
+    int policyCues = 0, changed = 0;
+    for (size_t i = 0; i < other.size(); ++i) {
+        EXPECT_EQ(other[i].type, conv.events[i].type);
+        EXPECT_EQ(other[i].frame, conv.events[i].frame);
+        if (other[i].type == "pause_onset" || other[i].type == "laugh") {
+            ++policyCues;
+            EXPECT_FALSE(other[i].response.empty());
+            changed += other[i].response != conv.events[i].response ||
+                       other[i].responseFrame != conv.events[i].responseFrame;
+        }
+    }
+    EXPECT_GT(policyCues, 10);
+    EXPECT_GT(changed, policyCues / 4);
+}
+
 // --- the corpus on disk ----------------------------------------------------------------------
 
 TEST(Corpus, SameSeedGivesIdenticalBytesInEveryFile) {
