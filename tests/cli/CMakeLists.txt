@@ -50,13 +50,22 @@ set_tests_properties(cli_inspect PROPERTIES LABELS render TIMEOUT 600
   ENVIRONMENT "${LS_GL_TEST_ENVIRONMENT}")
 
 # The shipped recipe, shortened, learns the planted response lag of its corpus (issue 16, "Any
-# planted policy"): two trainings of ~2.5 min each, so it runs alone.
+# planted policy"): two trainings of ~2.5 min each on one thread, separate entries so that they
+# run side by side (and first: the highest COST), then the comparison.
+foreach(lag 10 26)
+  add_test(NAME recipe_trains_on_the_planted_lag_${lag}
+    COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:listener-cli>
+            -DRECIPE=${PROJECT_SOURCE_DIR}/models/configs/listening-concat.json
+            -DWORK=${PROJECT_BINARY_DIR}/test-tmp/recipe-lags -DLAG=${lag}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/recipe_lags.cmake)
+  set_tests_properties(recipe_trains_on_the_planted_lag_${lag} PROPERTIES LABELS "cli;recipe"
+    TIMEOUT 1500 COST 100000 FIXTURES_SETUP recipe_lag_${lag} ENVIRONMENT OMP_NUM_THREADS=1)
+endforeach()
 add_test(NAME recipe_follows_the_planted_lag
-  COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:listener-cli>
-          -DRECIPE=${PROJECT_SOURCE_DIR}/models/configs/listening-concat.json
-          -DWORK=${PROJECT_BINARY_DIR}/test-tmp/recipe-lags -P ${CMAKE_CURRENT_SOURCE_DIR}/recipe_lags.cmake)
-set_tests_properties(recipe_follows_the_planted_lag PROPERTIES LABELS "cli;recipe" TIMEOUT 1500
-  RUN_SERIAL TRUE)
+  COMMAND ${CMAKE_COMMAND} -DWORK=${PROJECT_BINARY_DIR}/test-tmp/recipe-lags "-DCOMPARE=10;26"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/recipe_lags.cmake)
+set_tests_properties(recipe_follows_the_planted_lag PROPERTIES LABELS "cli;recipe"
+  FIXTURES_REQUIRED "recipe_lag_10;recipe_lag_26")
 
 # Recorded speech: held-out espeak-ng voices in rooms (scripts/make-speech) are answered by the
 # shipped model, and synth --recordings mixes recordings into a corpus (needs espeak-ng, sox).
