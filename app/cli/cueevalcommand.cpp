@@ -75,11 +75,15 @@ std::string corpusBeside(const std::string& path) {
     return "";
 }
 
-// <corpus>/conversations/<split>[/conv_NNN] -> <corpus>/synth_config.json, if it exists.
+// The synth config that planted the conversations at `path`: a synth_config.json in the folder
+// itself (`synth --speech`), else <corpus>/synth_config.json for
+// <corpus>/conversations/<split>[/conv_NNN]; "" when there is none.
 std::string synthConfigBeside(const std::string& path) {
     fs::path p = fs::path(path).lexically_normal();
     if (p.filename().empty())
         p = p.parent_path();
+    if (std::error_code ec; fs::is_regular_file(p / "synth_config.json", ec))
+        return (p / "synth_config.json").string();
     for (int up = 0; up < 3 && !p.empty(); ++up, p = p.parent_path())
         if (p.filename() == "conversations") {
             std::error_code ec;

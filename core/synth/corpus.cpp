@@ -423,6 +423,14 @@ Status writeSpeechConversation(const SynthConfig& config, const AudioBuffer& spe
     OutputTracker tracker;
     const std::string id = "speech/" + fs::path(speechName).stem().string();
     LS_TRY(writeConversationFiles(conv, id, outDir, config, seed, tracker));
+    tracker.willWrite(outDir + "/synth_config.json");
+    LS_TRY(writeJsonFile(outDir + "/synth_config.json",
+                         Json{{"format", "ls-synth-config"},
+                              {"version", 1},
+                              {"generator", kSynthGenerator},
+                              {"seed", seed},
+                              {"config", config.toJson()},
+                              {"speech", fs::path(speechName).filename().string()}}));
     tracker.commit();
     return {};
 }

@@ -62,7 +62,8 @@ Status writeCorpus(const SynthConfig& config, uint64_t seed, const std::string& 
 
 // One conversation whose speaker is a real recording (conversationFromSpeech) written to
 // `outDir` as speaker.wav, speaker_motion.npy, listener_motion.npy, speaker.json, listener.json
-// and events.json (the layout of one conversations/<split>/conv_NNN folder). `speechName`
+// and events.json (the layout of one conversations/<split>/conv_NNN folder), with the
+// synth_config.json of the planted listener (config, seed and the recording's name). `speechName`
 // names the recording in provenance. Files written before a failure are removed.
 Status writeSpeechConversation(const SynthConfig& config, const AudioBuffer& speech,
                                const std::string& speechName, uint64_t seed,

@@ -7,6 +7,7 @@
 #include "core/base/rng.h"
 #include "core/synth/corpus.h"
 #include "core/synth/speechanalysis.h"
+#include "core/synth/synthconfig.h"
 #include "tests/testutil.h"
 
 using namespace ls;
@@ -132,8 +133,14 @@ TEST(SpeechConversation, WritesTheConversationFiles) {
                                         dir + "/out")
                     .ok());
     for (const char* f : {"speaker.wav", "speaker_motion.npy", "listener_motion.npy",
-                          "speaker.json", "listener.json", "events.json"})
+                          "speaker.json", "listener.json", "events.json", "synth_config.json"})
         EXPECT_TRUE(std::filesystem::exists(dir + "/out/" + f)) << f;
+    // The planted listener's config, for `eval`'s Planted policy row.
+    uint64_t seed = 0;
+    auto written = loadSynthConfig(dir + "/out/synth_config.json", &seed);
+    ASSERT_TRUE(written.ok()) << written.error().message;
+    EXPECT_EQ(written->toJson(), config.toJson());
+    EXPECT_EQ(seed, 3u);
     AudioBuffer empty;
     auto bad = writeSpeechConversation(config, empty, "empty.wav", 3, dir + "/bad");
     ASSERT_FALSE(bad.ok());
