@@ -70,6 +70,7 @@ int runBench(const BenchOptions& o) {
         e.bootstrap = o.bootstrap;
         e.samples = o.samples;
         e.quiet = true;
+        e.policyConfig = "none";  // baselines and model only, as the figure always measured
         e.out = o.out.empty()
                     ? (std::filesystem::temp_directory_path() / "listener-bench-eval").string()
                     : o.out;
