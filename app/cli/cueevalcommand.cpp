@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -389,6 +390,12 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
         auto config = loadSynthConfig(policyPath);
         if (!config.ok())
             return fail(config.error().message);
+        for (const CueConversation& c : *convs)
+            if (std::abs(config->fps - c.listener.fps()) > 1e-6)
+                return fail(policyPath + ": a synth config at " + std::to_string(config->fps) +
+                            " fps, but " + c.id + " has " + std::to_string(c.listener.fps()) +
+                            " fps (--policy-config names the config that planted the "
+                            "conversations; 'none' drops the Planted policy row)");
         methods.push_back(plantedPolicyCueMethod(
             convs, std::make_shared<const SynthConfig>(std::move(*config)), o.seed, o.samples));
         notes.push_back(

@@ -337,7 +337,7 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
             return fail(config.error().message);
         auto method = makePlantedPolicyMethod(*testPtr, o.data, *config, o.seed);
         if (!method.ok())
-            return fail(method.error().message);
+            return fail(policyPath + ": " + method.error().message);
         auto scores = score(**method);
         if (!scores.ok())
             return fail(scores.error().message);

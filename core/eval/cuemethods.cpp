@@ -93,7 +93,7 @@ CueMethod plantedPolicyCueMethod(CueConversations conversations,
             return makeError(ErrorCode::InvalidArgument, conv.id + ": no frames to redraw");
         if (std::abs(config->fps - conv.listener.fps()) > 1e-6)
             return makeError(ErrorCode::Mismatch,
-                             conv.id + ": the synth config's frame rate (" +
+                             std::string("the synth config's frame rate (") +
                                  std::to_string(config->fps) + " fps) is not the conversation's (" +
                                  std::to_string(conv.listener.fps()) + " fps)");
         const uint64_t s =

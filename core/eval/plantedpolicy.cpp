@@ -1,5 +1,6 @@
 #include "core/eval/plantedpolicy.h"
 
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <utility>
@@ -79,6 +80,11 @@ Result<std::unique_ptr<ListenerMethod>> makePlantedPolicyMethod(const L2LSplit& 
         return makeError(ErrorCode::InvalidArgument,
                          "Planted policy: the test split has no files strings naming the "
                          "conversation of each window (a synthetic corpus writes them)");
+    if (test.count > 0 && std::abs(config.fps - test.listenerSequence(0).fps()) > 1e-6)
+        return makeError(ErrorCode::Mismatch,
+                         "Planted policy: the synth config's frame rate (" +
+                             std::to_string(config.fps) + " fps) is not the test split's (" +
+                             std::to_string(test.listenerSequence(0).fps()) + " fps)");
     std::map<std::string, int> index;
     std::vector<PolicyConversation> convs;
     std::vector<std::pair<int, int>> rows;

@@ -120,6 +120,25 @@ execute_process(COMMAND ${CLI} evaluate --model ${MODEL} --data ${WORK}/corpus -
 if(rc EQUAL 0 OR NOT err MATCHES "unknown baseline 'telepathy'")
   message(FATAL_ERROR "a bad baseline was not refused (${rc}): ${err}")
 endif()
+# A broken or foreign --policy-config is refused naming the file, per cue and for Table 1.
+file(WRITE ${WORK}/truncated_policy.json "{\"fps\": ")
+file(WRITE ${WORK}/policy25.json "{\"fps\": 25.0}")
+foreach(policy truncated_policy policy25)
+  execute_process(COMMAND ${CLI} eval --conversations ${WORK}/corpus/conversations/test
+                          --baselines none --policy-config ${WORK}/${policy}.json
+                          --bootstrap 0 --out ${WORK}/bad_policy_cues
+                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+  if(rc EQUAL 0 OR NOT err MATCHES "${policy}.json")
+    message(FATAL_ERROR "per cue: --policy-config ${policy}.json was not refused (${rc}): ${err}")
+  endif()
+  execute_process(COMMAND ${CLI} eval --model ${MODEL} --data ${WORK}/corpus --baselines none
+                          --policy-config ${WORK}/${policy}.json --bootstrap 0
+                          --out ${WORK}/bad_policy_t1
+                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+  if(rc EQUAL 0 OR NOT err MATCHES "${policy}.json")
+    message(FATAL_ERROR "Table 1: --policy-config ${policy}.json was not refused (${rc}): ${err}")
+  endif()
+endforeach()
 # Table 1 under other sampling (--temperature / --top-p / --guidance apply to Ours and the
 # ablations, not only per cue): the report says which, and Ours' outputs change.
 execute_process(COMMAND ${CLI} eval --model ${MODEL} --data ${WORK}/corpus --split test
