@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -390,14 +389,13 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
         auto config = loadSynthConfig(policyPath);
         if (!config.ok())
             return fail(config.error().message);
-        for (const CueConversation& c : *convs)
-            if (std::abs(config->fps - c.listener.fps()) > 1e-6)
-                return fail(policyPath + ": a synth config at " + std::to_string(config->fps) +
-                            " fps, but " + c.id + " has " + std::to_string(c.listener.fps()) +
-                            " fps (--policy-config names the config that planted the "
-                            "conversations; 'none' drops the Planted policy row)");
-        methods.push_back(plantedPolicyCueMethod(
-            convs, std::make_shared<const SynthConfig>(std::move(*config)), o.seed, o.samples));
+        auto policy = plantedPolicyCueMethod(
+            convs, std::make_shared<const SynthConfig>(std::move(*config)), o.seed, o.samples);
+        if (!policy.ok())
+            return fail(policyPath + ": " + policy.error().message +
+                        " (--policy-config names the config that planted the conversations; "
+                        "'none' drops the Planted policy row)");
+        methods.push_back(std::move(*policy));
         notes.push_back(
             "Planted policy: the synthetic listener redrawn over the same cues with "
             "the policy of " +

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/base/rng.h"
+#include "core/eval/plantedpolicy.h"
 #include "core/model/codebook.h"
 #include "core/model/generator.h"
 #include "core/synth/conversation.h"
@@ -81,25 +82,24 @@ CueMethod roundTripCueMethod(std::shared_ptr<const ModelBundle> bundle,
     return m;
 }
 
-CueMethod plantedPolicyCueMethod(CueConversations conversations,
-                                 std::shared_ptr<const SynthConfig> config, uint64_t seed,
-                                 int samples) {
+Result<CueMethod> plantedPolicyCueMethod(CueConversations conversations,
+                                         std::shared_ptr<const SynthConfig> config, uint64_t seed,
+                                         int samples) {
+    for (const CueConversation& conv : *conversations) {
+        if (conv.frames() < 1)
+            return makeError(ErrorCode::InvalidArgument, conv.id + ": no frames to redraw");
+        if (std::abs(config->fps - conv.listener.fps()) > 1e-6)
+            return makeError(ErrorCode::Mismatch,
+                             "a synth config at " + std::to_string(config->fps) + " fps, but " +
+                                 conv.id + " has " + std::to_string(conv.listener.fps()) + " fps");
+    }
     CueMethod m;
     m.name = "Planted policy";
     m.samples = std::max(samples, 1);
     m.listener = [conversations, config, seed](int c, int sample) -> Result<MotionSequence> {
         const CueConversation& conv = conversations->at(size_t(c));
-        if (conv.frames() < 1)
-            return makeError(ErrorCode::InvalidArgument, conv.id + ": no frames to redraw");
-        if (std::abs(config->fps - conv.listener.fps()) > 1e-6)
-            return makeError(ErrorCode::Mismatch,
-                             std::string("the synth config's frame rate (") +
-                                 std::to_string(config->fps) + " fps) is not the conversation's (" +
-                                 std::to_string(conv.listener.fps()) + " fps)");
-        const uint64_t s =
-            mixSeed(mixSeed(mixSeed(seed, 0x706f6c696379ull), uint64_t(c)), uint64_t(sample) + 1);
-        MotionSequence listener = redrawListener(conv.events, *config, conv.frames(), s);
-        return listener;
+        return redrawListener(conv.events, *config, conv.frames(),
+                              plantedPolicySeed(seed, c, sample));
     };
     return m;
 }

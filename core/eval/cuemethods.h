@@ -53,10 +53,12 @@ CueMethod roundTripCueMethod(std::shared_ptr<const ModelBundle> bundle,
 // reach. It shows what the GT row cannot: the GT's random moments avoid the GT's own responses,
 // while any other take (a model's, this one's) answers other cues in other ways, and those
 // answers land on the GT's random moments. Meaningful where the conversations were planted with
-// `config`'s listener (a synthetic corpus' synth_config.json).
-CueMethod plantedPolicyCueMethod(CueConversations conversations,
-                                 std::shared_ptr<const SynthConfig> config, uint64_t seed,
-                                 int samples);
+// `config`'s listener (a synthetic corpus' synth_config.json). Errors: InvalidArgument for a
+// conversation without frames, Mismatch (naming the conversation) when `config`'s frame rate
+// is not a conversation's.
+Result<CueMethod> plantedPolicyCueMethod(CueConversations conversations,
+                                         std::shared_ptr<const SynthConfig> config, uint64_t seed,
+                                         int samples);
 
 // "Random": the listener motion of a random conversation of `pool` (seeded per conversation and
 // sample) from its first frame, cut to length (looped when shorter). With an empty pool: the

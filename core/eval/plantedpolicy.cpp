@@ -53,8 +53,7 @@ private:
         auto it = m_takes.find(key);
         if (it == m_takes.end()) {
             const PolicyConversation& conv = m_conversations[size_t(c)];
-            const uint64_t s = mixSeed(mixSeed(mixSeed(m_seed, 0x706f6c696379ull), uint64_t(c)),
-                                       uint64_t(sample) + 1);
+            const uint64_t s = plantedPolicySeed(m_seed, c, sample);
             it = m_takes.emplace(key, redrawListener(conv.events, m_config, conv.frames, s)).first;
         }
         return it->second;
@@ -70,6 +69,11 @@ private:
 
 }  // namespace
 
+uint64_t plantedPolicySeed(uint64_t seed, int conversation, int sample) {
+    return mixSeed(mixSeed(mixSeed(seed, 0x706f6c696379ull), uint64_t(conversation)),
+                   uint64_t(sample) + 1);
+}
+
 Result<std::unique_ptr<ListenerMethod>> makePlantedPolicyMethod(const L2LSplit& test,
                                                                 const std::string& corpusDir,
                                                                 const SynthConfig& config,
@@ -80,11 +84,12 @@ Result<std::unique_ptr<ListenerMethod>> makePlantedPolicyMethod(const L2LSplit& 
         return makeError(ErrorCode::InvalidArgument,
                          "Planted policy: the test split has no files strings naming the "
                          "conversation of each window (a synthetic corpus writes them)");
-    if (test.count > 0 && std::abs(config.fps - test.listenerSequence(0).fps()) > 1e-6)
-        return makeError(ErrorCode::Mismatch,
-                         "Planted policy: the synth config's frame rate (" +
-                             std::to_string(config.fps) + " fps) is not the test split's (" +
-                             std::to_string(test.listenerSequence(0).fps()) + " fps)");
+    const double splitFps = test.count > 0 ? test.listenerSequence(0).fps() : config.fps;
+    if (std::abs(config.fps - splitFps) > 1e-6)
+        return makeError(ErrorCode::Mismatch, "Planted policy: the synth config's frame rate (" +
+                                                  std::to_string(config.fps) +
+                                                  " fps) is not the test split's (" +
+                                                  std::to_string(splitFps) + " fps)");
     std::map<std::string, int> index;
     std::vector<PolicyConversation> convs;
     std::vector<std::pair<int, int>> rows;

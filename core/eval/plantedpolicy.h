@@ -11,6 +11,10 @@
 
 namespace ls {
 
+// The seed of the planted policy's take `sample` of conversation `conversation` (both rows, per
+// cue and Table 1, draw the same takes for the same seed).
+uint64_t plantedPolicySeed(uint64_t seed, int conversation, int sample);
+
 // "Planted policy" on the Table 1 protocol: another take of the synthetic corpus' own
 // stochastic listener. Test sequence i is a window of a synthetic conversation (its `files`
 // strings name the conversation, "test/conv_000", and the frame of each row); its prediction is

@@ -129,6 +129,15 @@ std::string provenance(const std::string& id, const std::string& role, uint64_t 
     return p.dump();
 }
 
+// The synth_config.json document (loadSynthConfig reads it): the effective config and seed.
+Json synthConfigFileJson(const Json& configJson, uint64_t seed) {
+    return {{"format", "ls-synth-config"},
+            {"version", 1},
+            {"generator", kSynthGenerator},
+            {"seed", seed},
+            {"config", configJson}};
+}
+
 Status writeConversationFiles(const Conversation& conv, const std::string& id,
                               const std::string& dir, const SynthConfig& config,
                               uint64_t corpusSeed, OutputTracker& tracker,
@@ -400,11 +409,7 @@ Status writeCorpus(const SynthConfig& config, uint64_t seed, const std::string& 
     tracker.willWrite(outDir + "/events.json");
     tracker.willWrite(outDir + "/synth_config.json");
     LS_TRY(writeJsonFile(outDir + "/events.json", allEvents));
-    Json synthConfig = {{"format", "ls-synth-config"},
-                        {"version", 1},
-                        {"generator", kSynthGenerator},
-                        {"seed", seed},
-                        {"config", configJson}};
+    Json synthConfig = synthConfigFileJson(configJson, seed);
     if (!recordingsUsed.empty())
         synthConfig["recordings"] = {{"share", recordings.share}, {"names", recordings.names}};
     LS_TRY(writeJsonFile(outDir + "/synth_config.json", synthConfig));
@@ -424,13 +429,9 @@ Status writeSpeechConversation(const SynthConfig& config, const AudioBuffer& spe
     const std::string id = "speech/" + fs::path(speechName).stem().string();
     LS_TRY(writeConversationFiles(conv, id, outDir, config, seed, tracker));
     tracker.willWrite(outDir + "/synth_config.json");
-    LS_TRY(writeJsonFile(outDir + "/synth_config.json",
-                         Json{{"format", "ls-synth-config"},
-                              {"version", 1},
-                              {"generator", kSynthGenerator},
-                              {"seed", seed},
-                              {"config", config.toJson()},
-                              {"speech", fs::path(speechName).filename().string()}}));
+    Json synthConfig = synthConfigFileJson(config.toJson(), seed);
+    synthConfig["speech"] = fs::path(speechName).filename().string();
+    LS_TRY(writeJsonFile(outDir + "/synth_config.json", synthConfig));
     tracker.commit();
     return {};
 }

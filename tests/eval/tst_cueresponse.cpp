@@ -512,8 +512,9 @@ TEST(CueConversationFolders, SynthCorpusEndToEnd) {
     ASSERT_TRUE(mirror.ok()) << mirror.error().message;
     auto synth = loadSynthConfig(corpusDir() + "/synth_config.json");
     ASSERT_TRUE(synth.ok()) << synth.error().message;
-    const CueMethod policy =
-        plantedPolicyCueMethod(convs, std::make_shared<const SynthConfig>(*synth), 5, 2);
+    auto planted = plantedPolicyCueMethod(convs, std::make_shared<const SynthConfig>(*synth), 5, 2);
+    ASSERT_TRUE(planted.ok()) << planted.error().message;
+    const CueMethod policy = *planted;
     std::vector<CueMethod> methods = {randomCueMethod(convs, pool, 3, 2), *mirror, policy};
     CueResponseOptions o = quickOptions();
     auto report = evaluateCueResponses(*convs, methods, o);
