@@ -131,7 +131,8 @@ Result<std::string> describeBundle(const std::string& path) {
            "; predictor " + fmt(b->predictorParameterCount() / 1e6, 3) + " M parameters\n";
     out += "  sampling: temperature " + fmt(c.sampling.temperature) + ", top-p " +
            fmt(c.sampling.topP) +
-           (c.sampling.guidance != 1.0 ? ", guidance " + fmt(c.sampling.guidance) : "") + "\n";
+           (c.sampling.guidance != 1.0 ? ", guidance " + fmt(c.sampling.guidance) : "") +
+           (c.clipEdges == ClipEdges::Mean ? ", mean clip edges (no past)" : "") + "\n";
     out += "  provenance: " + b->provenance().dump() + "\n";
     const Json& training = b->trainingState();
     if (stringOr(training, "stage", "done") != "done")

@@ -61,6 +61,9 @@ public:
     // stays pending for another takeTail). Returns the windows whose token changed.
     std::vector<int> finishTail(GeneratorTail&& tail);
     int frameCount() const;
+    // The code a clip's first windows see as their past with held clip edges (a listener at
+    // rest: ModelConfig::clipEdges); -1 with mean edges (masked) and for NoVQ models.
+    int restCode() const;
     uint64_t projectSeed() const;
     const std::vector<TokenEntry>& tokens() const;
     const ModelBundle& bundle() const;

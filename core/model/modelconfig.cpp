@@ -198,7 +198,8 @@ Json ModelConfig::toJson() const {
         {"sampling",
          {{"temperature", sampling.temperature},
           {"top_p", sampling.topP},
-          {"guidance", sampling.guidance}}},
+          {"guidance", sampling.guidance},
+          {"clip_edges", clipEdges == ClipEdges::Held ? "held" : "mean"}}},
         {"audio_features", audio.toJson()},
     };
 }
@@ -270,6 +271,11 @@ Result<ModelConfig> ModelConfig::fromJson(const Json& json, const std::string& w
     c.sampling.temperature = merged["sampling"]["temperature"];
     c.sampling.topP = merged["sampling"]["top_p"];
     c.sampling.guidance = merged["sampling"]["guidance"];
+    if (const Json& e = merged["sampling"]["clip_edges"]; e == "held" || e == "mean")
+        c.clipEdges = e == "held" ? ClipEdges::Held : ClipEdges::Mean;
+    else
+        return makeError(ErrorCode::Value, where + ".sampling.clip_edges: expected \"held\" or " +
+                                               "\"mean\", found " + e.dump());
     LS_ASSIGN_OR_RETURN(c.audio,
                         MelConfig::fromJson(merged["audio_features"], where + ".audio_features"));
     LS_TRY(c.validate(where));

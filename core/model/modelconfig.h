@@ -115,12 +115,24 @@ struct TrainConfig {
 // override them per range.
 using SamplingConfig = SamplingParams;
 
+// What the predictor sees beyond a clip's edges, where its context reaches before the first
+// frame (and the speaker's one window of lookahead after the last): config
+// "sampling.clip_edges", docs/model.md, "Clip edges".
+// - Held (default, "held"): the listener before the clip is at rest (the VQ-VAE's code for a
+//   still listener at the training mean, as the reference's rollout, which zeroes the listener
+//   before the frames it predicts) and the speaker holds the clip's first frame (after the
+//   clip, its last).
+// - Mean ("mean", sessions 1-22): no listener past (masked) and the speaker's training mean,
+//   which reads as speech that stops at the clip start: the listener nodded in its first second.
+enum class ClipEdges { Held, Mean };
+
 struct ModelConfig {
     std::string name = "reference";
     VqVaeConfig vq;
     PredictorConfig predictor;
     TrainConfig train;
     SamplingConfig sampling;
+    ClipEdges clipEdges = ClipEdges::Held;
     MelConfig audio;
 
     // Whether sampling at guidance scale `g` is possible: g == 1, or a predictor trained with

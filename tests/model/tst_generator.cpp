@@ -351,6 +351,56 @@ TEST(Generator, GuidanceBlendsTheSpeakerAndTheNullSpeaker) {
     EXPECT_EQ(run(2.0), run(2.0));
 }
 
+TEST(Generator, HeldClipEdgesStartFromAListenerAtRestBesideTheFirstFrame) {
+    // A clip of one speaker frame throughout. With held edges the context before the clip is that
+    // frame and a listener at rest, so window 0 is predicted exactly as window 4 is once windows
+    // 0-3 hold the rest code. Mean edges (sessions 1-22) give window 0 another distribution.
+    const int frames = 80;
+    Clip still{Eigen::MatrixXf::Constant(4 * frames, 128, -30.0f), MotionSequence(frames)};
+    for (int t = 0; t < frames; ++t)
+        still.speaker.data()(t, 0) = 0.4f;
+    std::vector<float> firstHeld;
+    for (const ClipEdges edges : {ClipEdges::Held, ClipEdges::Mean}) {
+        ModelConfig c = ModelConfig::studio();
+        c.vq.layers = 1;
+        c.clipEdges = edges;
+        const auto bundle = ModelBundle::create(c, 11);  // the same weights for both
+        auto g = Generator::create(bundle, still.mel, &still.speaker, 3);
+        ASSERT_TRUE(g.ok()) << g.error().message;
+        const std::vector<float> first = g->distribution(0);
+        if (edges == ClipEdges::Mean) {
+            EXPECT_EQ(g->restCode(), -1);
+            float diff = 0;
+            for (size_t i = 0; i < first.size(); ++i)
+                diff = std::max(diff, std::abs(first[i] - firstHeld[i]));
+            EXPECT_GT(diff, 1e-4f);
+            continue;
+        }
+        const int rest = g->restCode();
+        ASSERT_GE(rest, 0);
+        ASSERT_LT(rest, c.vq.codebookSize);
+        for (int w = 0; w < 4; ++w)
+            g->setToken(w, rest);
+        const std::vector<float> later = g->distribution(4);
+        ASSERT_EQ(first.size(), later.size());
+        for (size_t i = 0; i < first.size(); ++i)
+            EXPECT_NEAR(first[i], later[i], 1e-5f) << "code " << i;
+        firstHeld = first;
+    }
+    // The config key, and a bad value named.
+    const auto mean = ModelConfig::fromJson(Json{{"sampling", {{"clip_edges", "mean"}}}}, "e.json");
+    ASSERT_TRUE(mean.ok()) << mean.error().message;
+    EXPECT_EQ(mean->clipEdges, ClipEdges::Mean);
+    EXPECT_EQ(ModelConfig::studio().clipEdges, ClipEdges::Held);
+    const auto back = ModelConfig::fromJson(mean->toJson(), "back");
+    ASSERT_TRUE(back.ok());
+    EXPECT_EQ(back->clipEdges, ClipEdges::Mean);
+    const auto bad = ModelConfig::fromJson(Json{{"sampling", {{"clip_edges", "zero"}}}}, "e.json");
+    ASSERT_FALSE(bad.ok());
+    EXPECT_NE(bad.error().message.find("e.json.sampling.clip_edges"), std::string::npos);
+    EXPECT_NE(bad.error().message.find("\"zero\""), std::string::npos);
+}
+
 TEST(Generator, GuidanceNeedsAPredictorTrainedWithTheNullSpeaker) {
     ModelConfig cfg = ModelConfig::studio();
     EXPECT_TRUE(cfg.checkGuidance(1.0, "m.lsm").ok());

@@ -36,6 +36,13 @@ struct GeneratorModel {
     // Decoding: spans of `span` tokens every `stride` tokens.
     int span = 4, stride = 3;
 
+    // config.clipEdges: with held edges, the past of a clip's first windows is the code of a
+    // listener at rest (NoVQ models: zero, mean, motion) and the speaker context holds the
+    // clip's first and last frames; otherwise the past is masked (-1, as are windows not derived
+    // yet) and the speaker context is zero-padded.
+    bool heldEdges = false;
+    int restCode = -1;
+
     explicit GeneratorModel(std::shared_ptr<const ModelBundle> b)
         : bundle(std::move(b)),
           config(bundle->config()),
@@ -44,7 +51,25 @@ struct GeneratorModel {
           span(config.vq.tokensPerSpan()),
           // Spans overlap by one window: enough to cross-fade the seam, at 4/3 of the decoding
           // work of back-to-back spans.
-          stride(std::max(1, span - 1)) {}
+          stride(std::max(1, span - 1)),
+          heldEdges(config.clipEdges == ClipEdges::Held) {
+        if (heldEdges && !config.predictor.noVq)
+            restCode = codeAtRest();
+    }
+
+    // The code the VQ-VAE gives a listener holding the training mean (zeros once normalised):
+    // the most common code of an encoded span of it (ties: the lowest).
+    int codeAtRest() const {
+        c10::InferenceMode inference;
+        nn::VqVae vq = bundle->state().vq;
+        const torch::Tensor indices =
+            vq->encodeIndices(torch::zeros({1, config.vq.spanFrames, nn::kMotionChannels}))
+                .flatten();
+        std::vector<int> count(size_t(codes), 0);
+        for (int64_t i = 0; i < indices.numel(); ++i)
+            ++count[size_t(indices[i].item<int64_t>())];
+        return int(std::max_element(count.begin(), count.end()) - count.begin());
+    }
 };
 
 // One clip's generation state over a shared GeneratorModel: the speaker context, the token
@@ -114,7 +139,7 @@ struct Generator::Impl {
             int64_t pastCodes[kMaxStepPast];
             for (int j = 0; j < past; ++j) {
                 const int w = k - past + j;
-                pastCodes[j] = w >= 0 ? entries[size_t(w)].code : -1;
+                pastCodes[j] = w >= 0 ? entries[size_t(w)].code : model->restCode;
             }
             torch::Tensor out =
                 withNull ? stepper->guidedLogits(k, pastCodes) : stepper->logits(k, pastCodes);
@@ -127,8 +152,14 @@ struct Generator::Impl {
         torch::Tensor visible = torch::zeros({1, past}, torch::kBool);
         for (int j = 0; j < past; ++j) {
             const int w = k - past + j;
-            if (w < 0)
+            if (w < 0) {  // before the clip: at rest (zero motion, the rest code) or masked
+                if (model->heldEdges) {
+                    if (!noVq)
+                        pastInput[0][j] = model->restCode;
+                    visible[0][j] = true;
+                }
                 continue;
+            }
             if (noVq) {
                 if (!windowMotion[size_t(w)].defined())
                     continue;
@@ -540,9 +571,10 @@ Result<Generator> Generator::create(std::shared_ptr<const ModelBundle> bundle,
     impl->frames = frames;
     impl->windows = (frames + kWindowFrames - 1) / kWindowFrames;
 
-    // Speaker context, normalised and zero-padded (= the training mean) before the clip start
-    // and after its end, so every window has `past` windows of history and one of lookahead:
-    // padded frame j is clip frame j - P*8. Cut into the encoder's batches.
+    // Speaker context, normalised and padded before the clip start and after its end (held
+    // edges: the first and last frames repeated; else zeros, the training mean), so every window
+    // has `past` windows of history and one of lookahead: padded frame j is clip frame j - P*8.
+    // Cut into the encoder's batches.
     const int64_t w = kWindowFrames, p = impl->past, k = impl->windows;
     const int64_t f = config.predictor.speakerFrames();
     using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -555,6 +587,29 @@ Result<Generator> Generator::create(std::shared_ptr<const ModelBundle> bundle,
         Generator::Impl::PendingBatch& batch = impl->pending[b];
         batch.audio = torch::zeros({4 * count, 128});
         batch.motion = torch::zeros({count, 56});
+        if (impl->model->heldEdges) {
+            // The speaker held at the clip's first frame before it and at its last after it
+            // (a mean frame there reads as speech stopping at the clip start: a pause the
+            // listener answers).
+            for (int64_t i = 0; i < 4 * count; ++i) {
+                const int64_t row =
+                    std::clamp<int64_t>(4 * first + i - 4 * p * w, 0, mel.rows() - 1);
+                Eigen::Map<RowMajor>(batch.audio.data_ptr<float>() + i * 128, 1, 128) =
+                    mel.row(row);
+            }
+            Eigen::Map<RowMajor> a(batch.audio.data_ptr<float>(), 4 * count, 128);
+            bundle->audioStats().normalize(a);
+            if (speakerMotion && motionRows > 0) {
+                for (int64_t i = 0; i < count; ++i) {
+                    const int64_t row = std::clamp<int64_t>(first + i - p * w, 0, motionRows - 1);
+                    Eigen::Map<RowMajor>(batch.motion.data_ptr<float>() + i * 56, 1, 56) =
+                        speakerMotion->data().row(row);
+                }
+                Eigen::Map<RowMajor> m(batch.motion.data_ptr<float>(), count, 56);
+                bundle->speakerStats().normalize(m);
+            }
+            continue;
+        }
         // The mel rows (4 per frame) and motion frames inside the batch's range.
         const int64_t a0 = std::max<int64_t>(4 * first, 4 * p * w);
         const int64_t a1 = std::min<int64_t>(4 * (first + count), 4 * p * w + mel.rows());
@@ -623,6 +678,10 @@ int Generator::frameCount() const {
 int Generator::readyWindows() const {
     return m_impl->ready;
 }
+int Generator::restCode() const {
+    return m_impl->model->restCode;
+}
+
 uint64_t Generator::projectSeed() const {
     return m_impl->projectSeed;
 }
