@@ -191,6 +191,7 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
         if (!b.ok())
             return fail(b.error().message);
         bundle = *b;
+        applyClipEdges(o, *bundle);
     }
     if (!o.ablations.empty() && !bundle)
         return fail("--ablations needs --model (the Full row)");
@@ -355,6 +356,8 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
             return fail(sampling.error().message);
         if (*sampling)
             notes.push_back(samplingNote(**sampling, !ablations.bundles.empty()));
+        if (!o.clipEdges.empty())
+            notes.push_back(clipEdgesNote(o, !ablations.bundles.empty()));
         methods.push_back(
             modelCueMethod(bundle, convs, mels, "Ours", o.seed, o.samples, *sampling));
         // Table 2's variants per cue: each bundle a method of its own (docs/evaluation.md).

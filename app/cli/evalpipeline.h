@@ -33,6 +33,7 @@ struct EvalPipelineOptions {
     // The sampling of Ours and the ablations (Table 1, Table 2 and per cue).
     double temperature = -1, topP = -1;  // <= 0: the bundle's
     double guidance = -1;                // < 0: the bundle's
+    std::string clipEdges;               // "held" or "mean"; "": each bundle's
     // Ranks that share the work: each predicts its share of the test sequences (or
     // conversations) for every method, rank 0 gathers them and scores the whole set (the same
     // report as one process).
@@ -78,6 +79,10 @@ Result<std::optional<SamplingParams>> samplingOverride(const EvalPipelineOptions
                                                        const std::string& path);
 // A note for the report saying which sampling replaced the bundles' ("" when none did).
 std::string samplingNote(const SamplingParams& sampling, bool withAblations);
+// --clip-edges: sets bundle `b`'s clip edges in memory (nothing when not given), and the note
+// saying so.
+void applyClipEdges(const EvalPipelineOptions& options, ModelBundle& b);
+std::string clipEdgesNote(const EvalPipelineOptions& options, bool withAblations);
 
 // "a,b,,c" -> {"a", "b", "c"} (the --baselines lists).
 std::vector<std::string> splitCommaList(const std::string& s);

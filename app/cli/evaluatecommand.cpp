@@ -46,6 +46,16 @@ Result<std::optional<SamplingParams>> samplingOverride(const EvalPipelineOptions
     return std::optional<SamplingParams>(sampling);
 }
 
+void applyClipEdges(const EvalPipelineOptions& options, ModelBundle& b) {
+    if (!options.clipEdges.empty())
+        b.setClipEdges(options.clipEdges == "mean" ? ClipEdges::Mean : ClipEdges::Held);
+}
+
+std::string clipEdgesNote(const EvalPipelineOptions& options, bool withAblations) {
+    return std::string(withAblations ? "Ours and the ablations" : "Ours") + " generated with " +
+           options.clipEdges + " clip edges";
+}
+
 std::string samplingNote(const SamplingParams& sampling, bool withAblations) {
     char text[160];
     std::snprintf(text, sizeof text, "%s sampled at temperature %g, top-p %g, guidance %g",
@@ -197,6 +207,7 @@ Result<Ablations> loadAblations(const EvalPipelineOptions& o) {
             return makeError(ErrorCode::InvalidArgument,
                              path + ": given twice (each bundle of a row is one training seed)");
         LS_ASSIGN_OR_RETURN(std::shared_ptr<ModelBundle> b, ModelBundle::load(path));
+        applyClipEdges(o, *b);
         const ModelConfig& c = b->config();
         variants.push_back(
             ablationRowFor(c.predictor.noVq, speakerInputName(c.predictor.speakerInput)));
@@ -231,6 +242,7 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
     auto bundle = ModelBundle::load(o.model);
     if (!bundle.ok())
         return fail(bundle.error().message);
+    applyClipEdges(o, **bundle);
     std::vector<std::string> names;
     if (o.baselines == "all")
         names = baselineNames();
@@ -361,6 +373,8 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
         const std::string note = samplingNote(**oursSampling, !ablations.empty());
         report.title += "; " + note;
     }
+    if (!o.clipEdges.empty())
+        report.title += "; " + clipEdgesNote(o, !ablations.empty());
     ModelMethod ours(*bundle, "Ours", o.seed, *oursSampling);
     auto oursResult = score(ours);
     if (!oursResult.ok())
@@ -432,6 +446,8 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
         info["sampling"] = Json{{"temperature", (*oursSampling)->temperature},
                                 {"top_p", (*oursSampling)->topP},
                                 {"guidance", (*oursSampling)->guidance}};
+    if (!o.clipEdges.empty())
+        info["clip_edges"] = o.clipEdges;
     info["policy_config"] = policyPath;
     if (auto synth = readJsonFile((fs::path(o.data) / "synth_config.json").string()); synth.ok())
         info["synthetic_corpus"] = Json{{"simulation", true},
@@ -526,6 +542,13 @@ void addEvaluateCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--guidance", o->guidance,
                     "The model's classifier-free guidance scale (default: each bundle's)")
         ->check(CLI::Range(0.0, 10.0));
+    cmd->add_option(
+           "--clip-edges", o->clipEdges,
+           "What the model sees beyond a clip's edges, for Ours and the ablations: held "
+           "(a listener at rest, the speaker's first and last frames) or mean (the "
+           "training mean, no past: sessions 1-22); default: each bundle's (docs/model.md, "
+           "\"Clip edges\")")
+        ->check(CLI::IsMember({"held", "mean"}));
     cmd->add_option("--split", o->split, "Split to evaluate on")->capture_default_str();
     cmd->add_flag("--save-predictions", o->savePredictions,
                   "Also write every method's outputs (each sample) as L2L splits beside the "

@@ -28,6 +28,7 @@ namespace {
 
 struct GenerateOptions {
     std::string model, audio, speakerMotion, out, reencode, clips, steer, range;
+    std::string clipEdges;  // "held" or "mean"; "": the model's
     int samples = 1;
     uint64_t seed = 1;
     double temperature = -1, topP = -1, guidance = -1;
@@ -266,6 +267,7 @@ int generateTakes(const GenerateOptions& o, const std::shared_ptr<const ModelBun
             {"temperature", params.temperature},
             {"top_p", params.topP},
             {"guidance", params.guidance},
+            {"clip_edges", (*bundle)->config().clipEdges == ClipEdges::Held ? "held" : "mean"},
             {"window_frames", kWindowFrames},
             {"tokens", tokens},
             {"probabilities", probabilities},
@@ -378,6 +380,8 @@ int runGenerate(const GenerateOptions& o) {
     auto bundle = ModelBundle::load(o.model);
     if (!bundle.ok())
         return fail(bundle.error().message);
+    if (!o.clipEdges.empty())
+        (*bundle)->setClipEdges(o.clipEdges == "mean" ? ClipEdges::Mean : ClipEdges::Held);
     if (!o.reencode.empty())
         return runReencode(o, *bundle);
     if (o.audio.empty() && o.clips.empty())
@@ -423,6 +427,11 @@ void addGenerateCommand(CLI::App& app, int& exitCode) {
                     "Classifier-free guidance scale (default: the model's; needs a model trained "
                     "with predictor.speaker_dropout)")
         ->check(CLI::Range(0.0, 10.0));
+    cmd->add_option("--clip-edges", o->clipEdges,
+                    "What the model sees beyond the clip's edges: held (a listener at rest, the "
+                    "speaker's first and last frames) or mean (the training mean, no past: "
+                    "sessions 1-22); default: the model's (docs/model.md, \"Clip edges\")")
+        ->check(CLI::IsMember({"held", "mean"}));
     cmd->add_option("--reencode", o->reencode,
                     "Instead of generating: encode this listener motion (.npy or FLAME .json) to "
                     "the model's tokens and decode them (the VQ round trip)")

@@ -52,6 +52,9 @@ public:
     // "done".
     const Json& trainingState() const;
     void setProvenance(Json provenance);
+    // Sets the stored config's clip edges (docs/model.md, "Clip edges"): what generators made from
+    // this bundle afterwards see beyond a clip's edges. The weights do not change.
+    void setClipEdges(ClipEdges edges);
     int64_t vqParameterCount() const;
     int64_t predictorParameterCount() const;
     // A short id for display: "<name>-<first 8 hex of the VQ hash>".

@@ -162,6 +162,22 @@ file(SHA256 ${WORK}/report/predictions/ours/sample_0/test/p0_list_faces_clean_de
 if(sampled_h STREQUAL default_h)
   message(FATAL_ERROR "Ours' outputs did not change with --temperature 0.5 --guidance 1")
 endif()
+# --clip-edges mean (sessions 1-22) for Table 1: the report says so, and Ours' outputs change.
+execute_process(COMMAND ${CLI} eval --model ${MODEL} --data ${WORK}/corpus --split test
+                        --baselines none --bootstrap 0 --clip-edges mean
+                        --save-predictions --out ${WORK}/mean_edges --quiet
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "eval --clip-edges mean failed (${rc}): ${err}")
+endif()
+file(READ ${WORK}/mean_edges/table1.md t1)
+if(NOT t1 MATCHES "Ours generated with mean clip edges")
+  message(FATAL_ERROR "Table 1 does not name the clip edges:\n${t1}")
+endif()
+file(SHA256 ${WORK}/mean_edges/predictions/ours/sample_0/test/p0_list_faces_clean_deca.npy mean_h)
+if(mean_h STREQUAL default_h)
+  message(FATAL_ERROR "Ours' outputs did not change with --clip-edges mean")
+endif()
 # A guidance scale an ablation bundle was not trained for is refused, naming it, before any work.
 execute_process(COMMAND ${CLI} eval --model ${MODEL} --data ${WORK}/corpus --baselines none
                         --ablations ${WORK}/a.lsm --guidance 2 --out ${WORK}/badguidance

@@ -31,6 +31,32 @@ file(READ ${WORK}/a/listener_take3.json t3)
 if(t1 STREQUAL t2 OR t2 STREQUAL t3 OR t1 STREQUAL t3)
   message(FATAL_ERROR "takes are not different")
 endif()
+# The clip edges (docs/model.md, "Clip edges"): the model's own are held, and the provenance says
+# so; --clip-edges mean (sessions 1-22) gives another take; an unknown value is refused.
+string(JSON edges GET "${t1}" provenance clip_edges)
+if(NOT edges STREQUAL "held")
+  message(FATAL_ERROR "take 1's provenance.clip_edges is '${edges}', expected held")
+endif()
+execute_process(COMMAND ${CLI} generate --model ${MODEL} --audio ${conv}/speaker.wav
+                        --speaker-motion ${conv}/speaker_motion.npy --out ${WORK}/mean.json
+                        --seed 7 --clip-edges mean
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "generate --clip-edges mean failed (${rc}): ${err}")
+endif()
+file(READ ${WORK}/mean.json tm)
+string(JSON edges GET "${tm}" provenance clip_edges)
+string(JSON held_orient GET "${t1}" global_orient)
+string(JSON mean_orient GET "${tm}" global_orient)
+if(NOT edges STREQUAL "mean" OR held_orient STREQUAL mean_orient)
+  message(FATAL_ERROR "--clip-edges mean: provenance '${edges}', or the same motion as held")
+endif()
+execute_process(COMMAND ${CLI} generate --model ${MODEL} --audio ${conv}/speaker.wav
+                        --out ${WORK}/bad.json --clip-edges zero
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(rc EQUAL 0 OR NOT err MATCHES "clip-edges")
+  message(FATAL_ERROR "--clip-edges zero was not refused (${rc}): ${err}")
+endif()
 # The written takes are valid FLAME JSON that info can read back.
 execute_process(COMMAND ${CLI} info ${WORK}/a/listener_take2.json RESULT_VARIABLE rc OUTPUT_VARIABLE out)
 string(FIND "${out}" "FLAME sequence JSON v1, 300 frames" at)

@@ -249,6 +249,10 @@ Result<std::shared_ptr<ModelBundle>> ModelBundle::fromArchive(const Result<NpzAr
     return std::shared_ptr<ModelBundle>(new ModelBundle(std::move(state)));
 }
 
+void ModelBundle::setClipEdges(ClipEdges edges) {
+    m_state->config.clipEdges = edges;
+}
+
 const ModelConfig& ModelBundle::config() const {
     return m_state->config;
 }
