@@ -236,6 +236,7 @@ Json cueReportJson(const CueReport& report, const Json& info) {
                   {"threshold", number(row.threshold)},
                   {"planted_lag_median", number(row.plantedLagMedian)},
                   {"skipped_cues", row.skippedCues},
+                  {"early_random_moments", row.earlyMoments},
                   {"methods", rowMethods}};
         if (!report.variants.empty())
             r["variants"] = variantsJson(row, report.variants);
@@ -298,8 +299,10 @@ std::string cueReportMarkdown(const CueReport& report, const std::string& title,
         s << (gt ? gt->cues : 0) << " cues";
         if (row.skippedCues > 0)
             s << " (" << row.skippedCues << " near the end skipped)";
-        s << ", " << (gt ? gt->randomMoments : 0) << " random moments, threshold "
-          << thresholdText(row.response, row.threshold);
+        s << ", " << (gt ? gt->randomMoments : 0) << " random moments";
+        if (row.earlyMoments > 0)
+            s << " (" << row.earlyMoments << " in the first 2 s of their conversation)";
+        s << ", threshold " << thresholdText(row.response, row.threshold);
         if (std::isfinite(row.plantedLagMedian))
             s << ", planted lag median (event log) " << fmt(row.plantedLagMedian, "%g")
               << " frames";

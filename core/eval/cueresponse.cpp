@@ -531,6 +531,8 @@ Result<CueReport> evaluateCueResponses(const std::vector<CueConversation>& conve
                     for (int m : moments[size_t(c)][size_t(ci * nResp + ri)]) {
                         p.momentConv.push_back(c);
                         p.momentFrame.push_back(m);
+                        if (m < int(std::lround(2 * conv.listener.fps())))
+                            ++p.row.earlyMoments;
                     }
                 }
                 if (present == 0)

@@ -176,7 +176,10 @@ struct CueRow {
     double threshold = 0;  // the response type's GT threshold
     // Median event-log lag of the planted responses among the row's cues (NaN: none).
     double plantedLagMedian = std::numeric_limits<double>::quiet_NaN();
-    int skippedCues = 0;                   // cues whose window runs past the end of the motion
+    int skippedCues = 0;  // cues whose window runs past the end of the motion
+    // Random moments in the first 2 s of their conversation, where a generated take starts from
+    // nothing: where cues are dense, most of the cue-free time is there (docs/evaluation.md).
+    int earlyMoments = 0;
     std::vector<CueMethodResult> methods;  // GT first, then the methods in the order given
 };
 

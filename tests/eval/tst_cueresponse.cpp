@@ -254,6 +254,39 @@ TEST(CueResponse, PlantedNodsAfterPauseOnsetsAreFoundWithTheirLag) {
     EXPECT_EQ(s.visibleFalseAlarmRate.value, 0.0);
 }
 
+TEST(CueResponse, RandomMomentsAtAConversationsStartAreCounted) {
+    // Pauses every 100 frames from frame 100 to the end, each answered: the only cue-free time is
+    // before the first cue, so every random moment lies in the first 2 s (where a take starts
+    // from nothing). With cues every ~280 frames, few of them do.
+    std::vector<SynthEvent> dense;
+    for (int f = 100; f + 100 <= kFrames; f += 100) {
+        SynthEvent e;
+        e.type = "pause_onset";
+        e.frame = f;
+        e.endFrame = f + 20;
+        e.response = "nod";
+        e.lagFrames = kLag;
+        e.responseFrame = f + kLag;
+        e.responseEndFrame = e.responseFrame + 24;
+        dense.push_back(e);
+    }
+    for (const bool isDense : {true, false}) {
+        const std::vector<SynthEvent> events =
+            isDense ? dense : plantedCues("pause_onset", "nod", 2);
+        auto report =
+            evaluateCueResponses({conversationOf(events, idleListener(5))}, {}, quickOptions());
+        ASSERT_TRUE(report.ok()) << report.error().message;
+        const CueRow* row = findCueRow(*report, "pause_onset", CueResponse::Nod, false);
+        ASSERT_NE(row, nullptr);
+        const CueFigures& g = figures(*report, "pause_onset", CueResponse::Nod, "GT");
+        ASSERT_GT(g.randomMoments, 0);
+        if (isDense)
+            EXPECT_EQ(row->earlyMoments, g.randomMoments);
+        else
+            EXPECT_LT(row->earlyMoments, g.randomMoments / 4);
+    }
+}
+
 TEST(CueResponse, VariantsAreSummarisedAsTheMeanAndRangeOfTheirBundles) {
     const std::vector<SynthEvent> events = plantedCues("pause_onset", "nod", 2);
     Signals gt = idleListener(5);
