@@ -139,45 +139,37 @@ foreach(policy truncated_policy policy25)
     message(FATAL_ERROR "Table 1: --policy-config ${policy}.json was not refused (${rc}): ${err}")
   endif()
 endforeach()
-# Table 1 under other sampling (--temperature / --top-p / --guidance apply to Ours and the
-# ablations, not only per cue): the report says which, and Ours' outputs change.
-execute_process(COMMAND ${CLI} eval --model ${MODEL} --data ${WORK}/corpus --split test
-                        --baselines none --bootstrap 0 --temperature 0.5 --guidance 1
-                        --save-predictions --out ${WORK}/sampled --quiet
-                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "eval --temperature --guidance failed (${rc}): ${err}")
-endif()
-file(READ ${WORK}/sampled/table1.md t1)
-if(NOT t1 MATCHES "Ours sampled at temperature 0.5, top-p 0.9, guidance 1")
-  message(FATAL_ERROR "Table 1 does not name the sampling:\n${t1}")
-endif()
+# Table 1 with options that replace the bundle's sampling (--temperature / --top-p / --guidance
+# / --clip-edges apply to Ours and the ablations, not only per cue): the report says which, and
+# Ours' outputs change.
+function(expect_table1_override name title)
+  execute_process(COMMAND ${CLI} eval --model ${MODEL} --data ${WORK}/corpus --split test
+                          --baselines none --bootstrap 0 ${ARGN}
+                          --save-predictions --out ${WORK}/${name} --quiet
+                  RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "eval ${ARGN} failed (${rc}): ${err}")
+  endif()
+  file(READ ${WORK}/${name}/table1.md t1)
+  if(NOT t1 MATCHES "${title}")
+    message(FATAL_ERROR "Table 1 does not say '${title}':\n${t1}")
+  endif()
+  set(p predictions/ours/sample_0/test/p0_list_faces_clean_deca.npy)
+  file(SHA256 ${WORK}/${name}/${p} changed_h)
+  file(SHA256 ${WORK}/report/${p} default_h)
+  if(changed_h STREQUAL default_h)
+    message(FATAL_ERROR "Ours' outputs did not change with ${ARGN}")
+  endif()
+endfunction()
+expect_table1_override(sampled "Ours sampled at temperature 0.5, top-p 0.9, guidance 1"
+                       --temperature 0.5 --guidance 1)
 file(READ ${WORK}/sampled/report.json report)
 string(JSON sampled_t GET "${report}" info sampling temperature)
 if(NOT sampled_t EQUAL 0.5)
   message(FATAL_ERROR "report.json info.sampling.temperature is '${sampled_t}'")
 endif()
-file(SHA256 ${WORK}/sampled/predictions/ours/sample_0/test/p0_list_faces_clean_deca.npy sampled_h)
-file(SHA256 ${WORK}/report/predictions/ours/sample_0/test/p0_list_faces_clean_deca.npy default_h)
-if(sampled_h STREQUAL default_h)
-  message(FATAL_ERROR "Ours' outputs did not change with --temperature 0.5 --guidance 1")
-endif()
-# --clip-edges mean (sessions 1-22) for Table 1: the report says so, and Ours' outputs change.
-execute_process(COMMAND ${CLI} eval --model ${MODEL} --data ${WORK}/corpus --split test
-                        --baselines none --bootstrap 0 --clip-edges mean
-                        --save-predictions --out ${WORK}/mean_edges --quiet
-                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "eval --clip-edges mean failed (${rc}): ${err}")
-endif()
-file(READ ${WORK}/mean_edges/table1.md t1)
-if(NOT t1 MATCHES "Ours generated with mean clip edges")
-  message(FATAL_ERROR "Table 1 does not name the clip edges:\n${t1}")
-endif()
-file(SHA256 ${WORK}/mean_edges/predictions/ours/sample_0/test/p0_list_faces_clean_deca.npy mean_h)
-if(mean_h STREQUAL default_h)
-  message(FATAL_ERROR "Ours' outputs did not change with --clip-edges mean")
-endif()
+# --clip-edges mean: the sessions 1-22 rule (docs/model.md, "Clip edges").
+expect_table1_override(mean_edges "Ours generated with mean clip edges" --clip-edges mean)
 # A guidance scale an ablation bundle was not trained for is refused, naming it, before any work.
 execute_process(COMMAND ${CLI} eval --model ${MODEL} --data ${WORK}/corpus --baselines none
                         --ablations ${WORK}/a.lsm --guidance 2 --out ${WORK}/badguidance
