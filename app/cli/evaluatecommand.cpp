@@ -47,8 +47,8 @@ Result<std::optional<SamplingParams>> samplingOverride(const EvalPipelineOptions
 }
 
 void applyClipEdges(const EvalPipelineOptions& options, ModelBundle& b) {
-    if (!options.clipEdges.empty())
-        b.setClipEdges(options.clipEdges == "mean" ? ClipEdges::Mean : ClipEdges::Held);
+    if (auto edges = parseClipEdges(options.clipEdges, "--clip-edges"); edges.ok())
+        b.setClipEdges(*edges);
 }
 
 std::string clipEdgesNote(const EvalPipelineOptions& options, bool withAblations) {

@@ -267,7 +267,7 @@ int generateTakes(const GenerateOptions& o, const std::shared_ptr<const ModelBun
             {"temperature", params.temperature},
             {"top_p", params.topP},
             {"guidance", params.guidance},
-            {"clip_edges", (*bundle)->config().clipEdges == ClipEdges::Held ? "held" : "mean"},
+            {"clip_edges", clipEdgesName((*bundle)->config().clipEdges)},
             {"window_frames", kWindowFrames},
             {"tokens", tokens},
             {"probabilities", probabilities},
@@ -380,8 +380,8 @@ int runGenerate(const GenerateOptions& o) {
     auto bundle = ModelBundle::load(o.model);
     if (!bundle.ok())
         return fail(bundle.error().message);
-    if (!o.clipEdges.empty())
-        (*bundle)->setClipEdges(o.clipEdges == "mean" ? ClipEdges::Mean : ClipEdges::Held);
+    if (auto edges = parseClipEdges(o.clipEdges, "--clip-edges"); edges.ok())
+        (*bundle)->setClipEdges(*edges);
     if (!o.reencode.empty())
         return runReencode(o, *bundle);
     if (o.audio.empty() && o.clips.empty())

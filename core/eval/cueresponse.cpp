@@ -528,10 +528,11 @@ Result<CueReport> evaluateCueResponses(const std::vector<CueConversation>& conve
                         if (plantedAs(e, p.row.response) && e.lagFrames >= 0)
                             lags.push_back(e.lagFrames);
                     }
+                    const int early = int(std::lround(2 * conv.listener.fps()));
                     for (int m : moments[size_t(c)][size_t(ci * nResp + ri)]) {
                         p.momentConv.push_back(c);
                         p.momentFrame.push_back(m);
-                        if (m < int(std::lround(2 * conv.listener.fps())))
+                        if (m < early)
                             ++p.row.earlyMoments;
                     }
                 }

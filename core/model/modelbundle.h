@@ -1,5 +1,6 @@
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -57,6 +58,11 @@ public:
     void setClipEdges(ClipEdges edges);
     int64_t vqParameterCount() const;
     int64_t predictorParameterCount() const;
+    // The code the VQ-VAE gives a still listener at the training mean (zeros once normalised):
+    // the most common code of an encoded span of it, ties to the lowest; -1 for NoVQ models.
+    // What a clip's first windows see as their past with held clip edges (docs/model.md, "Clip
+    // edges"). Computed on first use, and again after state() was taken for writing.
+    int restCode() const;
     // A short id for display: "<name>-<first 8 hex of the VQ hash>".
     std::string id() const;
 
@@ -68,6 +74,8 @@ private:
     static Result<std::shared_ptr<ModelBundle>> fromArchive(const Result<NpzArchive>& archive,
                                                             const std::string& path);
     std::unique_ptr<nn::ModelState> m_state;
+    static constexpr int kRestCodeUnknown = -2;
+    mutable std::atomic<int> m_restCode{kRestCodeUnknown};
 };
 
 }  // namespace ls

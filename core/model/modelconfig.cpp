@@ -84,6 +84,18 @@ Result<SpeakerInput> parseSpeakerInput(const std::string& name, const std::strin
         where + ": expected audio, motion, concat or cross_attention, found '" + name + "'");
 }
 
+const char* clipEdgesName(ClipEdges edges) {
+    return edges == ClipEdges::Held ? "held" : "mean";
+}
+
+Result<ClipEdges> parseClipEdges(const std::string& name, const std::string& where) {
+    for (ClipEdges e : {ClipEdges::Held, ClipEdges::Mean})
+        if (name == clipEdgesName(e))
+            return e;
+    return makeError(ErrorCode::Value,
+                     where + ": expected \"held\" or \"mean\", found \"" + name + "\"");
+}
+
 int VqVaeConfig::tokensPerSpan() const {
     return spanFrames / kWindowFrames;
 }
@@ -199,7 +211,7 @@ Json ModelConfig::toJson() const {
          {{"temperature", sampling.temperature},
           {"top_p", sampling.topP},
           {"guidance", sampling.guidance},
-          {"clip_edges", clipEdges == ClipEdges::Held ? "held" : "mean"}}},
+          {"clip_edges", clipEdgesName(clipEdges)}}},
         {"audio_features", audio.toJson()},
     };
 }
@@ -271,11 +283,9 @@ Result<ModelConfig> ModelConfig::fromJson(const Json& json, const std::string& w
     c.sampling.temperature = merged["sampling"]["temperature"];
     c.sampling.topP = merged["sampling"]["top_p"];
     c.sampling.guidance = merged["sampling"]["guidance"];
-    if (const Json& e = merged["sampling"]["clip_edges"]; e == "held" || e == "mean")
-        c.clipEdges = e == "held" ? ClipEdges::Held : ClipEdges::Mean;
-    else
-        return makeError(ErrorCode::Value, where + ".sampling.clip_edges: expected \"held\" or " +
-                                               "\"mean\", found " + e.dump());
+    LS_ASSIGN_OR_RETURN(c.clipEdges,
+                        parseClipEdges(merged["sampling"]["clip_edges"].get<std::string>(),
+                                       where + ".sampling.clip_edges"));
     LS_ASSIGN_OR_RETURN(c.audio,
                         MelConfig::fromJson(merged["audio_features"], where + ".audio_features"));
     LS_TRY(c.validate(where));

@@ -126,6 +126,9 @@ using SamplingConfig = SamplingParams;
 //   which reads as speech that stops at the clip start: the listener nodded in its first second.
 enum class ClipEdges { Held, Mean };
 
+const char* clipEdgesName(ClipEdges edges);  // "held", "mean"
+Result<ClipEdges> parseClipEdges(const std::string& name, const std::string& where);
+
 struct ModelConfig {
     std::string name = "reference";
     VqVaeConfig vq;

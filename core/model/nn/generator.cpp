@@ -52,24 +52,8 @@ struct GeneratorModel {
           // Spans overlap by one window: enough to cross-fade the seam, at 4/3 of the decoding
           // work of back-to-back spans.
           stride(std::max(1, span - 1)),
-          heldEdges(config.clipEdges == ClipEdges::Held) {
-        if (heldEdges && !config.predictor.noVq)
-            restCode = codeAtRest();
-    }
-
-    // The code the VQ-VAE gives a listener holding the training mean (zeros once normalised):
-    // the most common code of an encoded span of it (ties: the lowest).
-    int codeAtRest() const {
-        c10::InferenceMode inference;
-        nn::VqVae vq = bundle->state().vq;
-        const torch::Tensor indices =
-            vq->encodeIndices(torch::zeros({1, config.vq.spanFrames, nn::kMotionChannels}))
-                .flatten();
-        std::vector<int> count(size_t(codes), 0);
-        for (int64_t i = 0; i < indices.numel(); ++i)
-            ++count[size_t(indices[i].item<int64_t>())];
-        return int(std::max_element(count.begin(), count.end()) - count.begin());
-    }
+          heldEdges(config.clipEdges == ClipEdges::Held),
+          restCode(heldEdges ? bundle->restCode() : -1) {}
 };
 
 // One clip's generation state over a shared GeneratorModel: the speaker context, the token
@@ -579,6 +563,24 @@ Result<Generator> Generator::create(std::shared_ptr<const ModelBundle> bundle,
     const int64_t f = config.predictor.speakerFrames();
     using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
     const int64_t motionRows = speakerMotion ? std::min(speakerMotion->frames(), frames) : 0;
+    // Padded rows [start, start + n) of a batch into `out` ([n, cols] row-major, zeros),
+    // normalised; padded row r is source row r - offset. Rows beyond the source are held at its
+    // first or last row with held edges (a mean frame there reads as speech stopping at the clip
+    // start: a pause the listener answers), else left at zero, the training mean.
+    const bool held = impl->model->heldEdges;
+    const auto fillContext = [held](float* out, int64_t n, int64_t start, int64_t offset,
+                                    const auto& source, int64_t sourceRows,
+                                    const NormStats& stats) {
+        const int64_t lo = held ? start : std::max(start, offset);
+        const int64_t hi = held ? start + n : std::min(start + n, offset + sourceRows);
+        if (sourceRows <= 0 || hi <= lo)
+            return;
+        const int64_t cols = source.cols();
+        Eigen::Map<RowMajor> rows(out + (lo - start) * cols, hi - lo, cols);
+        for (int64_t r = lo; r < hi; ++r)
+            rows.row(r - lo) = source.row(std::clamp<int64_t>(r - offset, 0, sourceRows - 1));
+        stats.normalize(rows);
+    };
     impl->pending.resize(size_t((k + kEncodeChunk - 1) / kEncodeChunk));
     for (size_t b = 0; b < impl->pending.size(); ++b) {
         const int64_t start = int64_t(b) * kEncodeChunk;
@@ -587,45 +589,11 @@ Result<Generator> Generator::create(std::shared_ptr<const ModelBundle> bundle,
         Generator::Impl::PendingBatch& batch = impl->pending[b];
         batch.audio = torch::zeros({4 * count, 128});
         batch.motion = torch::zeros({count, 56});
-        if (impl->model->heldEdges) {
-            // The speaker held at the clip's first frame before it and at its last after it
-            // (a mean frame there reads as speech stopping at the clip start: a pause the
-            // listener answers).
-            for (int64_t i = 0; i < 4 * count; ++i) {
-                const int64_t row =
-                    std::clamp<int64_t>(4 * first + i - 4 * p * w, 0, mel.rows() - 1);
-                Eigen::Map<RowMajor>(batch.audio.data_ptr<float>() + i * 128, 1, 128) =
-                    mel.row(row);
-            }
-            Eigen::Map<RowMajor> a(batch.audio.data_ptr<float>(), 4 * count, 128);
-            bundle->audioStats().normalize(a);
-            if (speakerMotion && motionRows > 0) {
-                for (int64_t i = 0; i < count; ++i) {
-                    const int64_t row = std::clamp<int64_t>(first + i - p * w, 0, motionRows - 1);
-                    Eigen::Map<RowMajor>(batch.motion.data_ptr<float>() + i * 56, 1, 56) =
-                        speakerMotion->data().row(row);
-                }
-                Eigen::Map<RowMajor> m(batch.motion.data_ptr<float>(), count, 56);
-                bundle->speakerStats().normalize(m);
-            }
-            continue;
-        }
-        // The mel rows (4 per frame) and motion frames inside the batch's range.
-        const int64_t a0 = std::max<int64_t>(4 * first, 4 * p * w);
-        const int64_t a1 = std::min<int64_t>(4 * (first + count), 4 * p * w + mel.rows());
-        if (a1 > a0) {
-            Eigen::Map<RowMajor> a(batch.audio.data_ptr<float>() + (a0 - 4 * first) * 128, a1 - a0,
-                                   128);
-            a = mel.middleRows(a0 - 4 * p * w, a1 - a0);
-            bundle->audioStats().normalize(a);
-        }
-        const int64_t m0 = std::max<int64_t>(first, p * w);
-        const int64_t m1 = std::min<int64_t>(first + count, p * w + motionRows);
-        if (speakerMotion && m1 > m0) {
-            Eigen::Map<RowMajor> m(batch.motion.data_ptr<float>() + (m0 - first) * 56, m1 - m0, 56);
-            m = speakerMotion->data().middleRows(m0 - p * w, m1 - m0);
-            bundle->speakerStats().normalize(m);
-        }
+        fillContext(batch.audio.data_ptr<float>(), 4 * count, 4 * first, 4 * p * w, mel, mel.rows(),
+                    bundle->audioStats());
+        if (speakerMotion)
+            fillContext(batch.motion.data_ptr<float>(), count, first, p * w, speakerMotion->data(),
+                        motionRows, bundle->speakerStats());
     }
     {
         c10::InferenceMode inference;

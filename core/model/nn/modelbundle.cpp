@@ -1,6 +1,7 @@
 // ModelBundle lives in nn/ because it (de)serialises torch modules; its header is torch-free.
 #include "core/model/modelbundle.h"
 
+#include <algorithm>
 #include <cstring>
 #include <sstream>
 
@@ -290,7 +291,32 @@ std::string ModelBundle::id() const {
     return m_state->config.name + "-" + vqHash().substr(0, 8);
 }
 nn::ModelState& ModelBundle::state() {
+    m_restCode.store(kRestCodeUnknown);  // the weights may change
     return *m_state;
+}
+
+int ModelBundle::restCode() const {
+    int code = m_restCode.load();
+    if (code != kRestCodeUnknown)
+        return code;
+    if (m_state->config.predictor.noVq) {
+        code = -1;
+    } else {
+        // Idempotent: threads that race here compute the same code.
+        c10::InferenceMode inference;
+        nn::VqVae vq = m_state->vq;
+        const torch::Tensor indices =
+            vq->encodeIndices(torch::zeros({1, m_state->config.vq.spanFrames, nn::kMotionChannels}))
+                .flatten()
+                .contiguous();
+        std::vector<int> count(size_t(m_state->config.vq.codebookSize), 0);
+        const int64_t* id = indices.data_ptr<int64_t>();
+        for (int64_t i = 0; i < indices.numel(); ++i)
+            ++count[size_t(id[i])];
+        code = int(std::max_element(count.begin(), count.end()) - count.begin());
+    }
+    m_restCode.store(code);
+    return code;
 }
 const nn::ModelState& ModelBundle::state() const {
     return *m_state;
