@@ -127,11 +127,18 @@ Result<std::string> describeBundle(const std::string& path) {
                       "', speaker input " + speakerInputName(c.predictor.speakerInput) +
                       (c.predictor.noVq ? " (NoVQ)" : "") + "\n";
     out += "  VQ-VAE " + fmt(b->vqParameterCount() / 1e6, 3) + " M parameters, " +
-           std::to_string(c.vq.codebookSize) + " codes of " + std::to_string(c.vq.codeDim) +
-           "; predictor " + fmt(b->predictorParameterCount() / 1e6, 3) + " M parameters\n";
+           std::to_string(c.vq.codebookSize) + " codes" +
+           (c.vq.faceCodes > 0 ? " (" + std::to_string(c.vq.codebookSize / c.vq.faceCodes) +
+                                     " head x " + std::to_string(c.vq.faceCodes) + " face)"
+                               : std::string()) +
+           " of " + std::to_string(c.vq.codeDim) + "; predictor " +
+           fmt(b->predictorParameterCount() / 1e6, 3) + " M parameters\n";
     out += "  sampling: temperature " + fmt(c.sampling.temperature) + ", top-p " +
            fmt(c.sampling.topP) +
            (c.sampling.guidance != 1.0 ? ", guidance " + fmt(c.sampling.guidance) : "") +
+           (c.vq.faceCodes > 0 && c.faceTemperatureScale != 1.0
+                ? ", face codes at " + fmt(c.faceTemperatureScale) + "x the temperature"
+                : std::string()) +
            (c.clipEdges == ClipEdges::Mean ? ", mean clip edges (no past)" : "") + "\n";
     out += "  provenance: " + b->provenance().dump() + "\n";
     const Json& training = b->trainingState();

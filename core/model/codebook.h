@@ -17,7 +17,8 @@ namespace ls {
 // the code vectors, the VQ decoder and encoder, and the predictor over dataset windows. All
 // functions run in inference mode on the calling thread and leave the bundle unchanged.
 
-// The code vectors, K x d (codebookSize x codeDim). Empty (0 x 0) for NoVQ models.
+// The code vectors, K x d (codebookSize x codeDim; factored codes: K x 2d, the head code's vector
+// beside the face code's). Empty (0 x 0) for NoVQ models.
 Eigen::MatrixXf codebookVectors(const ModelBundle& bundle);
 
 // Decodes a token sequence with the VQ decoder: 8 frames per token. `codes` must be

@@ -178,7 +178,8 @@ Json ModelConfig::toJson() const {
           {"l2_weight", vq.l2Weight},
           {"velocity_weight", vq.velocityWeight},
           {"rotation_weight", vq.rotationWeight},
-          {"expression_weight", vq.expressionWeight}}},
+          {"expression_weight", vq.expressionWeight},
+          {"face_codes", vq.faceCodes}}},
         {"predictor",
          {{"speaker_input", speakerInputName(predictor.speakerInput)},
           {"no_vq", predictor.noVq},
@@ -211,7 +212,8 @@ Json ModelConfig::toJson() const {
          {{"temperature", sampling.temperature},
           {"top_p", sampling.topP},
           {"guidance", sampling.guidance},
-          {"clip_edges", clipEdgesName(clipEdges)}}},
+          {"clip_edges", clipEdgesName(clipEdges)},
+          {"face_temperature_scale", faceTemperatureScale}}},
         {"audio_features", audio.toJson()},
     };
 }
@@ -250,6 +252,7 @@ Result<ModelConfig> ModelConfig::fromJson(const Json& json, const std::string& w
     c.vq.velocityWeight = v["velocity_weight"];
     c.vq.rotationWeight = v["rotation_weight"];
     c.vq.expressionWeight = v["expression_weight"];
+    c.vq.faceCodes = v["face_codes"];
     const Json& p = merged["predictor"];
     LS_ASSIGN_OR_RETURN(c.predictor.speakerInput,
                         parseSpeakerInput(p["speaker_input"].get<std::string>(),
@@ -286,6 +289,7 @@ Result<ModelConfig> ModelConfig::fromJson(const Json& json, const std::string& w
     LS_ASSIGN_OR_RETURN(c.clipEdges,
                         parseClipEdges(merged["sampling"]["clip_edges"].get<std::string>(),
                                        where + ".sampling.clip_edges"));
+    c.faceTemperatureScale = merged["sampling"]["face_temperature_scale"];
     LS_ASSIGN_OR_RETURN(c.audio,
                         MelConfig::fromJson(merged["audio_features"], where + ".audio_features"));
     LS_TRY(c.validate(where));
@@ -307,7 +311,10 @@ int64_t ModelConfig::approximateParameters() const {
     // encoder's cross-attention layers count twice.
     auto layer = [](int64_t h, int64_t f) { return 4 * h * h + 2 * h * f; };
     const int64_t vqParams =
-        2 * int64_t(vq.layers) * layer(vq.hidden, vq.ffn) + int64_t(vq.codebookSize) * vq.codeDim;
+        vq.faceCodes > 0 ? 4 * int64_t(vq.layers) * layer(vq.hidden, vq.ffn) +
+                               int64_t(vq.codebookSize / vq.faceCodes + vq.faceCodes) * vq.codeDim
+                         : 2 * int64_t(vq.layers) * layer(vq.hidden, vq.ffn) +
+                               int64_t(vq.codebookSize) * vq.codeDim;
     const int64_t speaker =
         2 * int64_t(predictor.speakerLayers) * layer(predictor.speakerHidden, predictor.speakerFfn);
     const int64_t fusion =
@@ -368,6 +375,19 @@ Status ModelConfig::validate(const std::string& where) const {
     if (!(vq.expressionWeight > 0) || !std::isfinite(vq.expressionWeight))
         return makeError(ErrorCode::Value,
                          where + ".vq.expression_weight: expected a finite value > 0");
+    if (!(faceTemperatureScale > 0) || !std::isfinite(faceTemperatureScale))
+        return makeError(ErrorCode::Value,
+                         where + ".sampling.face_temperature_scale: expected a finite value > 0");
+    if (vq.faceCodes < 0 || vq.faceCodes == 1 ||
+        (vq.faceCodes > 1 &&
+         (vq.codebookSize % vq.faceCodes != 0 || vq.codebookSize / vq.faceCodes < 2)))
+        return makeError(ErrorCode::Value,
+                         where +
+                             ".vq.face_codes: expected 0 (one codebook) or a divisor of "
+                             "codebook_size (" +
+                             std::to_string(vq.codebookSize) +
+                             ") from 2 to codebook_size / 2, found " +
+                             std::to_string(vq.faceCodes));
     LS_TRY(sized(train.batchSize, 4096, where + ".train.batch_size"));
     LS_TRY(positive(train.validateEvery, where + ".train.validate_every"));
     LS_TRY(positive(train.checkpointEvery, where + ".train.checkpoint_every"));

@@ -57,6 +57,12 @@ struct VqVaeConfig {
     // one column each, counts for 1/50 of it; with rotation_weight 6 the shipped codes have no
     // room left for blinks (docs/model.md, "Open: a codebook that keeps blinks").
     double expressionWeight = 1.0;
+    // Codes of the face's codebook (0: one codebook over whole windows, as the reference). With
+    // K = codebookSize and F = faceCodes, a factored VQ-VAE has a head codebook of K / F codes
+    // (head rotation) and a face codebook of F codes (expression and jaw), each with its own
+    // encoder and decoder, so blinks and smiles no longer compete with nods for the same codes;
+    // a window's code is head * F + face (docs/model.md, "Factored codes").
+    int faceCodes = 0;
 
     int tokensPerSpan() const;
 };
@@ -136,6 +142,11 @@ struct ModelConfig {
     TrainConfig train;
     SamplingConfig sampling;
     ClipEdges clipEdges = ClipEdges::Held;
+    // Factored codes (vq.faceCodes > 0): the face codes are drawn at this times a window's
+    // temperature, the head codes at the temperature itself (1: one temperature, as a single
+    // codebook). A blink is an idle event the speaker does not predict: a temperature below 1
+    // thins it out, and the listener stops blinking (docs/model.md, "Factored codes").
+    double faceTemperatureScale = 1.0;
     MelConfig audio;
 
     // Whether sampling at guidance scale `g` is possible: g == 1, or a predictor trained with

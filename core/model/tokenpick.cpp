@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <numeric>
+#include <utility>
 #include <vector>
 
 #include "core/base/rng.h"
@@ -11,13 +13,29 @@
 namespace ls {
 
 int pickToken(const float* p, int codes, double topP, uint64_t seed) {
-    std::vector<int> order(static_cast<size_t>(codes));
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return p[a] > p[b]; });
-    int best = order.front();
+    // The codes by probability, largest first (ties: the lower id first), sorted only as far as
+    // the nucleus reaches: a block at a time, doubling, so a peaked distribution over many codes
+    // costs a fraction of a full sort. The order, and so the pick, is the full sort's.
+    std::vector<std::pair<float, int>> order(static_cast<size_t>(codes));
+    for (int c = 0; c < codes; ++c)
+        order[size_t(c)] = {p[c], c};
+    const auto before = [](const std::pair<float, int>& a, const std::pair<float, int>& b) {
+        return a.first > b.first || (a.first == b.first && a.second < b.second);
+    };
+    size_t sorted = 0;
+    int best = -1;
     double bestKey = -std::numeric_limits<double>::infinity();
     double mass = 0;
-    for (int c : order) {
+    for (size_t i = 0; i < order.size(); ++i) {
+        if (i == sorted) {
+            const size_t next = std::min(order.size(), std::max<size_t>(16, 2 * sorted));
+            std::partial_sort(order.begin() + std::ptrdiff_t(sorted),
+                              order.begin() + std::ptrdiff_t(next), order.end(), before);
+            sorted = next;
+        }
+        const int c = order[i].second;
+        if (best < 0)
+            best = c;
         if (p[c] > 0.0f) {
             const double u =
                 std::clamp(Rng(mixSeed(seed, uint64_t(c))).uniform(), 1e-300, 1.0 - 1e-16);

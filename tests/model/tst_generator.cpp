@@ -401,6 +401,57 @@ TEST(Generator, HeldClipEdgesStartFromAListenerAtRestBesideTheFirstFrame) {
     EXPECT_NE(bad.error().message.find("\"zero\""), std::string::npos);
 }
 
+// Factored codes: a window's distribution is a head distribution times a face distribution,
+// and sampling.face_temperature_scale s tempers the face one alone: its face marginal is the
+// s = 1 marginal to the power 1/s, renormalised; the head marginal stays as it was.
+TEST(Generator, FactoredCodesDrawTheFaceAtItsOwnTemperature) {
+    const Clip c = clip(64, 4);
+    const int heads = 8, faces = 4;
+    std::vector<std::vector<double>> headMarginal, faceMarginal;
+    for (const double scale : {1.0, 2.0}) {
+        ModelConfig config = ModelConfig::studio();
+        config.vq.layers = 1;
+        config.vq.codebookSize = heads * faces;
+        config.vq.faceCodes = faces;
+        config.faceTemperatureScale = scale;
+        ASSERT_TRUE(config.validate("c").ok());
+        const auto bundle = ModelBundle::create(config, 11);  // the same weights for both
+        auto g = Generator::create(bundle, c.mel, &c.speaker, 3);
+        ASSERT_TRUE(g.ok()) << g.error().message;
+        ASSERT_TRUE(g->generate().ok());
+        const std::vector<float> p = g->distribution(5);
+        ASSERT_EQ(int(p.size()), heads * faces);
+        std::vector<double> h(heads, 0.0), f(faces, 0.0);
+        for (int i = 0; i < heads; ++i)
+            for (int j = 0; j < faces; ++j) {
+                h[size_t(i)] += p[size_t(i * faces + j)];
+                f[size_t(j)] += p[size_t(i * faces + j)];
+            }
+        for (int i = 0; i < heads; ++i)  // a product of its marginals
+            for (int j = 0; j < faces; ++j)
+                EXPECT_NEAR(p[size_t(i * faces + j)], h[size_t(i)] * f[size_t(j)], 1e-5);
+        headMarginal.push_back(h);
+        faceMarginal.push_back(f);
+    }
+    for (int i = 0; i < heads; ++i)
+        EXPECT_NEAR(headMarginal[1][size_t(i)], headMarginal[0][size_t(i)], 1e-5);
+    double sum = 0;
+    for (double v : faceMarginal[0])
+        sum += std::sqrt(v);
+    double moved = 0;
+    for (int j = 0; j < faces; ++j) {
+        EXPECT_NEAR(faceMarginal[1][size_t(j)], std::sqrt(faceMarginal[0][size_t(j)]) / sum, 1e-5);
+        moved = std::max(moved, std::abs(faceMarginal[1][size_t(j)] - faceMarginal[0][size_t(j)]));
+    }
+    EXPECT_GT(moved, 1e-3) << "the face distribution is flatter at twice the temperature";
+
+    const auto bad =
+        ModelConfig::fromJson(Json{{"sampling", {{"face_temperature_scale", 0.0}}}}, "s.json");
+    ASSERT_FALSE(bad.ok());
+    EXPECT_NE(bad.error().message.find("s.json.sampling.face_temperature_scale"),
+              std::string::npos);
+}
+
 TEST(Generator, GuidanceNeedsAPredictorTrainedWithTheNullSpeaker) {
     ModelConfig cfg = ModelConfig::studio();
     EXPECT_TRUE(cfg.checkGuidance(1.0, "m.lsm").ok());

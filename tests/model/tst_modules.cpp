@@ -59,6 +59,74 @@ TEST(Modules, VqVaeShapesAndStraightThrough) {
               (std::vector<int64_t>{1, 64, 56}));
 }
 
+// A factored VQ-VAE (vq.face_codes): code h * F + f decodes the head rotation from head code h
+// alone and the expression and jaw from face code f alone.
+TEST(Modules, FactoredCodesKeepTheHeadAndTheFaceApart) {
+    ModelConfig c = ModelConfig::studio();
+    c.vq.layers = 1;
+    c.vq.codebookSize = 32;
+    c.vq.faceCodes = 4;
+    ASSERT_TRUE(c.validate("f").ok());
+    nn::VqVae vq(c.vq);
+    const torch::Tensor x = torch::randn({3, 32, 56});
+    const nn::VqOutput out = vq(x);
+    EXPECT_EQ(out.reconstruction.sizes(), (std::vector<int64_t>{3, 32, 56}));
+    EXPECT_EQ(out.latents.sizes(), (std::vector<int64_t>{3, 4, 2 * c.vq.codeDim}));
+    EXPECT_GE(out.indices.min().item<int64_t>(), 0);
+    EXPECT_LT(out.indices.max().item<int64_t>(), 32);
+    (nn::motionL1Loss(out.reconstruction, x) + out.quantLoss).backward();
+    for (const char* prefix : {"encoder.", "face_encoder."}) {
+        bool hasGrad = false;
+        for (const auto& p : vq->named_parameters())
+            if (p.key().rfind(prefix, 0) == 0 && p.value().grad().defined() &&
+                p.value().grad().abs().sum().item<double>() > 0)
+                hasGrad = true;
+        EXPECT_TRUE(hasGrad) << prefix;
+    }
+    vq->eval();
+    torch::NoGradGuard noGrad;
+    EXPECT_TRUE(torch::equal(vq->encodeIndices(x), vq(x).indices));
+    // Codes 4h + f: 9 = (2, 1), 10 = (2, 2), 13 = (3, 1).
+    const torch::Tensor a = vq->decodeIndices(torch::full({1, 4}, 9, torch::kLong));
+    const torch::Tensor sameHead = vq->decodeIndices(torch::full({1, 4}, 10, torch::kLong));
+    const torch::Tensor sameFace = vq->decodeIndices(torch::full({1, 4}, 13, torch::kLong));
+    const auto rotation = [](const torch::Tensor& m) { return m.slice(2, 50, 53); };
+    const auto face = [](const torch::Tensor& m) {
+        return torch::cat({m.slice(2, 0, 50), m.slice(2, 53, 56)}, 2);
+    };
+    EXPECT_TRUE(torch::equal(rotation(a), rotation(sameHead)));
+    EXPECT_FALSE(torch::equal(face(a), face(sameHead)));
+    EXPECT_TRUE(torch::equal(face(a), face(sameFace)));
+    EXPECT_FALSE(torch::equal(rotation(a), rotation(sameFace)));
+    // Through the decoders' runners, as generation decodes.
+    const nn::VqDecoderRunners runners = vq->makeDecoderRunners();
+    ASSERT_TRUE(runners.face);
+    const torch::Tensor idx = torch::randint(32, {2, 4}, torch::kLong);
+    EXPECT_LT(
+        (vq->decodeIndices(idx, &runners) - vq->decodeIndices(idx)).abs().max().item<double>(),
+        1e-4);
+    // Code vectors: row 4h + f is head code h beside face code f.
+    const torch::Tensor book = vq->codeVectors();
+    ASSERT_EQ(book.sizes(), (std::vector<int64_t>{32, 2 * c.vq.codeDim}));
+    const torch::Tensor v9 = vq->codeVectors()[9];
+    EXPECT_TRUE(torch::equal(v9.narrow(0, 0, c.vq.codeDim), book[10].narrow(0, 0, c.vq.codeDim)));
+    EXPECT_TRUE(torch::equal(v9.narrow(0, c.vq.codeDim, c.vq.codeDim),
+                             book[13].narrow(0, c.vq.codeDim, c.vq.codeDim)));
+    // Dead codes: only code 9 used, so the other 7 head codes and 3 face codes move.
+    torch::Tensor usage = torch::zeros({32}, torch::kLong);
+    usage[9] = 5;
+    EXPECT_EQ(vq->restartDeadCodes(usage, out.latents.reshape({-1, 2 * c.vq.codeDim})), 7 + 3);
+    EXPECT_TRUE(torch::equal(vq->codeVectors()[9], v9));
+
+    ModelConfig bad = c;
+    for (int faceCodes : {1, 5, 32, -2}) {
+        bad.vq.faceCodes = faceCodes;
+        const Status s = bad.validate("bad.json");
+        ASSERT_FALSE(s.ok()) << faceCodes;
+        EXPECT_NE(s.error().message.find("bad.json.vq.face_codes"), std::string::npos);
+    }
+}
+
 TEST(Modules, PredictorShapesForEveryVariant) {
     for (SpeakerInput input : {SpeakerInput::Audio, SpeakerInput::Motion, SpeakerInput::Concat,
                                SpeakerInput::CrossAttention}) {
@@ -114,13 +182,17 @@ TEST(Modules, PredictorStepperBlocksGiveTheSameBitsHoweverTheyArrive) {
 }
 
 TEST(Modules, PredictorStepperMatchesTheModule) {
-    // The studio configuration with one and three layers, and the reference one (5 layers,
-    // 10 heads, FFN narrower than the width).
-    for (int layers : {1, 3, 0}) {
-        ModelConfig c = layers > 0 ? ModelConfig::studio() : ModelConfig::reference();
-        if (layers > 0)
-            c.predictor.fusionLayers = layers;
-        nn::Predictor predictor(c.predictor, c.vq.codebookSize);
+    // The studio configuration with one and three layers, the reference one (5 layers, 10
+    // heads, FFN narrower than the width), and (-2) factored codes over two layers.
+    for (int layers : {1, 3, 0, -2}) {
+        ModelConfig c = layers != 0 ? ModelConfig::studio() : ModelConfig::reference();
+        if (layers != 0)
+            c.predictor.fusionLayers = std::abs(layers);
+        if (layers < 0) {
+            c.vq.codebookSize = 256;
+            c.vq.faceCodes = 16;
+        }
+        nn::Predictor predictor(c.predictor, c.vq.codebookSize, c.vq.faceCodes);
         predictor->eval();
         torch::NoGradGuard noGrad;
         const int64_t p = c.predictor.pastTokens, windows = 6;
@@ -342,7 +414,7 @@ TEST(Modules, TransformerRunnerMatchesTheModule) {
     for (const ModelConfig& c : {ModelConfig::studio(), ModelConfig::reference()}) {
         ls::nn::VqVae vq(c.vq);
         vq->eval();
-        const ls::nn::TransformerRunner runner(vq->decoder()->transformer());
+        const ls::nn::VqDecoderRunners runner = vq->makeDecoderRunners();
         const torch::Tensor idx = torch::randint(c.vq.codebookSize, {2, 4}, torch::kLong);
         c10::InferenceMode inference;
         const torch::Tensor expected = vq->decodeIndices(idx),

@@ -2,6 +2,13 @@
 // with per-code noise fixed by the seed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <vector>
+
+#include "core/base/rng.h"
 #include "core/model/tokenpick.h"
 
 using namespace ls;
@@ -42,4 +49,51 @@ TEST(PickToken, EdgeCases) {
     for (uint64_t s = 0; s < 4000; ++s)
         zeros += pickToken(flat, 2, 1.0, s) == 0;
     EXPECT_NEAR(zeros / 4000.0, 0.5, 0.03);
+}
+
+// The nucleus is sorted only as far as it reaches: the picks are those of a full stable sort
+// (ties to the lower id), over peaked and flat distributions, with ties, on 1024 codes.
+TEST(PickToken, SortingOnlyTheNucleusPicksAsAFullSort) {
+    const auto fullSort = [](const std::vector<float>& p, double topP, uint64_t seed) {
+        std::vector<int> order(p.size());
+        std::iota(order.begin(), order.end(), 0);
+        std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return p[a] > p[b]; });
+        int best = order.front();
+        double bestKey = -std::numeric_limits<double>::infinity(), mass = 0;
+        for (int c : order) {
+            if (p[size_t(c)] > 0.0f) {
+                const double u =
+                    std::clamp(Rng(mixSeed(seed, uint64_t(c))).uniform(), 1e-300, 1.0 - 1e-16);
+                const double key = std::log(double(p[size_t(c)])) - std::log(-std::log(u));
+                if (key > bestKey || (key == bestKey && c < best)) {
+                    bestKey = key;
+                    best = c;
+                }
+            }
+            mass += p[size_t(c)];
+            if (mass >= topP)
+                break;
+        }
+        return best;
+    };
+    Rng rng(5);
+    for (int trial = 0; trial < 60; ++trial) {
+        const int k = trial % 3 == 0 ? 1024 : trial % 3 == 1 ? 256 : 7;
+        const double sharpness = 0.5 + 0.25 * (trial % 20);
+        std::vector<float> p(static_cast<size_t>(k));
+        double sum = 0;
+        for (int c = 0; c < k; ++c) {
+            // Every fourth trial rounds to few levels, so probabilities tie.
+            double v = std::exp(sharpness * 4.0 * rng.uniform());
+            if (trial % 4 == 0)
+                v = std::round(v);
+            sum += (p[size_t(c)] = float(v));
+        }
+        for (float& v : p)
+            v = float(v / sum);
+        for (double topP : {0.0, 0.5, 0.9, 1.0})
+            for (uint64_t s = 0; s < 5; ++s)
+                ASSERT_EQ(pickToken(p.data(), k, topP, s), fullSort(p, topP, s))
+                    << "trial " << trial << ", top-p " << topP << ", seed " << s;
+    }
 }

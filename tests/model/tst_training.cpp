@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "core/model/generator.h"
 #include "core/model/modelbundle.h"
 #include "core/model/nn/modelstate.h"
 #include "core/model/trainer.h"
@@ -103,8 +104,8 @@ TEST(Training, TwoStagesCheckpointResumeAndReproducibility) {
     ASSERT_TRUE(trainModel(o, nullProgress(), nullptr).ok());
     auto again = ModelBundle::load(o.outPath);
     ASSERT_TRUE(again.ok());
-    const torch::Tensor ca = (*bundle)->state().vq->quantizer()->codebook();
-    const torch::Tensor cb = (*again)->state().vq->quantizer()->codebook();
+    const torch::Tensor ca = (*bundle)->state().vq->codeVectors();
+    const torch::Tensor cb = (*again)->state().vq->codeVectors();
     EXPECT_TRUE(torch::allclose(ca, cb, 1e-4, 1e-5));
 
     // Cancelled mid-way (Ctrl-C): a checkpoint is saved; --resume finishes the run.
@@ -198,4 +199,42 @@ TEST(Training, VqFromReusesTheVqVaeAndTrainsOnlyThePredictor) {
     ASSERT_FALSE(wrong.ok());
     EXPECT_EQ(wrong.error().code, ErrorCode::Mismatch);
     EXPECT_NE(wrong.error().message.find("full.lsm"), std::string::npos);
+}
+
+// Factored codes (vq.face_codes) through both stages, a bundle and generation: the dead-code
+// restarts count each codebook's codes, the bundle loads with the same structure and
+// generation draws codes over the whole product.
+TEST(Training, FactoredCodesTrainSaveAndGenerate) {
+    const std::string data = tinyDataset("train_factored_data");
+    const std::string out = test::scratchDir("train_factored_out");
+    TrainOptions o;
+    o.dataDir = data;
+    o.config = tinyConfig();
+    o.config.vq.codebookSize = 32;
+    o.config.vq.faceCodes = 4;
+    o.config.vq.restartEvery = 10;
+    o.outPath = out + "/f.lsm";
+    auto r = trainModel(o, nullProgress(), nullptr);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    auto bundle = ModelBundle::load(o.outPath);
+    ASSERT_TRUE(bundle.ok()) << bundle.error().message;
+    EXPECT_EQ((*bundle)->config().vq.faceCodes, 4);
+    EXPECT_TRUE((*bundle)->state().vq->factored());
+    const int rest = (*bundle)->restCode();
+    EXPECT_GE(rest, 0);
+    EXPECT_LT(rest, 32);
+
+    const int frames = 96;
+    const Eigen::MatrixXf mel = Eigen::MatrixXf::Random(4 * frames, 128) * 20.0f;
+    MotionSequence speaker(frames);
+    auto g = Generator::create(*bundle, mel, &speaker, 5);
+    ASSERT_TRUE(g.ok()) << g.error().message;
+    ASSERT_TRUE(g->generate().ok());
+    for (const TokenEntry& e : g->tokens()) {
+        EXPECT_GE(e.code, 0);
+        EXPECT_LT(e.code, 32);
+    }
+    const auto motion = g->motion();
+    EXPECT_EQ(motion.frames(), frames);
+    EXPECT_TRUE(motion.data().allFinite());
 }

@@ -74,7 +74,7 @@ ModelBenchmark runModelBenchmark(const ModelConfig& config, int threads, bool qu
         r.vqEncode32Ms = medianMs(repeats, [&] { s.vq->encodeIndices(x); });
         r.vqDecode32Ms = medianMs(repeats, [&] { s.vq->decodeIndices(idx); });
         {
-            const nn::TransformerRunner runner(s.vq->decoder()->transformer());
+            const nn::VqDecoderRunners runner = s.vq->makeDecoderRunners();
             nn::SingleThreaded oneThread;
             r.vqDecodeSpanMs = medianMs(repeats, [&] { s.vq->decodeIndices(idx, &runner); });
         }

@@ -43,8 +43,7 @@ Eigen::MatrixXf codebookVectors(const ModelBundle& bundle) {
     if (bundle.config().predictor.noVq)
         return {};
     c10::InferenceMode inference;
-    const torch::Tensor book =
-        bundle.state().vq->quantizer()->codebook().detach().to(torch::kFloat32).contiguous();
+    const torch::Tensor book = bundle.state().vq->codeVectors().to(torch::kFloat32).contiguous();
     Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> m(book.size(0),
                                                                             book.size(1));
     std::copy_n(book.data_ptr<float>(), book.numel(), m.data());

@@ -42,6 +42,9 @@ struct GeneratorModel {
     // yet) and the speaker context is zero-padded.
     bool heldEdges = false;
     int restCode = -1;
+    // Factored codes: the face codebook's size and its temperature scale (0 and 1 otherwise).
+    int faceCodes = 0;
+    double faceTemperatureScale = 1.0;
 
     explicit GeneratorModel(std::shared_ptr<const ModelBundle> b)
         : bundle(std::move(b)),
@@ -53,7 +56,9 @@ struct GeneratorModel {
           // work of back-to-back spans.
           stride(std::max(1, span - 1)),
           heldEdges(config.clipEdges == ClipEdges::Held),
-          restCode(heldEdges ? bundle->restCode() : -1) {}
+          restCode(heldEdges ? bundle->restCode() : -1),
+          faceCodes(config.vq.faceCodes),
+          faceTemperatureScale(config.vq.faceCodes > 0 ? config.faceTemperatureScale : 1.0) {}
 };
 
 // One clip's generation state over a shared GeneratorModel: the speaker context, the token
@@ -94,7 +99,7 @@ struct Generator::Impl {
     // The per-window step of token predictors (NoVQ models run the module itself).
     std::unique_ptr<nn::PredictorStepper> stepper;
     // The VQ decoder's transformer stack for inference (token models).
-    std::unique_ptr<nn::TransformerRunner> decoderRunner;
+    std::unique_ptr<nn::VqDecoderRunners> decoderRunner;
     GeneratorProfile profile;
     std::vector<TokenEntry> entries;
     std::vector<SamplingParams> params;
@@ -111,6 +116,28 @@ struct Generator::Impl {
 
     // The seed of a draw for a window with seed `windowSeed` (pickToken's per-code noise).
     uint64_t drawSeed(uint64_t windowSeed) const { return mixSeed(projectSeed, windowSeed); }
+
+    // A code from window distribution `p` ([K], summing to 1) with nucleus `topP` and draw seed
+    // `seed`: pickToken over the K codes, or, for factored codes, a head code and a face code,
+    // each picked from its marginal (its own nucleus and its own per-code noise), so a window
+    // whose head distribution moved little keeps its head code whatever its face does, and a
+    // draw costs the two codebooks' sizes instead of their product (docs/model.md, "Factored
+    // codes").
+    int pick(const std::vector<float>& p, double topP, uint64_t seed) const {
+        const int f = model->faceCodes;
+        if (f <= 0)
+            return pickToken(p.data(), codes, topP, seed);
+        const int h = codes / f;
+        std::vector<double> head(size_t(h), 0.0), face(size_t(f), 0.0);
+        for (int i = 0; i < h; ++i)
+            for (int j = 0; j < f; ++j) {
+                head[size_t(i)] += p[size_t(i * f + j)];
+                face[size_t(j)] += p[size_t(i * f + j)];
+            }
+        const std::vector<float> ph(head.begin(), head.end()), pf(face.begin(), face.end());
+        return pickToken(ph.data(), h, topP, mixSeed(seed, 1)) * f +
+               pickToken(pf.data(), f, topP, mixSeed(seed, 2));
+    }
 
     // Logits for window k from the current tokens ([K] codes, or NoVQ window motion); with
     // `withNull` (token models only) [2, K]: the clip's speaker, then the null speaker the
@@ -219,24 +246,34 @@ struct Generator::Impl {
             bias = steeringBias(k, sp).contiguous();
         return guidedSoftmax(l.data_ptr<float>(), g ? l.data_ptr<float>() + codes : nullptr,
                              bias.defined() ? bias.data_ptr<double>() : nullptr, codes, sp.guidance,
-                             sp.temperature);
+                             sp.temperature, model->faceCodes, model->faceTemperatureScale);
     }
 
     // softmax((null + guidance (speaker - null) + bias) / temperature) in double, as float;
-    // without `null` the speaker's logits alone, without `bias` none.
+    // without `null` the speaker's logits alone, without `bias` none. Factored codes
+    // (`faceCodes` > 0) with a face temperature scale s != 1: the guided logits, a head part
+    // plus a face part, are split into their marginals (log-sum-exp over the other codebook,
+    // which recovers each part up to a constant), and the face's is divided by s * temperature.
     static std::vector<float> guidedSoftmax(const float* speaker, const float* null,
                                             const double* bias, int n, double guidance,
-                                            double temperature) {
+                                            double temperature, int faceCodes = 0,
+                                            double faceScale = 1.0) {
         std::vector<double> z(static_cast<size_t>(n));
         const double t = std::max(temperature, 1e-4);
+        for (int c = 0; c < n; ++c)
+            z[size_t(c)] = null ? double(null[c] + float(guidance) * (speaker[c] - null[c]))
+                                : double(speaker[c]);
+        const bool split = faceCodes > 0 && faceScale != 1.0;
+        if (split)
+            splitTemperature(z, faceCodes, t, t * faceScale);
         double top = -std::numeric_limits<double>::infinity();
         for (int c = 0; c < n; ++c) {
-            double l = null ? double(null[c] + float(guidance) * (speaker[c] - null[c]))
-                            : double(speaker[c]);
-            if (bias)
-                l += bias[c];
-            z[size_t(c)] = l / t;
-            top = std::max(top, z[size_t(c)]);
+            double& v = z[size_t(c)];
+            if (split)
+                v += bias ? bias[c] / t : 0.0;
+            else
+                v = (bias ? v + bias[c] : v) / t;
+            top = std::max(top, v);
         }
         double sum = 0;
         for (double& v : z)
@@ -245,6 +282,33 @@ struct Generator::Impl {
         for (int c = 0; c < n; ++c)
             p[size_t(c)] = float(z[size_t(c)] / sum);
         return p;
+    }
+
+    // Logits z over codes h * F + f that are a head part plus a face part -> the head's
+    // log-marginal / headT + the face's / faceT.
+    static void splitTemperature(std::vector<double>& z, int faceCodes, double headT,
+                                 double faceT) {
+        const size_t f = size_t(faceCodes), h = z.size() / f;
+        const auto logSumExp = [](const std::vector<double>& v) {
+            const double top = *std::max_element(v.begin(), v.end());
+            double sum = 0;
+            for (double x : v)
+                sum += std::exp(x - top);
+            return top + std::log(sum);
+        };
+        std::vector<double> head(h), face(f), row(f), column(h);
+        for (size_t i = 0; i < h; ++i) {
+            std::copy_n(z.begin() + std::ptrdiff_t(i * f), f, row.begin());
+            head[i] = logSumExp(row);
+        }
+        for (size_t j = 0; j < f; ++j) {
+            for (size_t i = 0; i < h; ++i)
+                column[i] = z[i * f + j];
+            face[j] = logSumExp(column);
+        }
+        for (size_t i = 0; i < h; ++i)
+            for (size_t j = 0; j < f; ++j)
+                z[i * f + j] = head[i] / headT + face[j] / faceT;
     }
 
     // The steering term of window k's logits ([K] double): the smile, brow and calm scores
@@ -299,7 +363,7 @@ struct Generator::Impl {
             const int old = e.code;
             if (!e.pinned || e.code < 0 ||
                 e.code >= codes)  // a pin without a valid code is sampled
-                e.code = pickToken(p.data(), codes, params[size_t(k)].topP, drawSeed(e.seed));
+                e.code = pick(p, params[size_t(k)].topP, drawSeed(e.seed));
             e.probability = p[size_t(e.code)];
             if (e.code != old) {
                 changed.push_back(k);
@@ -618,7 +682,7 @@ Result<Generator> Generator::create(std::shared_ptr<const ModelBundle> bundle,
         impl->ready = int(encodeUntil);
         if (!config.predictor.noVq)
             impl->decoderRunner =
-                std::make_unique<nn::TransformerRunner>(impl->vq->decoder()->transformer());
+                std::make_unique<nn::VqDecoderRunners>(impl->vq->makeDecoderRunners());
     }
     impl->entries.resize(size_t(k));
     for (int64_t i = 0; i < k; ++i)
@@ -706,8 +770,7 @@ std::vector<Take> Generator::takes(int k, int n, uint64_t salt) {
     for (int i = 0; i < n; ++i) {
         Take t;
         t.seed = mixSeed(m_impl->entries[size_t(k)].seed, mixSeed(salt, uint64_t(i) + 1));
-        t.code = pickToken(p.data(), m_impl->codes, m_impl->params[size_t(k)].topP,
-                           m_impl->drawSeed(t.seed));
+        t.code = m_impl->pick(p, m_impl->params[size_t(k)].topP, m_impl->drawSeed(t.seed));
         t.probability = p[size_t(t.code)];
         out.push_back(t);
     }
@@ -840,7 +903,7 @@ Status GeneratorTail::run(Progress& progress) {
     if (!t.stepper)
         t.stepper = std::make_unique<nn::PredictorStepper>(*t.predictor, m_impl->begin);
     if (!t.decoderRunner)
-        t.decoderRunner = std::make_unique<nn::TransformerRunner>(t.vq->decoder()->transformer());
+        t.decoderRunner = std::make_unique<nn::VqDecoderRunners>(t.vq->makeDecoderRunners());
     const int begin = m_impl->begin;
     // Batch by batch: encode, derive, and decode the spans inside the tail whose windows are
     // all derived (those reaching back before it are the generator's), so no step holds more

@@ -14,7 +14,7 @@ namespace nn {
 
 ModelState::ModelState(const ModelConfig& c) : config(c) {
     vq = VqVae(c.vq);
-    predictor = Predictor(c.predictor, c.vq.codebookSize);
+    predictor = Predictor(c.predictor, c.vq.codebookSize, c.vq.faceCodes);
     listenerStats = NormStats::identity(kMotionChannels);
     speakerStats = NormStats::identity(kMotionChannels);
     audioStats = NormStats::identity(128);

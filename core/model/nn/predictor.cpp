@@ -83,26 +83,66 @@ torch::Tensor SpeakerEncoderImpl::forward(const torch::Tensor& audio, const torc
                  x.transpose(1, 2).contiguous());  // [B, F/8, Df] (contiguous: see MotionEncoder)
 }
 
-PredictorImpl::PredictorImpl(const PredictorConfig& c, int64_t codebookSize) : m_config(c) {
+PredictorImpl::PredictorImpl(const PredictorConfig& c, int64_t codebookSize, int64_t faceCodes)
+    : m_config(c), m_faceCodes(c.noVq ? 0 : faceCodes) {
     const int64_t d = c.fusionHidden, p = c.pastTokens;
+    const int64_t headCodes = m_faceCodes > 0 ? codebookSize / m_faceCodes : codebookSize;
     m_speaker = register_module("speaker", SpeakerEncoder(c));
     if (c.noVq)
         m_pastMotion =
             register_module("past_motion", torch::nn::Linear(kWindowFrames * kMotionChannels, d));
     else
-        m_tokens = register_module("tokens", torch::nn::Embedding(codebookSize, d));
+        m_tokens = register_module("tokens", torch::nn::Embedding(headCodes, d));
+    if (m_faceCodes > 0) {
+        m_faceTokens = register_module("face_tokens", torch::nn::Embedding(m_faceCodes, d));
+        m_faceHead = register_module("face_head", torch::nn::Linear(d, m_faceCodes));
+    }
     m_position = register_parameter("position", torch::randn({2 * p + 1, d}) * 0.02);
     m_fusion = register_module(
         "fusion", Transformer(c.fusionLayers, d, c.fusionHeads, c.fusionFfn, c.dropout));
     m_norm = register_module("norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({d})));
     m_head = register_module(
-        "head", torch::nn::Linear(d, c.noVq ? kWindowFrames * kMotionChannels : codebookSize));
+        "head", torch::nn::Linear(d, c.noVq ? kWindowFrames * kMotionChannels : headCodes));
+}
+
+torch::Tensor PredictorImpl::embed(const torch::Tensor& past) {
+    if (m_faceCodes <= 0)
+        return m_tokens(past);
+    return m_tokens(past.div(m_faceCodes, "floor")) + m_faceTokens(past.remainder(m_faceCodes));
+}
+
+namespace {
+// Rows [H, ...] and [F, ...] -> [H * F, ...]: row h * F + f is head[h] + face[f].
+torch::Tensor pairSums(const torch::Tensor& head, const torch::Tensor& face) {
+    torch::Tensor sum = head.unsqueeze(1) + face.unsqueeze(0);
+    std::vector<int64_t> shape = sum.sizes().vec();
+    shape.erase(shape.begin());
+    shape[0] = head.size(0) * face.size(0);
+    return sum.reshape(shape);
+}
+}  // namespace
+
+torch::Tensor PredictorImpl::tokenTable() {
+    if (m_faceCodes <= 0)
+        return m_tokens->weight;
+    return pairSums(m_tokens->weight, m_faceTokens->weight);
+}
+
+torch::Tensor PredictorImpl::headWeight() {
+    if (m_faceCodes <= 0)
+        return m_head->weight;
+    return pairSums(m_head->weight, m_faceHead->weight);
+}
+
+torch::Tensor PredictorImpl::headBias() {
+    if (m_faceCodes <= 0)
+        return m_head->bias;
+    return pairSums(m_head->bias, m_faceHead->bias);
 }
 
 torch::Tensor PredictorImpl::forward(const torch::Tensor& speaker, const torch::Tensor& past,
                                      const torch::Tensor& visible) {
-    torch::Tensor listener =
-        m_config.noVq ? dense(m_pastMotion, past) : m_tokens(past);  // [B, P, Df]
+    torch::Tensor listener = m_config.noVq ? dense(m_pastMotion, past) : embed(past);  // [B, P, Df]
     listener =
         listener * visible.unsqueeze(-1).to(listener.dtype());  // masked windows: zero features
     if (m_config.dropout > 0 && is_training())
@@ -110,7 +150,12 @@ torch::Tensor PredictorImpl::forward(const torch::Tensor& speaker, const torch::
     torch::Tensor x = torch::cat({listener, speaker}, 1) + m_position;  // [B, 2P+1, Df]
     x = m_norm(m_fusion(x));
     // The last speaker token covers the window being predicted; its output carries the logits.
-    return dense(m_head, x.select(1, x.size(1) - 1));
+    const torch::Tensor last = x.select(1, x.size(1) - 1);
+    if (m_faceCodes <= 0)
+        return dense(m_head, last);
+    // A factored code's logit: its head's plus its face's ([B, H] and [B, F] -> [B, H * F]).
+    const torch::Tensor head = dense(m_head, last), face = dense(m_faceHead, last);
+    return (head.unsqueeze(2) + face.unsqueeze(1)).reshape({last.size(0), -1});
 }
 
 }  // namespace ls::nn
@@ -131,7 +176,8 @@ PredictorStepper::PredictorStepper(PredictorImpl& p, int64_t firstWindow)
     m_dim = p.m_config.fusionHidden;
     m_heads = p.m_config.fusionHeads;
     TORCH_CHECK(!p.m_config.noVq, "PredictorStepper: NoVQ predictors have no token step");
-    m_codes = p.m_tokens->weight.size(0);
+    const torch::Tensor table = p.tokenTable().detach();  // [K, D]
+    m_codes = table.size(0);
     for (const auto& module : *p.m_fusion->m_layers) {
         m_layers.emplace_back(*module->as<TransformerLayerImpl>());
         m_ffn = std::max(m_ffn, m_layers.back().ffn);
@@ -140,13 +186,12 @@ PredictorStepper::PredictorStepper(PredictorImpl& p, int64_t firstWindow)
     m_normWeight = p.m_norm->weight.detach();
     m_normBias = p.m_norm->bias.detach();
     m_normEps = p.m_norm->options.eps();
-    m_headWeight = p.m_head->weight.detach();
-    m_headBias = p.m_head->bias.detach();
+    m_headWeight = p.headWeight().detach().contiguous();
+    m_headBias = p.headBias().detach().contiguous();
     // Layer-0 rows of the past positions: code embedding + position (a masked position
     // contributes zero features: its row is the position alone).
-    const torch::Tensor table =
-        torch::cat({p.m_tokens->weight.detach(), torch::zeros({1, m_dim})}, 0);  // [K+1, D]
-    m_listener.rows = (table.unsqueeze(0) + m_position.narrow(0, 0, m_past).unsqueeze(1))
+    const torch::Tensor rows = torch::cat({table, torch::zeros({1, m_dim})}, 0);  // [K+1, D]
+    m_listener.rows = (rows.unsqueeze(0) + m_position.narrow(0, 0, m_past).unsqueeze(1))
                           .reshape({m_past * (m_codes + 1), m_dim});
     if (!m_layers.empty()) {
         const Layer& l0 = m_layers.front();

@@ -30,7 +30,9 @@ TORCH_MODULE(SpeakerEncoder);
 // codebook, or (NoVQ) the next window's normalised motion.
 class PredictorImpl : public torch::nn::Module {
 public:
-    PredictorImpl(const PredictorConfig& config, int64_t codebookSize);
+    // `faceCodes` > 0: the codes are a factored VQ-VAE's (head * faceCodes + face), and a code's
+    // embedding and logit are sums of a head part and a face part (VqVaeConfig::faceCodes).
+    PredictorImpl(const PredictorConfig& config, int64_t codebookSize, int64_t faceCodes = 0);
     // speaker [B, P+1, Df] from SpeakerEncoder; past [B, P] int64 token ids (NoVQ: [B, P, 8*56]
     // float motion windows); visible [B, P] bool (false = masked, contributes zero features).
     // Returns [B, K] logits (NoVQ: [B, 8*56]).
@@ -40,9 +42,19 @@ public:
 
 private:
     friend class PredictorStepper;
+    // Past codes [B, P] -> embeddings [B, P, Df].
+    torch::Tensor embed(const torch::Tensor& past);
+    // Every code's embedding [K, Df], and the output layer as one over all K codes.
+    torch::Tensor tokenTable();
+    torch::Tensor headWeight();  // [K, Df]
+    torch::Tensor headBias();    // [K]
+
     PredictorConfig m_config;
+    int64_t m_faceCodes = 0;
     SpeakerEncoder m_speaker{nullptr};
     torch::nn::Embedding m_tokens{nullptr};
+    torch::nn::Embedding m_faceTokens{nullptr};  // factored codes only
+    torch::nn::Linear m_faceHead{nullptr};
     torch::nn::Linear m_pastMotion{nullptr};
     torch::Tensor m_position;  // [2P+1, Df]
     Transformer m_fusion{nullptr};

@@ -629,11 +629,11 @@ Result<bool> trainVq(Run& run) {
                 usage.add_(used);
                 if (step % config.vq.restartEvery == 0) {
                     torch::Tensor latents =
-                        out.latents.detach().reshape({-1, config.vq.codeDim}).contiguous();
+                        out.latents.detach().reshape({-1, out.latents.size(-1)}).contiguous();
                     if (run.collective)
                         latents = run.collective->allGather(
                             latents, "the latents of vq step " + std::to_string(step));
-                    state.vq->quantizer()->restartDeadCodes(usage, latents);
+                    state.vq->restartDeadCodes(usage, latents);
                     usage.zero_();
                 }
             }

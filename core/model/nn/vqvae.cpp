@@ -132,25 +132,85 @@ int QuantizerImpl::restartDeadCodes(const torch::Tensor& usage, const torch::Ten
 }
 
 VqVaeImpl::VqVaeImpl(const VqVaeConfig& config) : m_config(config) {
+    const int64_t face = config.faceCodes > 0 ? config.faceCodes : 1;
     m_encoder = register_module("encoder", MotionEncoder(config));
     m_quantizer = register_module(
-        "quantizer", Quantizer(config.codebookSize, config.codeDim, config.commitment));
+        "quantizer", Quantizer(config.codebookSize / face, config.codeDim, config.commitment));
     m_decoder = register_module("decoder", MotionDecoder(config));
+    if (factored()) {
+        m_faceEncoder = register_module("face_encoder", MotionEncoder(config));
+        m_faceQuantizer = register_module(
+            "face_quantizer", Quantizer(config.faceCodes, config.codeDim, config.commitment));
+        m_faceDecoder = register_module("face_decoder", MotionDecoder(config));
+    }
 }
+
+namespace {
+// A factored VQ-VAE's motion: the expression and the jaw from the face's decoder, the head
+// rotation from the head's.
+torch::Tensor joinHeadAndFace(const torch::Tensor& head, const torch::Tensor& face) {
+    return torch::cat({face.slice(2, 0, kRotationOffset),
+                       head.slice(2, kRotationOffset, kJawOffset), face.slice(2, kJawOffset)},
+                      2);
+}
+}  // namespace
 
 VqOutput VqVaeImpl::forward(const torch::Tensor& motion) {
     const torch::Tensor z = m_encoder(motion);
     const Quantized q = m_quantizer(z);
-    return VqOutput{m_decoder(q.codes), q.indices, q.loss, z};
+    if (!factored())
+        return VqOutput{m_decoder(q.codes), q.indices, q.loss, z};
+    const torch::Tensor zf = m_faceEncoder(motion);
+    const Quantized qf = m_faceQuantizer(zf);
+    return VqOutput{joinHeadAndFace(m_decoder(q.codes), m_faceDecoder(qf.codes)),
+                    q.indices * m_config.faceCodes + qf.indices, q.loss + qf.loss,
+                    torch::cat({z, zf}, 2)};
 }
 
 torch::Tensor VqVaeImpl::encodeIndices(const torch::Tensor& motion) {
-    return m_quantizer->nearest(m_encoder(motion));
+    const torch::Tensor head = m_quantizer->nearest(m_encoder(motion));
+    if (!factored())
+        return head;
+    return head * m_config.faceCodes + m_faceQuantizer->nearest(m_faceEncoder(motion));
 }
 
 torch::Tensor VqVaeImpl::decodeIndices(const torch::Tensor& indices,
-                                       const TransformerRunner* decoderRunner) {
-    return m_decoder(m_quantizer->lookup(indices), decoderRunner);
+                                       const VqDecoderRunners* runners) {
+    const TransformerRunner* head = runners ? runners->head.get() : nullptr;
+    if (!factored())
+        return m_decoder(m_quantizer->lookup(indices), head);
+    const int64_t k = m_config.faceCodes;
+    const TransformerRunner* face = runners ? runners->face.get() : nullptr;
+    return joinHeadAndFace(m_decoder(m_quantizer->lookup(indices.div(k, "floor")), head),
+                           m_faceDecoder(m_faceQuantizer->lookup(indices.remainder(k)), face));
+}
+
+VqDecoderRunners VqVaeImpl::makeDecoderRunners() {
+    VqDecoderRunners r;
+    r.head = std::make_unique<TransformerRunner>(m_decoder->transformer());
+    if (factored())
+        r.face = std::make_unique<TransformerRunner>(m_faceDecoder->transformer());
+    return r;
+}
+
+torch::Tensor VqVaeImpl::codeVectors() const {
+    const torch::Tensor head = m_quantizer->codebook().detach();
+    if (!factored())
+        return head;
+    const int64_t kh = head.size(0), kf = m_config.faceCodes, d = head.size(1);
+    const torch::Tensor face = m_faceQuantizer->codebook().detach();
+    return torch::cat(
+               {head.unsqueeze(1).expand({kh, kf, d}), face.unsqueeze(0).expand({kh, kf, d})}, 2)
+        .reshape({kh * kf, 2 * d});
+}
+
+int VqVaeImpl::restartDeadCodes(const torch::Tensor& usage, const torch::Tensor& latents) {
+    if (!factored())
+        return m_quantizer->restartDeadCodes(usage, latents);
+    const int64_t kf = m_config.faceCodes, d = m_config.codeDim;
+    const torch::Tensor perPair = usage.view({-1, kf});
+    return m_quantizer->restartDeadCodes(perPair.sum(1), latents.narrow(1, 0, d).contiguous()) +
+           m_faceQuantizer->restartDeadCodes(perPair.sum(0), latents.narrow(1, d, d).contiguous());
 }
 
 namespace {

@@ -77,19 +77,38 @@ struct VqOutput {
     torch::Tensor reconstruction;  // [B, T, 56]
     torch::Tensor indices;         // [B, T/8]
     torch::Tensor quantLoss;       // scalar
-    torch::Tensor latents;         // [B, T/8, d] encoder outputs before quantisation
+    // [B, T/8, d] encoder outputs before quantisation; a factored VQ-VAE's are the head's and
+    // the face's side by side, [B, T/8, 2d].
+    torch::Tensor latents;
 };
 
+// TransformerRunners of a VQ-VAE's decoders (inference only): the head's (or the only one's)
+// and, for a factored VQ-VAE, the face's.
+struct VqDecoderRunners {
+    std::unique_ptr<TransformerRunner> head, face;
+};
+
+// One codebook over whole windows, or (config.faceCodes > 0: factored) two VQ-VAEs side by side:
+// the head's, whose decoder gives the head rotation, and the face's, whose decoder gives the
+// expression and the jaw, each with its own codebook. A factored window's code is
+// head * faceCodes + face, so everything past the VQ-VAE sees one code per window, as before.
 class VqVaeImpl : public torch::nn::Module {
 public:
     explicit VqVaeImpl(const VqVaeConfig& config);
     VqOutput forward(const torch::Tensor& motion);             // [B, T, 56], T = spanFrames
     torch::Tensor encodeIndices(const torch::Tensor& motion);  // [B, T, 56] -> [B, T/8]
-    // [B, N] -> [B, 8N, 56]; `decoderRunner` as for MotionDecoderImpl::forward.
+    // [B, N] -> [B, 8N, 56]; `runners` (from makeDecoderRunners) as for
+    // MotionDecoderImpl::forward.
     torch::Tensor decodeIndices(const torch::Tensor& indices,
-                                const TransformerRunner* decoderRunner = nullptr);
-    Quantizer quantizer() const { return m_quantizer; }
-    MotionDecoder decoder() const { return m_decoder; }
+                                const VqDecoderRunners* runners = nullptr);
+    VqDecoderRunners makeDecoderRunners();
+    // The code vectors [K, d] (factored: the head's and the face's side by side, [K, 2d]).
+    torch::Tensor codeVectors() const;
+    // Moves the codes whose `usage` [K] count is zero onto random rows of `latents` (as
+    // VqOutput::latents, flattened to rows); a factored VQ-VAE counts each codebook's codes over
+    // the other's. Returns how many codes moved.
+    int restartDeadCodes(const torch::Tensor& usage, const torch::Tensor& latents);
+    bool factored() const { return m_config.faceCodes > 0; }
     const VqVaeConfig& config() const { return m_config; }
 
 private:
@@ -97,6 +116,9 @@ private:
     MotionEncoder m_encoder{nullptr};
     Quantizer m_quantizer{nullptr};
     MotionDecoder m_decoder{nullptr};
+    MotionEncoder m_faceEncoder{nullptr};  // factored only
+    Quantizer m_faceQuantizer{nullptr};
+    MotionDecoder m_faceDecoder{nullptr};
 };
 TORCH_MODULE(VqVae);
 
