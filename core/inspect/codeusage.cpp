@@ -23,7 +23,8 @@ double perplexity(const std::vector<int64_t>& counts) {
 }
 
 CodeUsage computeUsage(int codes, const std::vector<std::vector<int>>& tokens,
-                       const SplitDistributions& predicted, double topP, uint64_t seed) {
+                       const SplitDistributions& predicted, double topP, uint64_t seed,
+                       int faceCodes) {
     CodeUsage u;
     u.encoded.assign(size_t(codes), 0);
     u.predicted.assign(size_t(codes), 0);
@@ -42,7 +43,8 @@ CodeUsage computeUsage(int codes, const std::vector<std::vector<int>>& tokens,
                 p[size_t(c)] = predicted.probability(r, c);
                 u.meanProbability[size_t(c)] += p[size_t(c)] / double(rows);
             }
-            ++u.predicted[size_t(pickToken(p.data(), codes, topP, mixSeed(seed, uint64_t(r))))];
+            ++u.predicted[size_t(
+                pickCode(p.data(), codes, faceCodes, topP, mixSeed(seed, uint64_t(r))))];
             ++u.predictedWindows;
         }
     }

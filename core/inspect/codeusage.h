@@ -26,8 +26,10 @@ double perplexity(const std::vector<int64_t>& counts);
 
 // Counts codes over `tokens` (encodeListenerSplit) and draws one code per row of `predicted`
 // with `temperature` already applied there and nucleus `topP`, by the Generator's rule
-// (pickToken, core/model/tokenpick.h) from the seed (seed, row).
+// (pickCode, core/model/tokenpick.h; `faceCodes` as the model's vq.faceCodes) from the seed
+// (seed, row).
 CodeUsage computeUsage(int codes, const std::vector<std::vector<int>>& tokens,
-                       const SplitDistributions& predicted, double topP, uint64_t seed);
+                       const SplitDistributions& predicted, double topP, uint64_t seed,
+                       int faceCodes = 0);
 
 }  // namespace ls

@@ -91,7 +91,8 @@ Result<CodebookAtlas> buildAtlas(const ModelBundle& bundle, const FaceModel& fac
         SplitDistributions d,
         predictSplit(bundle, *split, tokens, bundle.config().sampling.temperature, progress));
     progress.update(3, 4, "usage and contexts");
-    atlas.usage = computeUsage(atlas.codes, tokens, d, bundle.config().sampling.topP, options.seed);
+    atlas.usage = computeUsage(atlas.codes, tokens, d, bundle.config().sampling.topP, options.seed,
+                               bundle.config().vq.faceCodes);
     atlas.hasUsage = true;
     LS_ASSIGN_OR_RETURN(atlas.roundTrip, vqRoundTrip(bundle, *split, tokens));
     atlas.hasRoundTrip = true;

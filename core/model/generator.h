@@ -28,7 +28,7 @@ class GeneratorTail;
 
 // The generation engine the studio and CLI drive (ARCHITECTURE.md, "Generation semantics").
 // Left to right over windows; window k is sampled from p(s_k | speaker context, previous
-// tokens) with guidance, temperature + top-p, by pickToken (core/model/tokenpick.h: Gumbel-max
+// tokens) with guidance, temperature + top-p, by pickCode (core/model/tokenpick.h: Gumbel-max
 // over the nucleus, with per-code noise fixed by (project seed, window seed)). The speaker side is
 // encoded once per clip, batched. Everything is deterministic for the same inputs, seeds and edits.
 class Generator final {

@@ -378,6 +378,10 @@ Status ModelConfig::validate(const std::string& where) const {
     if (!(faceTemperatureScale > 0) || !std::isfinite(faceTemperatureScale))
         return makeError(ErrorCode::Value,
                          where + ".sampling.face_temperature_scale: expected a finite value > 0");
+    if (vq.faceCodes > 0 && predictor.noVq)
+        return makeError(ErrorCode::Value, where +
+                                               ".vq.face_codes: a NoVQ model has no codes "
+                                               "to factor; use 0");
     if (vq.faceCodes < 0 || vq.faceCodes == 1 ||
         (vq.faceCodes > 1 &&
          (vq.codebookSize % vq.faceCodes != 0 || vq.codebookSize / vq.faceCodes < 2)))

@@ -52,4 +52,19 @@ int pickToken(const float* p, int codes, double topP, uint64_t seed) {
     return best;
 }
 
+int pickCode(const float* p, int codes, int faceCodes, double topP, uint64_t seed) {
+    if (faceCodes <= 0)
+        return pickToken(p, codes, topP, seed);
+    const int f = faceCodes, h = codes / f;
+    std::vector<double> head(static_cast<size_t>(h), 0.0), face(static_cast<size_t>(f), 0.0);
+    for (int i = 0; i < h; ++i)
+        for (int j = 0; j < f; ++j) {
+            head[size_t(i)] += p[i * f + j];
+            face[size_t(j)] += p[i * f + j];
+        }
+    const std::vector<float> ph(head.begin(), head.end()), pf(face.begin(), face.end());
+    return pickToken(ph.data(), h, topP, mixSeed(seed, 1)) * f +
+           pickToken(pf.data(), f, topP, mixSeed(seed, 2));
+}
+
 }  // namespace ls

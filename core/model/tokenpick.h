@@ -13,4 +13,12 @@ namespace ls {
 // to the lower code id. `codes` >= 1.
 int pickToken(const float* p, int codes, double topP, uint64_t seed);
 
+// The code of a window: pickToken over the K = `codes` codes, or for factored codes
+// (`faceCodes` F > 0, code = head * F + face; docs/model.md, "Factored codes") a head code and a
+// face code, each by pickToken from its marginal of `p` with its own nucleus of mass `topP` and
+// its own noise (seeds mixed from `seed`), so a window whose head distribution moved little
+// keeps its head code whatever its face does. Each nucleus holds top-p of its own codebook's
+// mass, so the pair's holds about top-p squared of the whole.
+int pickCode(const float* p, int codes, int faceCodes, double topP, uint64_t seed);
+
 }  // namespace ls

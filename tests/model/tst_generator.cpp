@@ -401,25 +401,29 @@ TEST(Generator, HeldClipEdgesStartFromAListenerAtRestBesideTheFirstFrame) {
     EXPECT_NE(bad.error().message.find("\"zero\""), std::string::npos);
 }
 
-// Factored codes: a window's distribution is a head distribution times a face distribution,
-// and sampling.face_temperature_scale s tempers the face one alone: its face marginal is the
-// s = 1 marginal to the power 1/s, renormalised; the head marginal stays as it was.
+// Factored codes: a window's (guided) distribution is a head distribution times a face
+// distribution, and sampling.face_temperature_scale s tempers the face one alone: its face
+// marginal is the s = 1 marginal to the power 1/s, renormalised; the head marginal stays as it
+// was, and so does the head code drawn for window 0 (head and face are drawn apart, pickCode).
 TEST(Generator, FactoredCodesDrawTheFaceAtItsOwnTemperature) {
     const Clip c = clip(64, 4);
     const int heads = 8, faces = 4;
     std::vector<std::vector<double>> headMarginal, faceMarginal;
+    std::vector<std::vector<int>> tracks;
     for (const double scale : {1.0, 2.0}) {
         ModelConfig config = ModelConfig::studio();
         config.vq.layers = 1;
         config.vq.codebookSize = heads * faces;
         config.vq.faceCodes = faces;
         config.faceTemperatureScale = scale;
+        config.predictor.speakerDropout = 0.2;  // a null speaker, so the guided path runs
+        config.sampling.guidance = 2.0;
         ASSERT_TRUE(config.validate("c").ok());
         const auto bundle = ModelBundle::create(config, 11);  // the same weights for both
         auto g = Generator::create(bundle, c.mel, &c.speaker, 3);
         ASSERT_TRUE(g.ok()) << g.error().message;
         ASSERT_TRUE(g->generate().ok());
-        const std::vector<float> p = g->distribution(5);
+        const std::vector<float> p = g->distribution(0);  // the same past (at rest) for both
         ASSERT_EQ(int(p.size()), heads * faces);
         std::vector<double> h(heads, 0.0), f(faces, 0.0);
         for (int i = 0; i < heads; ++i)
@@ -432,7 +436,10 @@ TEST(Generator, FactoredCodesDrawTheFaceAtItsOwnTemperature) {
                 EXPECT_NEAR(p[size_t(i * faces + j)], h[size_t(i)] * f[size_t(j)], 1e-5);
         headMarginal.push_back(h);
         faceMarginal.push_back(f);
+        tracks.push_back(codes(*g));
     }
+    EXPECT_EQ(tracks[0][0] / faces, tracks[1][0] / faces) << "window 0's head code";
+    EXPECT_NE(tracks[0], tracks[1]) << "the face codes follow their temperature";
     for (int i = 0; i < heads; ++i)
         EXPECT_NEAR(headMarginal[1][size_t(i)], headMarginal[0][size_t(i)], 1e-5);
     double sum = 0;
@@ -450,6 +457,11 @@ TEST(Generator, FactoredCodesDrawTheFaceAtItsOwnTemperature) {
     ASSERT_FALSE(bad.ok());
     EXPECT_NE(bad.error().message.find("s.json.sampling.face_temperature_scale"),
               std::string::npos);
+    const auto novq = ModelConfig::fromJson(
+        Json{{"vq", {{"codebook_size", 32}, {"face_codes", 4}}}, {"predictor", {{"no_vq", true}}}},
+        "n.json");
+    ASSERT_FALSE(novq.ok());
+    EXPECT_NE(novq.error().message.find("n.json.vq.face_codes"), std::string::npos);
 }
 
 TEST(Generator, GuidanceNeedsAPredictorTrainedWithTheNullSpeaker) {

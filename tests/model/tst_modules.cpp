@@ -74,8 +74,9 @@ TEST(Modules, FactoredCodesKeepTheHeadAndTheFaceApart) {
     EXPECT_EQ(out.latents.sizes(), (std::vector<int64_t>{3, 4, 2 * c.vq.codeDim}));
     EXPECT_GE(out.indices.min().item<int64_t>(), 0);
     EXPECT_LT(out.indices.max().item<int64_t>(), 32);
-    (nn::motionL1Loss(out.reconstruction, x) + out.quantLoss).backward();
-    for (const char* prefix : {"encoder.", "face_encoder."}) {
+    // The reconstruction alone reaches both halves' decoders and (straight through) encoders.
+    nn::motionL1Loss(out.reconstruction, x).backward();
+    for (const char* prefix : {"encoder.", "face_encoder.", "decoder.", "face_decoder."}) {
         bool hasGrad = false;
         for (const auto& p : vq->named_parameters())
             if (p.key().rfind(prefix, 0) == 0 && p.value().grad().defined() &&

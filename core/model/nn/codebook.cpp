@@ -225,10 +225,17 @@ Result<SplitDistributions> predictSplit(const ModelBundle& bundle, const L2LSpli
             const torch::Tensor null = predictor(torch::zeros_like(speakerTokens), past, visible);
             logits = null + guidance * (logits - null);
         }
-        const torch::Tensor prob =
-            torch::softmax(logits.to(torch::kFloat64) / std::max(temperature, 1e-4), 1)
-                .to(torch::kFloat32)
-                .contiguous();
+        const double t = std::max(temperature, 1e-4);
+        torch::Tensor z = logits.to(torch::kFloat64) / t;
+        const int faces = config.vq.faceCodes;
+        if (faces > 0 && config.faceTemperatureScale != 1.0) {  // as the Generator: the face
+            // marginal at faceTemperatureScale x the temperature
+            const torch::Tensor pairs = logits.to(torch::kFloat64).view({n, k / faces, faces});
+            z = (pairs.logsumexp(2, true) / t +
+                 pairs.logsumexp(1, true) / (t * config.faceTemperatureScale))
+                    .reshape({n, k});
+        }
+        const torch::Tensor prob = torch::softmax(z, 1).to(torch::kFloat32).contiguous();
         auto pa = prob.accessor<float, 2>();
         for (int64_t r = 0; r < n; ++r)
             for (int c = 0; c < k; ++c)

@@ -118,25 +118,9 @@ struct Generator::Impl {
     uint64_t drawSeed(uint64_t windowSeed) const { return mixSeed(projectSeed, windowSeed); }
 
     // A code from window distribution `p` ([K], summing to 1) with nucleus `topP` and draw seed
-    // `seed`: pickToken over the K codes, or, for factored codes, a head code and a face code,
-    // each picked from its marginal (its own nucleus and its own per-code noise), so a window
-    // whose head distribution moved little keeps its head code whatever its face does, and a
-    // draw costs the two codebooks' sizes instead of their product (docs/model.md, "Factored
-    // codes").
+    // `seed`, by pickCode (for factored codes the head and the face apart).
     int pick(const std::vector<float>& p, double topP, uint64_t seed) const {
-        const int f = model->faceCodes;
-        if (f <= 0)
-            return pickToken(p.data(), codes, topP, seed);
-        const int h = codes / f;
-        std::vector<double> head(size_t(h), 0.0), face(size_t(f), 0.0);
-        for (int i = 0; i < h; ++i)
-            for (int j = 0; j < f; ++j) {
-                head[size_t(i)] += p[size_t(i * f + j)];
-                face[size_t(j)] += p[size_t(i * f + j)];
-            }
-        const std::vector<float> ph(head.begin(), head.end()), pf(face.begin(), face.end());
-        return pickToken(ph.data(), h, topP, mixSeed(seed, 1)) * f +
-               pickToken(pf.data(), f, topP, mixSeed(seed, 2));
+        return pickCode(p.data(), codes, model->faceCodes, topP, seed);
     }
 
     // Logits for window k from the current tokens ([K] codes, or NoVQ window motion); with
@@ -251,28 +235,30 @@ struct Generator::Impl {
 
     // softmax((null + guidance (speaker - null) + bias) / temperature) in double, as float;
     // without `null` the speaker's logits alone, without `bias` none. Factored codes
-    // (`faceCodes` > 0) with a face temperature scale s != 1: the guided logits, a head part
-    // plus a face part, are split into their marginals (log-sum-exp over the other codebook,
-    // which recovers each part up to a constant), and the face's is divided by s * temperature.
+    // (`faceCodes` > 0) with a face temperature scale s != 1: the guided (and steered) logits are
+    // split into their head and face marginals (log-sum-exp over the other codebook, which for
+    // a head part plus a face part recovers each part up to a constant), and the face's is
+    // divided by s * temperature.
     static std::vector<float> guidedSoftmax(const float* speaker, const float* null,
                                             const double* bias, int n, double guidance,
                                             double temperature, int faceCodes = 0,
                                             double faceScale = 1.0) {
         std::vector<double> z(static_cast<size_t>(n));
         const double t = std::max(temperature, 1e-4);
-        for (int c = 0; c < n; ++c)
-            z[size_t(c)] = null ? double(null[c] + float(guidance) * (speaker[c] - null[c]))
-                                : double(speaker[c]);
+        for (int c = 0; c < n; ++c) {
+            double l = null ? double(null[c] + float(guidance) * (speaker[c] - null[c]))
+                            : double(speaker[c]);
+            if (bias)
+                l += bias[c];
+            z[size_t(c)] = l;
+        }
         const bool split = faceCodes > 0 && faceScale != 1.0;
-        if (split)
+        if (split)  // steering's bias, not a sum of parts, is marginalised with the rest
             splitTemperature(z, faceCodes, t, t * faceScale);
         double top = -std::numeric_limits<double>::infinity();
-        for (int c = 0; c < n; ++c) {
-            double& v = z[size_t(c)];
-            if (split)
-                v += bias ? bias[c] / t : 0.0;
-            else
-                v = (bias ? v + bias[c] : v) / t;
+        for (double& v : z) {
+            if (!split)
+                v /= t;
             top = std::max(top, v);
         }
         double sum = 0;

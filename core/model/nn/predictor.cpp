@@ -86,6 +86,8 @@ torch::Tensor SpeakerEncoderImpl::forward(const torch::Tensor& audio, const torc
 PredictorImpl::PredictorImpl(const PredictorConfig& c, int64_t codebookSize, int64_t faceCodes)
     : m_config(c), m_faceCodes(c.noVq ? 0 : faceCodes) {
     const int64_t d = c.fusionHidden, p = c.pastTokens;
+    TORCH_CHECK(m_faceCodes <= 0 || codebookSize % m_faceCodes == 0, "Predictor: ", codebookSize,
+                " codes are not a multiple of ", m_faceCodes, " face codes");
     const int64_t headCodes = m_faceCodes > 0 ? codebookSize / m_faceCodes : codebookSize;
     m_speaker = register_module("speaker", SpeakerEncoder(c));
     if (c.noVq)
