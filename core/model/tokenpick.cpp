@@ -67,4 +67,29 @@ int pickCode(const float* p, int codes, int faceCodes, double topP, uint64_t see
            pickToken(pf.data(), f, topP, mixSeed(seed, 2));
 }
 
+namespace {
+// log sum_i exp(x[i * stride]) over n values.
+double logSumExp(const double* x, size_t n, size_t stride) {
+    double top = -std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < n; ++i)
+        top = std::max(top, x[i * stride]);
+    double sum = 0;
+    for (size_t i = 0; i < n; ++i)
+        sum += std::exp(x[i * stride] - top);
+    return top + std::log(sum);
+}
+}  // namespace
+
+void temperFactored(double* z, int codes, int faceCodes, double headT, double faceT) {
+    const size_t f = size_t(faceCodes), h = size_t(codes) / f;
+    std::vector<double> head(h), face(f);
+    for (size_t i = 0; i < h; ++i)
+        head[i] = logSumExp(z + i * f, f, 1);
+    for (size_t j = 0; j < f; ++j)
+        face[j] = logSumExp(z + j, h, f);
+    for (size_t i = 0; i < h; ++i)
+        for (size_t j = 0; j < f; ++j)
+            z[i * f + j] = head[i] / headT + face[j] / faceT;
+}
+
 }  // namespace ls

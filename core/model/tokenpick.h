@@ -21,4 +21,10 @@ int pickToken(const float* p, int codes, double topP, uint64_t seed);
 // mass, so the pair's holds about top-p squared of the whole.
 int pickCode(const float* p, int codes, int faceCodes, double topP, uint64_t seed);
 
+// Factored codes' two temperatures, in place: logits z[codes] over codes head * F + face
+// (`faceCodes` F) become the head's log-marginal / `headT` + the face's / `faceT` (log-sum-exp
+// over the other codebook: for a head part plus a face part, each part up to a constant). The
+// Generator and the inspector's predictions temper factored logits so before the softmax.
+void temperFactored(double* z, int codes, int faceCodes, double headT, double faceT);
+
 }  // namespace ls

@@ -5,6 +5,7 @@
 
 #include "core/model/generator.h"
 #include "core/model/nn/modelstate.h"
+#include "core/model/tokenpick.h"
 
 namespace ls {
 
@@ -226,14 +227,14 @@ Result<SplitDistributions> predictSplit(const ModelBundle& bundle, const L2LSpli
             logits = null + guidance * (logits - null);
         }
         const double t = std::max(temperature, 1e-4);
-        torch::Tensor z = logits.to(torch::kFloat64) / t;
-        const int faces = config.vq.faceCodes;
-        if (faces > 0 && config.faceTemperatureScale != 1.0) {  // as the Generator: the face
-            // marginal at faceTemperatureScale x the temperature
-            const torch::Tensor pairs = logits.to(torch::kFloat64).view({n, k / faces, faces});
-            z = (pairs.logsumexp(2, true) / t +
-                 pairs.logsumexp(1, true) / (t * config.faceTemperatureScale))
-                    .reshape({n, k});
+        torch::Tensor z = logits.to(torch::kFloat64);
+        if (config.vq.faceCodes > 0 && config.faceTemperatureScale != 1.0) {  // as the Generator
+            z = z.contiguous();
+            for (int64_t r = 0; r < n; ++r)
+                temperFactored(z.data_ptr<double>() + r * k, k, config.vq.faceCodes, t,
+                               t * config.faceTemperatureScale);
+        } else {
+            z = z / t;
         }
         const torch::Tensor prob = torch::softmax(z, 1).to(torch::kFloat32).contiguous();
         auto pa = prob.accessor<float, 2>();

@@ -42,9 +42,6 @@ struct GeneratorModel {
     // yet) and the speaker context is zero-padded.
     bool heldEdges = false;
     int restCode = -1;
-    // Factored codes: the face codebook's size and its temperature scale (0 and 1 otherwise).
-    int faceCodes = 0;
-    double faceTemperatureScale = 1.0;
 
     explicit GeneratorModel(std::shared_ptr<const ModelBundle> b)
         : bundle(std::move(b)),
@@ -56,9 +53,7 @@ struct GeneratorModel {
           // work of back-to-back spans.
           stride(std::max(1, span - 1)),
           heldEdges(config.clipEdges == ClipEdges::Held),
-          restCode(heldEdges ? bundle->restCode() : -1),
-          faceCodes(config.vq.faceCodes),
-          faceTemperatureScale(config.vq.faceCodes > 0 ? config.faceTemperatureScale : 1.0) {}
+          restCode(heldEdges ? bundle->restCode() : -1) {}
 };
 
 // One clip's generation state over a shared GeneratorModel: the speaker context, the token
@@ -120,7 +115,7 @@ struct Generator::Impl {
     // A code from window distribution `p` ([K], summing to 1) with nucleus `topP` and draw seed
     // `seed`, by pickCode (for factored codes the head and the face apart).
     int pick(const std::vector<float>& p, double topP, uint64_t seed) const {
-        return pickCode(p.data(), codes, model->faceCodes, topP, seed);
+        return pickCode(p.data(), codes, config.vq.faceCodes, topP, seed);
     }
 
     // Logits for window k from the current tokens ([K] codes, or NoVQ window motion); with
@@ -230,19 +225,16 @@ struct Generator::Impl {
             bias = steeringBias(k, sp).contiguous();
         return guidedSoftmax(l.data_ptr<float>(), g ? l.data_ptr<float>() + codes : nullptr,
                              bias.defined() ? bias.data_ptr<double>() : nullptr, codes, sp.guidance,
-                             sp.temperature, model->faceCodes, model->faceTemperatureScale);
+                             sp.temperature, config.vq.faceCodes, config.faceTemperatureScale);
     }
 
     // softmax((null + guidance (speaker - null) + bias) / temperature) in double, as float;
     // without `null` the speaker's logits alone, without `bias` none. Factored codes
-    // (`faceCodes` > 0) with a face temperature scale s != 1: the guided (and steered) logits are
-    // split into their head and face marginals (log-sum-exp over the other codebook, which for
-    // a head part plus a face part recovers each part up to a constant), and the face's is
-    // divided by s * temperature.
+    // (`faceCodes` > 0) with a face temperature scale s != 1: the guided (and steered) logits
+    // are tempered by temperFactored, the face's marginal at s * temperature.
     static std::vector<float> guidedSoftmax(const float* speaker, const float* null,
                                             const double* bias, int n, double guidance,
-                                            double temperature, int faceCodes = 0,
-                                            double faceScale = 1.0) {
+                                            double temperature, int faceCodes, double faceScale) {
         std::vector<double> z(static_cast<size_t>(n));
         const double t = std::max(temperature, 1e-4);
         for (int c = 0; c < n; ++c) {
@@ -254,7 +246,7 @@ struct Generator::Impl {
         }
         const bool split = faceCodes > 0 && faceScale != 1.0;
         if (split)  // steering's bias, not a sum of parts, is marginalised with the rest
-            splitTemperature(z, faceCodes, t, t * faceScale);
+            temperFactored(z.data(), n, faceCodes, t, t * faceScale);
         double top = -std::numeric_limits<double>::infinity();
         for (double& v : z) {
             if (!split)
@@ -268,33 +260,6 @@ struct Generator::Impl {
         for (int c = 0; c < n; ++c)
             p[size_t(c)] = float(z[size_t(c)] / sum);
         return p;
-    }
-
-    // Logits z over codes h * F + f that are a head part plus a face part -> the head's
-    // log-marginal / headT + the face's / faceT.
-    static void splitTemperature(std::vector<double>& z, int faceCodes, double headT,
-                                 double faceT) {
-        const size_t f = size_t(faceCodes), h = z.size() / f;
-        const auto logSumExp = [](const std::vector<double>& v) {
-            const double top = *std::max_element(v.begin(), v.end());
-            double sum = 0;
-            for (double x : v)
-                sum += std::exp(x - top);
-            return top + std::log(sum);
-        };
-        std::vector<double> head(h), face(f), row(f), column(h);
-        for (size_t i = 0; i < h; ++i) {
-            std::copy_n(z.begin() + std::ptrdiff_t(i * f), f, row.begin());
-            head[i] = logSumExp(row);
-        }
-        for (size_t j = 0; j < f; ++j) {
-            for (size_t i = 0; i < h; ++i)
-                column[i] = z[i * f + j];
-            face[j] = logSumExp(column);
-        }
-        for (size_t i = 0; i < h; ++i)
-            for (size_t j = 0; j < f; ++j)
-                z[i * f + j] = head[i] / headT + face[j] / faceT;
     }
 
     // The steering term of window k's logits ([K] double): the smile, brow and calm scores
