@@ -191,7 +191,8 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
         if (!b.ok())
             return fail(b.error().message);
         bundle = *b;
-        applyClipEdges(o, *bundle);
+        if (auto s = applyBundleOverrides(o, *bundle, o.model, true); !s.ok())
+            return fail(s.error().message);
     }
     if (!o.ablations.empty() && !bundle)
         return fail("--ablations needs --model (the Full row)");
@@ -358,6 +359,8 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
             notes.push_back(samplingNote(**sampling, !ablations.bundles.empty()));
         if (!o.clipEdges.empty())
             notes.push_back(clipEdgesNote(o, !ablations.bundles.empty()));
+        if (const std::string face = faceSamplingNote(*bundle); !face.empty())
+            notes.push_back(face);
         methods.push_back(
             modelCueMethod(bundle, convs, mels, "Ours", o.seed, o.samples, *sampling));
         // Table 2's variants per cue: each bundle a method of its own (docs/evaluation.md).

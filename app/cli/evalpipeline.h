@@ -34,6 +34,9 @@ struct EvalPipelineOptions {
     double temperature = -1, topP = -1;  // <= 0: the bundle's
     double guidance = -1;                // < 0: the bundle's
     std::string clipEdges;               // "held" or "mean"; "": each bundle's
+    // Factored codes' face sampling (sampling.face_temperature_scale / face_guidance_scale),
+    // for Ours and the factored ablations; < 0: each bundle's.
+    double faceTemperatureScale = -1, faceGuidanceScale = -1;
     // Ranks that share the work: each predicts its share of the test sequences (or
     // conversations) for every method, rank 0 gathers them and scores the whole set (the same
     // report as one process).
@@ -79,10 +82,16 @@ Result<std::optional<SamplingParams>> samplingOverride(const EvalPipelineOptions
                                                        const std::string& path);
 // A note for the report saying which sampling replaced the bundles' ("" when none did).
 std::string samplingNote(const SamplingParams& sampling, bool withAblations);
-// --clip-edges: sets bundle `b`'s clip edges in memory (nothing when not given), and the note
-// saying so.
-void applyClipEdges(const EvalPipelineOptions& options, ModelBundle& b);
+// --clip-edges, --face-temperature-scale, --face-guidance-scale: set bundle `b`'s clip edges and
+// (factored codes) face sampling in memory, nothing for those not given. An error naming `path`
+// when Ours (`ours`) has one codebook and a face option was given; an ablation with one codebook
+// keeps its sampling.
+Status applyBundleOverrides(const EvalPipelineOptions& options, ModelBundle& b,
+                            const std::string& path, bool ours);
 std::string clipEdgesNote(const EvalPipelineOptions& options, bool withAblations);
+// "Ours: face codes at 1.43x the temperature, 0.5 of the guidance" for a factored bundle ("" for
+// one with a single codebook): what the report records beside the sampling.
+std::string faceSamplingNote(const ModelBundle& b);
 
 // "a,b,,c" -> {"a", "b", "c"} (the --baselines lists).
 std::vector<std::string> splitCommaList(const std::string& s);

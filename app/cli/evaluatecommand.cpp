@@ -46,9 +46,23 @@ Result<std::optional<SamplingParams>> samplingOverride(const EvalPipelineOptions
     return std::optional<SamplingParams>(sampling);
 }
 
-void applyClipEdges(const EvalPipelineOptions& options, ModelBundle& b) {
+Status applyBundleOverrides(const EvalPipelineOptions& options, ModelBundle& b,
+                            const std::string& path, bool ours) {
     if (auto edges = parseClipEdges(options.clipEdges, "--clip-edges"); edges.ok())
         b.setClipEdges(*edges);
+    if (b.config().vq.faceCodes > 0 || ours)
+        LS_TRY(b.setFaceSampling(options.faceTemperatureScale, options.faceGuidanceScale, path));
+    return {};
+}
+
+std::string faceSamplingNote(const ModelBundle& b) {
+    const ModelConfig& c = b.config();
+    if (c.vq.faceCodes <= 0)
+        return "";
+    char text[160];
+    std::snprintf(text, sizeof text, "Ours: face codes at %gx the temperature, %g of the guidance",
+                  c.faceTemperatureScale, c.faceGuidanceScale);
+    return text;
 }
 
 std::string clipEdgesNote(const EvalPipelineOptions& options, bool withAblations) {
@@ -207,7 +221,7 @@ Result<Ablations> loadAblations(const EvalPipelineOptions& o) {
             return makeError(ErrorCode::InvalidArgument,
                              path + ": given twice (each bundle of a row is one training seed)");
         LS_ASSIGN_OR_RETURN(std::shared_ptr<ModelBundle> b, ModelBundle::load(path));
-        applyClipEdges(o, *b);
+        LS_TRY(applyBundleOverrides(o, *b, path, false));
         const ModelConfig& c = b->config();
         variants.push_back(
             ablationRowFor(c.predictor.noVq, speakerInputName(c.predictor.speakerInput)));
@@ -242,7 +256,8 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
     auto bundle = ModelBundle::load(o.model);
     if (!bundle.ok())
         return fail(bundle.error().message);
-    applyClipEdges(o, **bundle);
+    if (auto s = applyBundleOverrides(o, **bundle, o.model, true); !s.ok())
+        return fail(s.error().message);
     std::vector<std::string> names;
     if (o.baselines == "all")
         names = baselineNames();
@@ -375,6 +390,8 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
     }
     if (!o.clipEdges.empty())
         report.title += "; " + clipEdgesNote(o, !ablations.empty());
+    if (const std::string face = faceSamplingNote(**bundle); !face.empty())
+        report.title += "; " + face;
     ModelMethod ours(*bundle, "Ours", o.seed, *oursSampling);
     auto oursResult = score(ours);
     if (!oursResult.ok())
@@ -446,6 +463,14 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
         info["sampling"] = Json{{"temperature", (*oursSampling)->temperature},
                                 {"top_p", (*oursSampling)->topP},
                                 {"guidance", (*oursSampling)->guidance}};
+    if (const ModelConfig& c = (*bundle)->config(); c.vq.faceCodes > 0) {
+        if (!info.contains("sampling"))
+            info["sampling"] = Json{{"temperature", c.sampling.temperature},
+                                    {"top_p", c.sampling.topP},
+                                    {"guidance", c.sampling.guidance}};
+        info["sampling"]["face_temperature_scale"] = c.faceTemperatureScale;
+        info["sampling"]["face_guidance_scale"] = c.faceGuidanceScale;
+    }
     if (!o.clipEdges.empty())
         info["clip_edges"] = o.clipEdges;
     info["policy_config"] = policyPath;
@@ -542,6 +567,14 @@ void addEvaluateCommand(CLI::App& app, int& exitCode) {
     cmd->add_option("--guidance", o->guidance,
                     "The model's classifier-free guidance scale (default: each bundle's)")
         ->check(CLI::Range(0.0, 10.0));
+    cmd->add_option("--face-temperature-scale", o->faceTemperatureScale,
+                    "Factored codes: the face codes' temperature as a multiple of the window's "
+                    "(default: each bundle's sampling.face_temperature_scale)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--face-guidance-scale", o->faceGuidanceScale,
+                    "Factored codes: the share of the guidance the face codes get, 0 (unguided) "
+                    "to 4 (default: each bundle's sampling.face_guidance_scale)")
+        ->check(CLI::Range(0.0, 4.0));
     cmd->add_option(
            "--clip-edges", o->clipEdges,
            "What the model sees beyond a clip's edges, for Ours and the ablations: held "

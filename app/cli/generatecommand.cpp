@@ -32,6 +32,7 @@ struct GenerateOptions {
     int samples = 1;
     uint64_t seed = 1;
     double temperature = -1, topP = -1, guidance = -1;
+    double faceTemperatureScale = -1, faceGuidanceScale = -1;  // < 0: the model's
     ParallelOptions parallel;
 };
 
@@ -277,6 +278,10 @@ int generateTakes(const GenerateOptions& o, const std::shared_ptr<const ModelBun
             perWindow.push_back(generator->sampling(k).steer);
         if (Json st = steeringJson(perWindow); !st.is_null())
             provenance["steer"] = st;
+        if (const ModelConfig& c = (*bundle)->config(); c.vq.faceCodes > 0) {
+            provenance["face_temperature_scale"] = c.faceTemperatureScale;
+            provenance["face_guidance_scale"] = c.faceGuidanceScale;
+        }
         const std::string path = takePath(o.out, take, o.samples);
         if (auto s = writeFlameJson(path, FlameSequence{generator->motion(), provenance.dump()});
             !s.ok())
@@ -382,6 +387,9 @@ int runGenerate(const GenerateOptions& o) {
         return fail(bundle.error().message);
     if (auto edges = parseClipEdges(o.clipEdges, "--clip-edges"); edges.ok())
         (*bundle)->setClipEdges(*edges);
+    if (auto s = (*bundle)->setFaceSampling(o.faceTemperatureScale, o.faceGuidanceScale, o.model);
+        !s.ok())
+        return fail(s.error().message);
     if (!o.reencode.empty())
         return runReencode(o, *bundle);
     if (o.audio.empty() && o.clips.empty())
@@ -427,6 +435,14 @@ void addGenerateCommand(CLI::App& app, int& exitCode) {
                     "Classifier-free guidance scale (default: the model's; needs a model trained "
                     "with predictor.speaker_dropout)")
         ->check(CLI::Range(0.0, 10.0));
+    cmd->add_option("--face-temperature-scale", o->faceTemperatureScale,
+                    "Factored codes: the face codes' temperature as a multiple of the window's "
+                    "(default: the model's sampling.face_temperature_scale)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--face-guidance-scale", o->faceGuidanceScale,
+                    "Factored codes: the share of the guidance the face codes get, 0 (unguided) "
+                    "to 4 (default: the model's sampling.face_guidance_scale)")
+        ->check(CLI::Range(0.0, 4.0));
     cmd->add_option("--clip-edges", o->clipEdges,
                     "What the model sees beyond the clip's edges: held (a listener at rest, the "
                     "speaker's first and last frames) or mean (the training mean, no past: "

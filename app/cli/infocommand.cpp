@@ -139,6 +139,9 @@ Result<std::string> describeBundle(const std::string& path) {
            (c.vq.faceCodes > 0 && c.faceTemperatureScale != 1.0
                 ? ", face codes at " + fmt(c.faceTemperatureScale) + "x the temperature"
                 : std::string()) +
+           (c.vq.faceCodes > 0 && c.faceGuidanceScale != 1.0 && c.sampling.guidance != 1.0
+                ? ", face guidance " + fmt(c.faceGuidance(c.sampling.guidance))
+                : std::string()) +
            (c.clipEdges == ClipEdges::Mean ? ", mean clip edges (no past)" : "") + "\n";
     out += "  provenance: " + b->provenance().dump() + "\n";
     const Json& training = b->trainingState();

@@ -56,6 +56,11 @@ public:
     // Sets the stored config's clip edges (docs/model.md, "Clip edges"): what generators made from
     // this bundle afterwards see beyond a clip's edges. The weights do not change.
     void setClipEdges(ClipEdges edges);
+    // Sets the stored config's face sampling (factored codes: sampling.face_temperature_scale and
+    // face_guidance_scale; docs/model.md, "Factored codes") for generators made afterwards; a
+    // value < 0 keeps the bundle's. An error naming `where` for a bundle with one codebook or
+    // a value out of range. The weights do not change.
+    Status setFaceSampling(double temperatureScale, double guidanceScale, const std::string& where);
     int64_t vqParameterCount() const;
     int64_t predictorParameterCount() const;
     // The code the VQ-VAE gives a still listener at the training mean (zeros once normalised):

@@ -213,7 +213,8 @@ Json ModelConfig::toJson() const {
           {"top_p", sampling.topP},
           {"guidance", sampling.guidance},
           {"clip_edges", clipEdgesName(clipEdges)},
-          {"face_temperature_scale", faceTemperatureScale}}},
+          {"face_temperature_scale", faceTemperatureScale},
+          {"face_guidance_scale", faceGuidanceScale}}},
         {"audio_features", audio.toJson()},
     };
 }
@@ -290,6 +291,7 @@ Result<ModelConfig> ModelConfig::fromJson(const Json& json, const std::string& w
                         parseClipEdges(merged["sampling"]["clip_edges"].get<std::string>(),
                                        where + ".sampling.clip_edges"));
     c.faceTemperatureScale = merged["sampling"]["face_temperature_scale"];
+    c.faceGuidanceScale = merged["sampling"]["face_guidance_scale"];
     LS_ASSIGN_OR_RETURN(c.audio,
                         MelConfig::fromJson(merged["audio_features"], where + ".audio_features"));
     LS_TRY(c.validate(where));
@@ -378,6 +380,9 @@ Status ModelConfig::validate(const std::string& where) const {
     if (!(faceTemperatureScale > 0) || !std::isfinite(faceTemperatureScale))
         return makeError(ErrorCode::Value,
                          where + ".sampling.face_temperature_scale: expected a finite value > 0");
+    if (!(faceGuidanceScale >= 0 && faceGuidanceScale <= 4))
+        return makeError(ErrorCode::Value,
+                         where + ".sampling.face_guidance_scale: expected a value in [0, 4]");
     if (vq.faceCodes > 0 && predictor.noVq)
         return makeError(ErrorCode::Value, where +
                                                ".vq.face_codes: a NoVQ model has no codes "

@@ -80,13 +80,14 @@ double logSumExp(const double* x, size_t n, size_t stride) {
 }
 }  // namespace
 
-void temperFactored(double* z, int codes, int faceCodes, double headT, double faceT) {
+void temperFactored(double* z, const double* faceZ, int codes, int faceCodes, double headT,
+                    double faceT) {
     const size_t f = size_t(faceCodes), h = size_t(codes) / f;
     std::vector<double> head(h), face(f);
     for (size_t i = 0; i < h; ++i)
         head[i] = logSumExp(z + i * f, f, 1);
     for (size_t j = 0; j < f; ++j)
-        face[j] = logSumExp(z + j, h, f);
+        face[j] = logSumExp(faceZ ? faceZ + j : z + j, h, f);
     for (size_t i = 0; i < h; ++i)
         for (size_t j = 0; j < f; ++j)
             z[i * f + j] = head[i] / headT + face[j] / faceT;

@@ -24,7 +24,10 @@ int pickCode(const float* p, int codes, int faceCodes, double topP, uint64_t see
 // Factored codes' two temperatures, in place: logits z[codes] over codes head * F + face
 // (`faceCodes` F) become the head's log-marginal / `headT` + the face's / `faceT` (log-sum-exp
 // over the other codebook: for a head part plus a face part, each part up to a constant). The
-// Generator and the inspector's predictions temper factored logits so before the softmax.
-void temperFactored(double* z, int codes, int faceCodes, double headT, double faceT);
+// face's log-marginal comes from `faceZ` (another K logits, e.g. guided at the face's own
+// scale) where given, from z otherwise. The Generator and the inspector's predictions temper
+// factored logits so before the softmax.
+void temperFactored(double* z, const double* faceZ, int codes, int faceCodes, double headT,
+                    double faceT);
 
 }  // namespace ls

@@ -170,6 +170,13 @@ if(NOT sampled_t EQUAL 0.5)
 endif()
 # --clip-edges mean: the sessions 1-22 rule (docs/model.md, "Clip edges").
 expect_table1_override(mean_edges "Ours generated with mean clip edges" --clip-edges mean)
+# The face's sampling options are for factored codes: Ours with one codebook is refused, named.
+execute_process(COMMAND ${CLI} eval --model ${MODEL} --data ${WORK}/corpus --baselines none
+                        --face-temperature-scale 1.2 --out ${WORK}/badface
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(rc EQUAL 0 OR NOT err MATCHES "has one codebook")
+  message(FATAL_ERROR "--face-temperature-scale on a one-codebook model was not refused (${rc}): ${err}")
+endif()
 # A guidance scale an ablation bundle was not trained for is refused, naming it, before any work.
 execute_process(COMMAND ${CLI} eval --model ${MODEL} --data ${WORK}/corpus --baselines none
                         --ablations ${WORK}/a.lsm --guidance 2 --out ${WORK}/badguidance

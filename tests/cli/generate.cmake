@@ -77,6 +77,14 @@ string(FIND "${err}" "broken.lsm" at)
 if(rc EQUAL 0 OR at EQUAL -1)
   message(FATAL_ERROR "generate with a broken model: rc ${rc}, ${err}")
 endif()
+# The face's temperature and guidance are for factored codes: the shipped model (one codebook) is
+# refused with its name, before any work.
+execute_process(COMMAND ${CLI} generate --model ${MODEL} --audio ${conv}/speaker.wav
+                        --out ${WORK}/face.json --face-guidance-scale 0.5
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(rc EQUAL 0 OR NOT err MATCHES "studio.lsm: model .* has one codebook" OR EXISTS ${WORK}/face.json)
+  message(FATAL_ERROR "--face-guidance-scale on a one-codebook model was not refused (${rc}): ${err}")
+endif()
 # Steering by intent over a range: the provenance records the strengths and the windows (whole
 # windows covering 2-6 s); bad strengths are named.
 execute_process(COMMAND ${CLI} generate --model ${MODEL} --audio ${conv}/speaker.wav

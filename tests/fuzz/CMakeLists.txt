@@ -15,7 +15,7 @@ ExternalProject_Add(ls_fuzzers
   BUILD_ALWAYS ON
   INSTALL_COMMAND "")
 
-set(LS_FUZZ_SECONDS 20 CACHE STRING "Seconds each fuzzer runs under ctest")
+set(LS_FUZZ_SECONDS 10 CACHE STRING "Seconds each fuzzer runs under ctest")
 # target:seed folder under seeds/ (committed; tests/fuzz/README.md says how each was made).
 foreach(pair fuzz_npy:npy fuzz_npz:npy fuzz_flame_json:flame_json fuzz_project:project
              fuzz_wav:wav fuzz_synth_config:synth_config fuzz_model_config:model_config

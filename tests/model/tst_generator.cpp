@@ -464,6 +464,69 @@ TEST(Generator, FactoredCodesDrawTheFaceAtItsOwnTemperature) {
     EXPECT_NE(novq.error().message.find("n.json.vq.face_codes"), std::string::npos);
 }
 
+// Factored codes' face guidance (sampling.face_guidance_scale s: the face guided at 1 + s (g - 1)):
+// at s = 0 a window guided at g = 2 draws its head from the guided head marginal and its face
+// from the unguided (g = 1) face marginal, the same weights and past throughout.
+TEST(Generator, FactoredCodesGuideTheFaceAtItsOwnScale) {
+    const Clip c = clip(64, 4);
+    const int heads = 8, faces = 4;
+    auto marginals = [&](double guidance, double faceScale) {
+        ModelConfig config = ModelConfig::studio();
+        config.vq.layers = 1;
+        config.vq.codebookSize = heads * faces;
+        config.vq.faceCodes = faces;
+        config.predictor.speakerDropout = 0.2;  // a null speaker, so the guided path runs
+        config.sampling.guidance = guidance;
+        config.faceGuidanceScale = faceScale;
+        EXPECT_TRUE(config.validate("c").ok());
+        const auto bundle = ModelBundle::create(config, 11);  // the same weights for all
+        auto g = Generator::create(bundle, c.mel, &c.speaker, 3);
+        EXPECT_TRUE(g.ok());
+        EXPECT_TRUE(g->generate().ok());
+        const std::vector<float> p = g->distribution(0);
+        std::vector<double> h(heads, 0.0), f(faces, 0.0);
+        for (int i = 0; i < heads; ++i)
+            for (int j = 0; j < faces; ++j) {
+                h[size_t(i)] += p[size_t(i * faces + j)];
+                f[size_t(j)] += p[size_t(i * faces + j)];
+            }
+        return std::make_pair(h, f);
+    };
+    const auto unguided = marginals(1.0, 1.0), guided = marginals(2.0, 1.0),
+               faceUnguided = marginals(2.0, 0.0);
+    double headMoved = 0, faceMoved = 0;
+    for (int i = 0; i < heads; ++i) {
+        EXPECT_NEAR(faceUnguided.first[size_t(i)], guided.first[size_t(i)], 1e-5);
+        headMoved =
+            std::max(headMoved, std::abs(guided.first[size_t(i)] - unguided.first[size_t(i)]));
+    }
+    for (int j = 0; j < faces; ++j) {
+        EXPECT_NEAR(faceUnguided.second[size_t(j)], unguided.second[size_t(j)], 1e-5);
+        faceMoved =
+            std::max(faceMoved, std::abs(guided.second[size_t(j)] - unguided.second[size_t(j)]));
+    }
+    EXPECT_GT(headMoved, 1e-4) << "guidance moves the head marginal";
+    EXPECT_GT(faceMoved, 1e-4) << "and, at scale 1, the face marginal";
+
+    ModelConfig one = ModelConfig::studio();
+    EXPECT_DOUBLE_EQ(one.faceGuidance(3.0), 3.0);
+    one.faceGuidanceScale = 0.5;
+    EXPECT_DOUBLE_EQ(one.faceGuidance(3.0), 2.0);
+    const auto bad =
+        ModelConfig::fromJson(Json{{"sampling", {{"face_guidance_scale", 5.0}}}}, "g.json");
+    ASSERT_FALSE(bad.ok());
+    EXPECT_NE(bad.error().message.find("g.json.sampling.face_guidance_scale"), std::string::npos);
+    // A model with one codebook refuses face sampling and keeps its config.
+    const auto single = ModelBundle::create(ModelConfig::studio(), 11);
+    const Status s = single->setFaceSampling(-1, 0.5, "one.lsm");
+    ASSERT_FALSE(s.ok());
+    EXPECT_NE(s.error().message.find("one.lsm"), std::string::npos);
+    EXPECT_NE(s.error().message.find("one codebook"), std::string::npos);
+    EXPECT_DOUBLE_EQ(single->config().faceGuidanceScale, 1.0);
+    EXPECT_TRUE(single->setFaceSampling(-1, -1, "one.lsm").ok())
+        << "nothing asked, nothing refused";
+}
+
 TEST(Generator, GuidanceNeedsAPredictorTrainedWithTheNullSpeaker) {
     ModelConfig cfg = ModelConfig::studio();
     EXPECT_TRUE(cfg.checkGuidance(1.0, "m.lsm").ok());

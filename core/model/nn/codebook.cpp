@@ -222,17 +222,24 @@ Result<SplitDistributions> predictSplit(const ModelBundle& bundle, const L2LSpli
         const torch::Tensor speakerTokens =
             predictor->speakerEncoder()(torch::stack(a), torch::stack(m));
         torch::Tensor logits = predictor(speakerTokens, past, visible);  // [n, K]
-        if (guidance != 1.0) {  // as the Generator samples: null + g (speaker - null)
+        torch::Tensor faceLogits;  // factored codes with a face guidance of their own
+        if (guidance != 1.0) {     // as the Generator samples: null + g (speaker - null)
             const torch::Tensor null = predictor(torch::zeros_like(speakerTokens), past, visible);
+            if (const double fg = config.faceGuidance(guidance);
+                config.vq.faceCodes > 0 && fg != guidance)
+                faceLogits = (null + fg * (logits - null)).to(torch::kFloat64).contiguous();
             logits = null + guidance * (logits - null);
         }
         const double t = std::max(temperature, 1e-4);
         torch::Tensor z = logits.to(torch::kFloat64);
-        if (config.vq.faceCodes > 0 && config.faceTemperatureScale != 1.0) {  // as the Generator
-            z = z.contiguous();
+        if (config.vq.faceCodes > 0 &&
+            (config.faceTemperatureScale != 1.0 || faceLogits.defined())) {
+            z = z.contiguous();  // as the Generator
             for (int64_t r = 0; r < n; ++r)
-                temperFactored(z.data_ptr<double>() + r * k, k, config.vq.faceCodes, t,
-                               t * config.faceTemperatureScale);
+                temperFactored(
+                    z.data_ptr<double>() + r * k,
+                    faceLogits.defined() ? faceLogits.data_ptr<double>() + r * k : nullptr, k,
+                    config.vq.faceCodes, t, t * config.faceTemperatureScale);
         } else {
             z = z / t;
         }

@@ -225,28 +225,41 @@ struct Generator::Impl {
             bias = steeringBias(k, sp).contiguous();
         return guidedSoftmax(l.data_ptr<float>(), g ? l.data_ptr<float>() + codes : nullptr,
                              bias.defined() ? bias.data_ptr<double>() : nullptr, codes, sp.guidance,
-                             sp.temperature, config.vq.faceCodes, config.faceTemperatureScale);
+                             sp.temperature, config);
     }
 
     // softmax((null + guidance (speaker - null) + bias) / temperature) in double, as float;
     // without `null` the speaker's logits alone, without `bias` none. Factored codes
-    // (`faceCodes` > 0) with a face temperature scale s != 1: the guided (and steered) logits
-    // are tempered by temperFactored, the face's marginal at s * temperature.
+    // (vq.faceCodes > 0) with a face temperature or guidance of their own: the head's
+    // log-marginal of those logits at the temperature, the face's of the logits guided at
+    // config.faceGuidance(guidance) at config.faceTemperatureScale x the temperature
+    // (temperFactored; steering's bias is added to both).
     static std::vector<float> guidedSoftmax(const float* speaker, const float* null,
                                             const double* bias, int n, double guidance,
-                                            double temperature, int faceCodes, double faceScale) {
-        std::vector<double> z(static_cast<size_t>(n));
+                                            double temperature, const ModelConfig& config) {
         const double t = std::max(temperature, 1e-4);
-        for (int c = 0; c < n; ++c) {
-            double l = null ? double(null[c] + float(guidance) * (speaker[c] - null[c]))
-                            : double(speaker[c]);
-            if (bias)
-                l += bias[c];
-            z[size_t(c)] = l;
+        auto guide = [&](double g) {
+            std::vector<double> z(static_cast<size_t>(n));
+            for (int c = 0; c < n; ++c) {
+                double l =
+                    null ? double(null[c] + float(g) * (speaker[c] - null[c])) : double(speaker[c]);
+                if (bias)
+                    l += bias[c];
+                z[size_t(c)] = l;
+            }
+            return z;
+        };
+        std::vector<double> z = guide(guidance);
+        const int faceCodes = config.vq.faceCodes;
+        const double faceGuidance = config.faceGuidance(guidance);
+        const bool faceGuided = null && faceGuidance != guidance;
+        const bool split = faceCodes > 0 && (config.faceTemperatureScale != 1.0 || faceGuided);
+        if (split) {  // steering's bias, not a sum of parts, is marginalised with the rest
+            const std::vector<double> face =
+                faceGuided ? guide(faceGuidance) : std::vector<double>();
+            temperFactored(z.data(), faceGuided ? face.data() : nullptr, n, faceCodes, t,
+                           t * config.faceTemperatureScale);
         }
-        const bool split = faceCodes > 0 && faceScale != 1.0;
-        if (split)  // steering's bias, not a sum of parts, is marginalised with the rest
-            temperFactored(z.data(), n, faceCodes, t, t * faceScale);
         double top = -std::numeric_limits<double>::infinity();
         for (double& v : z) {
             if (!split)

@@ -254,6 +254,25 @@ void ModelBundle::setClipEdges(ClipEdges edges) {
     m_state->config.clipEdges = edges;
 }
 
+Status ModelBundle::setFaceSampling(double temperatureScale, double guidanceScale,
+                                    const std::string& where) {
+    if (temperatureScale < 0 && guidanceScale < 0)
+        return {};
+    ModelConfig c = m_state->config;
+    if (c.vq.faceCodes <= 0)
+        return makeError(ErrorCode::InvalidArgument,
+                         where + ": model " + id() +
+                             " has one codebook; the face's temperature and guidance apply to "
+                             "factored codes (vq.face_codes)");
+    if (temperatureScale >= 0)
+        c.faceTemperatureScale = temperatureScale;
+    if (guidanceScale >= 0)
+        c.faceGuidanceScale = guidanceScale;
+    LS_TRY(c.validate(where));
+    m_state->config = std::move(c);
+    return {};
+}
+
 const ModelConfig& ModelBundle::config() const {
     return m_state->config;
 }
