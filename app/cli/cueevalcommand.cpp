@@ -196,6 +196,10 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
     }
     if (!o.ablations.empty() && !bundle)
         return fail("--ablations needs --model (the Full row)");
+    if ((o.faceTemperatureScale >= 0 || o.faceGuidanceScale >= 0) && !bundle)
+        return fail(
+            "--face-temperature-scale / --face-guidance-scale need --model (a model with "
+            "factored codes)");
     auto loaded = loadAblations(o);
     if (!loaded.ok())
         return fail(loaded.error().message);
@@ -359,7 +363,8 @@ int runCueEval(const EvalPipelineOptions& o, const CueEvalCliOptions& cue) {
             notes.push_back(samplingNote(**sampling, !ablations.bundles.empty()));
         if (!o.clipEdges.empty())
             notes.push_back(clipEdgesNote(o, !ablations.bundles.empty()));
-        if (const std::string face = faceSamplingNote(*bundle); !face.empty())
+        if (const std::string face = faceSamplingNote(o, *bundle, !ablations.bundles.empty());
+            !face.empty())
             notes.push_back(face);
         methods.push_back(
             modelCueMethod(bundle, convs, mels, "Ours", o.seed, o.samples, *sampling));

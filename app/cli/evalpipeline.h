@@ -89,9 +89,12 @@ std::string samplingNote(const SamplingParams& sampling, bool withAblations);
 Status applyBundleOverrides(const EvalPipelineOptions& options, ModelBundle& b,
                             const std::string& path, bool ours);
 std::string clipEdgesNote(const EvalPipelineOptions& options, bool withAblations);
-// "Ours: face codes at 1.43x the temperature, 0.5 of the guidance" for a factored bundle ("" for
-// one with a single codebook): what the report records beside the sampling.
-std::string faceSamplingNote(const ModelBundle& b);
+// "Ours: face codes at 1.7x the temperature, 0.5 of the guidance" for a factored bundle `b` ("" for
+// one with a single codebook), "Ours and the factored ablations: ..." where options' face
+// options reached ablations too: what the reports record beside the sampling, whether or not
+// an option replaced the bundle's.
+std::string faceSamplingNote(const EvalPipelineOptions& options, const ModelBundle& b,
+                             bool withAblations);
 
 // "a,b,,c" -> {"a", "b", "c"} (the --baselines lists).
 std::vector<std::string> splitCommaList(const std::string& s);

@@ -55,12 +55,15 @@ Status applyBundleOverrides(const EvalPipelineOptions& options, ModelBundle& b,
     return {};
 }
 
-std::string faceSamplingNote(const ModelBundle& b) {
+std::string faceSamplingNote(const EvalPipelineOptions& options, const ModelBundle& b,
+                             bool withAblations) {
     const ModelConfig& c = b.config();
     if (c.vq.faceCodes <= 0)
         return "";
-    char text[160];
-    std::snprintf(text, sizeof text, "Ours: face codes at %gx the temperature, %g of the guidance",
+    const bool given = options.faceTemperatureScale >= 0 || options.faceGuidanceScale >= 0;
+    char text[200];
+    std::snprintf(text, sizeof text, "%s: face codes at %gx the temperature, %g of the guidance",
+                  given && withAblations ? "Ours and the factored ablations" : "Ours",
                   c.faceTemperatureScale, c.faceGuidanceScale);
     return text;
 }
@@ -390,7 +393,7 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
     }
     if (!o.clipEdges.empty())
         report.title += "; " + clipEdgesNote(o, !ablations.empty());
-    if (const std::string face = faceSamplingNote(**bundle); !face.empty())
+    if (const std::string face = faceSamplingNote(o, **bundle, !ablations.empty()); !face.empty())
         report.title += "; " + face;
     ModelMethod ours(*bundle, "Ours", o.seed, *oursSampling);
     auto oursResult = score(ours);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 
@@ -150,10 +151,13 @@ struct ModelConfig {
     // Factored codes: the share s of guidance's push that the face codes get. A window guided at
     // g draws its head codes at g and its face codes at 1 + s (g - 1) (faceGuidance): 0 draws
     // the face from the predictor's speaker-conditioned distribution unguided, 1 (the default)
-    // guides both alike. Guidance boosts a response at every window where it is plausible, so
-    // the first boosted window comes early: a smile drawn unguided follows the learned timing.
+    // guides both alike (exactly g); never below 0. Guidance boosts a response at every window
+    // where it is plausible, so the first boosted window comes early: a smile drawn unguided
+    // follows the learned timing.
     double faceGuidanceScale = 1.0;
-    double faceGuidance(double g) const { return 1.0 + faceGuidanceScale * (g - 1.0); }
+    double faceGuidance(double g) const {
+        return faceGuidanceScale == 1.0 ? g : std::max(0.0, 1.0 + faceGuidanceScale * (g - 1.0));
+    }
     MelConfig audio;
 
     // Whether sampling at guidance scale `g` is possible: g == 1, or a predictor trained with

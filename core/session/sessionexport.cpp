@@ -7,6 +7,7 @@
 #include "core/base/json.h"
 #include "core/base/npyarray.h"
 #include "core/interchange/arkitcsv.h"
+#include "core/model/modelconfig.h"
 #include "core/motion/flamejson.h"
 #include "core/session/trackjson.h"
 
@@ -59,6 +60,10 @@ std::string sessionProvenanceJson(Session& session, const std::string& face) {
         j["steer"] = st;
     if (!session.adjustments().empty())
         j["adjustments"] = adjustmentsJson(session.adjustments());
+    if (const ModelConfig& mc = session.bundle().config(); mc.vq.faceCodes > 0) {
+        j["face_temperature_scale"] = mc.faceTemperatureScale;  // factored codes, as generate
+        j["face_guidance_scale"] = mc.faceGuidanceScale;
+    }
     return j.dump();
 }
 

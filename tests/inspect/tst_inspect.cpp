@@ -114,6 +114,45 @@ TEST(Codebook, VectorsDecodeAndEncode) {
     EXPECT_EQ(encodeMotion(b, still(20)).error().code, ErrorCode::Shape);
 }
 
+// The inspector's predictions follow the Generator's rule for factored codes: with the face
+// at scale 0 of a guidance of 2, every row's head marginal is the guided one and its face
+// marginal the unguided one (the same untrained weights throughout).
+TEST(Inspect, PredictionsGuideTheFaceAtItsOwnScale) {
+    const int heads = 8, faces = 4;
+    const L2LSplit split = tinySplit(2);
+    std::vector<std::vector<int>> tokens(2);
+    for (int i = 0; i < 2; ++i)
+        for (int w = 0; w < 8; ++w)
+            tokens[size_t(i)].push_back((5 * w + 3 * i) % (heads * faces));
+    auto marginals = [&](double guidance, double faceScale) {
+        ModelConfig c = tinyConfig();
+        c.vq.codebookSize = heads * faces;
+        c.vq.faceCodes = faces;
+        c.predictor.speakerDropout = 0.2;
+        c.sampling.guidance = guidance;
+        c.faceGuidanceScale = faceScale;
+        EXPECT_TRUE(c.validate("c").ok());
+        auto d = predictSplit(*ModelBundle::create(c, 11), split, tokens, 0.7);
+        EXPECT_TRUE(d.ok());
+        Eigen::MatrixXd h = Eigen::MatrixXd::Zero(d->probability.rows(), heads);
+        Eigen::MatrixXd f = Eigen::MatrixXd::Zero(d->probability.rows(), faces);
+        for (Eigen::Index r = 0; r < d->probability.rows(); ++r)
+            for (int i = 0; i < heads; ++i)
+                for (int j = 0; j < faces; ++j) {
+                    h(r, i) += d->probability(r, i * faces + j);
+                    f(r, j) += d->probability(r, i * faces + j);
+                }
+        return std::make_pair(h, f);
+    };
+    const auto unguided = marginals(1.0, 1.0), guided = marginals(2.0, 1.0),
+               faceUnguided = marginals(2.0, 0.0);
+    ASSERT_EQ(guided.first.rows(), 2 * (8 - 4));
+    EXPECT_LT((faceUnguided.first - guided.first).cwiseAbs().maxCoeff(), 1e-5);
+    EXPECT_LT((faceUnguided.second - unguided.second).cwiseAbs().maxCoeff(), 1e-5);
+    EXPECT_GT((guided.second - unguided.second).cwiseAbs().maxCoeff(), 1e-4)
+        << "at scale 1 guidance moves the face marginal";
+}
+
 TEST(Inspect, UsageCountsSumToTheWindows) {
     const Tiny& t = tiny();
     auto tokens = encodeListenerSplit(*t.bundle, t.split);
