@@ -10,6 +10,7 @@
 #include "app/studio/studiostatusbar.h"
 #include "core/face/flamemodel.h"
 #include "core/face/proxyhead.h"
+#include "core/model/tokenpick.h"
 #include "widgets/mesh/meshview.h"
 
 namespace ls::studio {
@@ -85,6 +86,22 @@ void ListenerView::pose(double position) {
     }
     const int window = std::min(frame / kWindowFrames, s->windowCount() - 1);
     const TokenEntry& e = s->tokens()[size_t(window)];
+    const int faces = s->bundle().config().vq.faceCodes;
+    if (faces > 0 && e.code >= 0) {
+        // Factored codes: the head and face parts, each with its own probability (the pair's is
+        // their product, and small by construction).
+        const std::vector<float> p = s->distribution(window);
+        const CodeMarginals m = codeMarginals(p.data(), int(p.size()), faces, e.code);
+        m_mesh->setOverlayText(tr("window %1  code %2 = head %3 (p %4) x face %5 (p %6)%7")
+                                   .arg(window)
+                                   .arg(e.code)
+                                   .arg(e.code / faces)
+                                   .arg(m.head, 0, 'f', 2)
+                                   .arg(e.code % faces)
+                                   .arg(m.face, 0, 'f', 2)
+                                   .arg(e.pinned ? tr("  pinned") : QString()));
+        return;
+    }
     m_mesh->setOverlayText(tr("window %1  code %2  p %3%4")
                                .arg(window)
                                .arg(e.code)

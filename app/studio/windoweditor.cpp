@@ -13,6 +13,7 @@
 #include "app/studio/studiodocument.h"
 #include "app/studio/studiostatusbar.h"
 #include "app/studio/takespanel.h"
+#include "core/model/tokenpick.h"
 #include "widgets/common/timeaxis.h"
 #include "widgets/timeline/probabilityheatmap.h"
 #include "widgets/timeline/timelinepanel.h"
@@ -269,6 +270,22 @@ void WindowEditor::resampleSelection() {
     // cannot move it. Say so rather than leave the user pressing R.
     const std::vector<float> p = s->distribution(k);
     const double topP = s->sampling(k).topP;
+    if (const int faces = s->bundle().config().vq.faceCodes; faces > 0) {
+        // Factored codes: head and face are drawn apart, each from its own nucleus.
+        const CodeMarginals m = codeMarginals(p.data(), int(p.size()), faces, before);
+        if (m.head >= topP && m.face >= topP)
+            m_status->showMessage(
+                tr("Window %1 keeps code %2: its head code holds %3% and its face code %4% of "
+                   "their probability, more than top-p %5, so each is the only candidate. Raise "
+                   "top-p or the temperature, or open its takes (T).")
+                    .arg(k)
+                    .arg(before)
+                    .arg(100.0 * m.head, 0, 'f', 0)
+                    .arg(100.0 * m.face, 0, 'f', 0)
+                    .arg(topP),
+                8000);
+        return;
+    }
     if (size_t(before) < p.size() && p[size_t(before)] >= topP)
         m_status->showMessage(
             tr("Window %1 keeps code %2: it holds %3% of the probability, more than top-p %4, "

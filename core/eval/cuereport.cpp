@@ -265,6 +265,7 @@ Json cueReportJson(const CueReport& report, const Json& info) {
                            {"spread", axes(p.spread)},
                            {"posture_spread", axes(p.postureSpread)},
                            {"motion_spread", axes(p.motionSpread)},
+                           {"lean", axes(p.lean)},
                            {"spread_relative_to_gt", axes(p.spreadRelativeToGt)},
                            {"posture_spread_relative_to_gt", axes(p.postureSpreadRelativeToGt)},
                            {"motion_spread_relative_to_gt", axes(p.motionSpreadRelativeToGt)}});
@@ -356,9 +357,10 @@ std::string cueReportMarkdown(const CueReport& report, const std::string& title,
              "posture (the "
           << o.postureFrames
           << "-frame centred average) and the motion about it, each with its ratio to the "
-             "GT's.\n\n| method | pitch | pitch posture | pitch motion | yaw | yaw posture | yaw "
-             "motion | roll | roll posture | roll motion |\n| --- | --- | --- | --- | --- | --- | "
-             "--- | --- | --- | --- |\n";
+             "GT's; the lean: the mean of each axis minus the GT listener's (signed, rad), where "
+             "the head is held.\n\n| method | pitch | pitch posture | pitch motion | yaw | yaw "
+             "posture | yaw motion | roll | roll posture | roll motion | lean pitch / yaw / roll "
+             "|\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
         auto cell = [](double v, double relative) {
             return fmt(v, "%.3f") + " (" + fmt(relative, "%.2f") + "x)";
         };
@@ -368,7 +370,8 @@ std::string cueReportMarkdown(const CueReport& report, const std::string& title,
                 s << " " << cell(p.spread[a], p.spreadRelativeToGt[a]) << " | "
                   << cell(p.postureSpread[a], p.postureSpreadRelativeToGt[a]) << " | "
                   << cell(p.motionSpread[a], p.motionSpreadRelativeToGt[a]) << " |";
-            s << "\n";
+            s << " " << fmt(p.lean[0], "%+.3f") << " / " << fmt(p.lean[1], "%+.3f") << " / "
+              << fmt(p.lean[2], "%+.3f") << " |\n";
         }
     }
     if (!report.variants.empty())

@@ -433,14 +433,19 @@ double stdDev(const std::vector<double>& x) {
 
 // Accumulates PostureFigures over a method's conversations and samples.
 struct PostureTally {
-    std::array<double, 3> spread{}, posture{}, motion{};
+    std::array<double, 3> spread{}, posture{}, motion{}, lean{};
     int takes = 0;
 
-    void add(const MotionSequence& m, int postureFrames) {
+    // `gt`: the conversation's own listener, the lean's reference (same frame count).
+    void add(const MotionSequence& m, const MotionSequence& gt, int postureFrames) {
         for (size_t a = 0; a < 3; ++a) {
             std::vector<double> x(size_t(m.frames()));
-            for (int t = 0; t < m.frames(); ++t)
+            double offset = 0;
+            for (int t = 0; t < m.frames(); ++t) {
                 x[size_t(t)] = double(m.data()(t, kRotationOffset + int(a)));
+                offset += x[size_t(t)] - double(gt.data()(t, kRotationOffset + int(a)));
+            }
+            lean[a] += m.frames() > 0 ? offset / m.frames() : 0.0;
             const std::vector<double> slow = centredMovingAverage(x, postureFrames);
             std::vector<double> rest(x.size());
             for (size_t t = 0; t < x.size(); ++t)
@@ -461,6 +466,7 @@ struct PostureTally {
             f.spread[a] = spread[a] / n;
             f.postureSpread[a] = posture[a] / n;
             f.motionSpread[a] = motion[a] / n;
+            f.lean[a] = lean[a] / n;
             const PostureFigures& g = gt ? *gt : f;
             f.spreadRelativeToGt[a] = relative(f.spread[a], g.spread[a]);
             f.postureSpreadRelativeToGt[a] = relative(f.postureSpread[a], g.postureSpread[a]);
@@ -608,7 +614,7 @@ Result<CueReport> evaluateCueResponses(const std::vector<CueConversation>& conve
                                          std::to_string(motion->frames()) + " frames, expected " +
                                          std::to_string(conv.frames()));
                 LS_TRY(motion->checkFinite(method.name + " on " + conv.id));
-                posture.add(*motion, o.postureFrames);
+                posture.add(*motion, conv.listener, o.postureFrames);
                 for (int ri = 0; ri < nResp; ++ri) {
                     const CueResponse resp = responses[size_t(ri)];
                     const ResponseSignals sig = responseSignals(*motion, resp, o);

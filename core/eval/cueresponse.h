@@ -199,6 +199,10 @@ struct PostureFigures {
     std::array<double, 3> spread{};         // pitch, yaw, roll (rad)
     std::array<double, 3> postureSpread{};  // of the posture
     std::array<double, 3> motionSpread{};   // of the motion about it
+    // Where the head is held against the GT's: the mean over frames of the axis minus the
+    // conversation's GT listener's, averaged over conversations and samples (signed, rad; 0 for
+    // the GT). A listener that holds its head pitched after its nods leans in pitch.
+    std::array<double, 3> lean{};
     // The same relative to the GT's (NaN where the GT's is 0).
     std::array<double, 3> spreadRelativeToGt{}, postureSpreadRelativeToGt{},
         motionSpreadRelativeToGt{};

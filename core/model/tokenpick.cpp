@@ -93,4 +93,20 @@ void temperFactored(double* z, const double* faceZ, int codes, int faceCodes, do
             z[i * f + j] = head[i] / headT + face[j] / faceT;
 }
 
+CodeMarginals codeMarginals(const float* p, int codes, int faceCodes, int code) {
+    CodeMarginals m;
+    if (code < 0 || code >= codes)
+        return m;
+    if (faceCodes <= 0) {
+        m.head = m.face = p[code];
+        return m;
+    }
+    const int h = code / faceCodes, f = code % faceCodes;
+    for (int j = 0; j < faceCodes; ++j)
+        m.head += p[h * faceCodes + j];
+    for (int i = 0; i < codes / faceCodes; ++i)
+        m.face += p[i * faceCodes + f];
+    return m;
+}
+
 }  // namespace ls

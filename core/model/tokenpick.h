@@ -21,6 +21,15 @@ int pickToken(const float* p, int codes, double topP, uint64_t seed);
 // mass, so the pair's holds about top-p squared of the whole.
 int pickCode(const float* p, int codes, int faceCodes, double topP, uint64_t seed);
 
+// Factored codes (`faceCodes` F > 0): the probabilities of code's head part and of its face part,
+// the marginals of `p` (K = `codes` values) that pickCode draws each from; for a single codebook
+// (F = 0) both are p[code]. What the studio shows beside a code, where the pair's probability
+// is a product of two marginals and small by construction.
+struct CodeMarginals {
+    double head = 0, face = 0;
+};
+CodeMarginals codeMarginals(const float* p, int codes, int faceCodes, int code);
+
 // Factored codes' two temperatures, in place: logits z[codes] over codes head * F + face
 // (`faceCodes` F) become the head's log-marginal / `headT` + the face's / `faceT` (log-sum-exp
 // over the other codebook: for a head part plus a face part, each part up to a constant). The

@@ -370,17 +370,27 @@ TEST(CueResponse, HeadPostureSplitsTheSpreadIntoPostureAndMotion) {
         addNod(gt, e.responseFrame, 2);
     // A head that wanders (an extra 0.05 rad sway with a 9 s period: posture) and one that
     // trembles (0.015 rad at 2.5 Hz: motion about the posture).
-    Signals wander = gt, tremor = gt;
+    // And one that holds its head pitched 0.04 rad above the GT's throughout (a lean).
+    Signals wander = gt, tremor = gt, lean = gt;
     for (int t = 0; t < kFrames; ++t) {
         wander.pitch[size_t(t)] += 0.05 * std::sin(2 * kPi * t / (9.0 * 30.0));
         tremor.pitch[size_t(t)] += 0.015 * std::sin(2 * kPi * 2.5 * t / 30.0);
+        lean.pitch[size_t(t)] += 0.04;
     }
     auto report = evaluateCueResponses(
         {conversationOf(events, gt)},
-        {fixedMethod("Wander", {toMotion(wander)}), fixedMethod("Tremor", {toMotion(tremor)})},
+        {fixedMethod("Wander", {toMotion(wander)}), fixedMethod("Tremor", {toMotion(tremor)}),
+         fixedMethod("Lean", {toMotion(lean)})},
         quickOptions());
     ASSERT_TRUE(report.ok()) << report.error().message;
-    ASSERT_EQ(report->posture.size(), 3u);
+    ASSERT_EQ(report->posture.size(), 4u);
+    // The lean: the held offset, in pitch only; none for the GT or the trembling head.
+    const PostureFigures& l = report->posture[3];
+    EXPECT_NEAR(l.lean[0], 0.04, 1e-5);
+    EXPECT_NEAR(l.lean[1], 0.0, 1e-9);
+    EXPECT_NEAR(l.postureSpreadRelativeToGt[0], 1.0, 1e-6) << "a lean is not a spread";
+    EXPECT_DOUBLE_EQ(report->posture[0].lean[0], 0.0);
+    EXPECT_NEAR(report->posture[2].lean[0], 0.0, 1e-3);
     const PostureFigures& g = report->posture[0];
     const PostureFigures& w = report->posture[1];
     const PostureFigures& tr = report->posture[2];
@@ -398,12 +408,14 @@ TEST(CueResponse, HeadPostureSplitsTheSpreadIntoPostureAndMotion) {
     EXPECT_TRUE(std::isnan(w.spreadRelativeToGt[1]));
 
     const Json j = cueReportJson(*report);
-    ASSERT_EQ(j.at("posture").size(), 3u);
+    ASSERT_EQ(j.at("posture").size(), 4u);
+    EXPECT_NEAR(j.at("posture")[3].at("lean")[0].get<double>(), 0.04, 1e-5);
     EXPECT_NEAR(j.at("posture")[1].at("posture_spread_relative_to_gt")[0].get<double>(),
                 w.postureSpreadRelativeToGt[0], 1e-9);
     const std::string md = cueReportMarkdown(*report, "fixture", "");
     EXPECT_NE(md.find("## Head posture"), std::string::npos);
     EXPECT_NE(md.find("| Wander | "), std::string::npos);
+    EXPECT_NE(md.find("| +0.040 / +0.000 / +0.000 |"), std::string::npos) << md;
 }
 
 TEST(CueResponse, MirrorSmilesAfterLaughsAreFoundWithTheirLag) {

@@ -97,3 +97,23 @@ TEST(PickToken, SortingOnlyTheNucleusPicksAsAFullSort) {
                     << "trial " << trial << ", top-p " << topP << ", seed " << s;
     }
 }
+
+// A factored code's head and face probabilities are the marginals of the window's distribution
+// (an outer product of a head and a face distribution gives them back); one codebook: p[code].
+TEST(PickToken, CodeMarginalsOfAFactoredDistribution) {
+    const std::vector<float> head = {0.5f, 0.3f, 0.2f}, face = {0.6f, 0.4f};
+    std::vector<float> p;
+    for (float h : head)
+        for (float f : face)
+            p.push_back(h * f);
+    for (int code = 0; code < 6; ++code) {
+        const CodeMarginals m = codeMarginals(p.data(), 6, 2, code);
+        EXPECT_NEAR(m.head, head[size_t(code / 2)], 1e-6) << code;
+        EXPECT_NEAR(m.face, face[size_t(code % 2)], 1e-6) << code;
+    }
+    const CodeMarginals one = codeMarginals(p.data(), 6, 0, 3);
+    EXPECT_FLOAT_EQ(float(one.head), p[3]);
+    EXPECT_FLOAT_EQ(float(one.face), p[3]);
+    EXPECT_EQ(codeMarginals(p.data(), 6, 2, 6).head, 0.0) << "out of range";
+    EXPECT_EQ(codeMarginals(p.data(), 6, 2, -1).face, 0.0);
+}
