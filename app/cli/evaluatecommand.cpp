@@ -462,17 +462,15 @@ int runEvalPipeline(const EvalPipelineOptions& o, double* seconds) {
     for (const std::string& a : o.ablations)
         ab.push_back(a);
     info["ablations"] = ab;
-    if (*oursSampling)
-        info["sampling"] = Json{{"temperature", (*oursSampling)->temperature},
-                                {"top_p", (*oursSampling)->topP},
-                                {"guidance", (*oursSampling)->guidance}};
-    if (const ModelConfig& c = (*bundle)->config(); c.vq.faceCodes > 0) {
-        if (!info.contains("sampling"))
-            info["sampling"] = Json{{"temperature", c.sampling.temperature},
-                                    {"top_p", c.sampling.topP},
-                                    {"guidance", c.sampling.guidance}};
-        info["sampling"]["face_temperature_scale"] = c.faceTemperatureScale;
-        info["sampling"]["face_guidance_scale"] = c.faceGuidanceScale;
+    // The sampling when an option replaced the bundle's, and always for factored codes (with
+    // their face sampling).
+    if (const Json face = (*bundle)->config().faceSamplingJson();
+        *oursSampling || !face.is_null()) {
+        const SamplingParams& sp = *oursSampling ? **oursSampling : (*bundle)->config().sampling;
+        info["sampling"] =
+            Json{{"temperature", sp.temperature}, {"top_p", sp.topP}, {"guidance", sp.guidance}};
+        if (!face.is_null())
+            info["sampling"].update(face);
     }
     if (!o.clipEdges.empty())
         info["clip_edges"] = o.clipEdges;

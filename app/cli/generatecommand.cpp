@@ -278,10 +278,8 @@ int generateTakes(const GenerateOptions& o, const std::shared_ptr<const ModelBun
             perWindow.push_back(generator->sampling(k).steer);
         if (Json st = steeringJson(perWindow); !st.is_null())
             provenance["steer"] = st;
-        if (const ModelConfig& c = (*bundle)->config(); c.vq.faceCodes > 0) {
-            provenance["face_temperature_scale"] = c.faceTemperatureScale;
-            provenance["face_guidance_scale"] = c.faceGuidanceScale;
-        }
+        if (const Json face = (*bundle)->config().faceSamplingJson(); !face.is_null())
+            provenance.update(face);
         const std::string path = takePath(o.out, take, o.samples);
         if (auto s = writeFlameJson(path, FlameSequence{generator->motion(), provenance.dump()});
             !s.ok())

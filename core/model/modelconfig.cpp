@@ -161,6 +161,13 @@ Json ModelConfig::architectureJson() const {
     return j;
 }
 
+Json ModelConfig::faceSamplingJson() const {
+    if (vq.faceCodes <= 0)
+        return Json();
+    return Json{{"face_temperature_scale", faceTemperatureScale},
+                {"face_guidance_scale", faceGuidanceScale}};
+}
+
 Json ModelConfig::toJson() const {
     return Json{
         {"name", name},

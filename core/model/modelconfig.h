@@ -172,6 +172,9 @@ struct ModelConfig {
     static Result<ModelConfig> load(const std::string& nameOrPath);
 
     Json toJson() const;
+    // Factored codes' face sampling as provenance records it ({"face_temperature_scale",
+    // "face_guidance_scale"}); null for a single codebook.
+    Json faceSamplingJson() const;
     // Missing keys keep the defaults of the named base config ("base": "studio"|"reference");
     // unknown keys and bad values are errors naming the key.
     static Result<ModelConfig> fromJson(const Json& json, const std::string& where);

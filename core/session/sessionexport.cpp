@@ -60,10 +60,9 @@ std::string sessionProvenanceJson(Session& session, const std::string& face) {
         j["steer"] = st;
     if (!session.adjustments().empty())
         j["adjustments"] = adjustmentsJson(session.adjustments());
-    if (const ModelConfig& mc = session.bundle().config(); mc.vq.faceCodes > 0) {
-        j["face_temperature_scale"] = mc.faceTemperatureScale;  // factored codes, as generate
-        j["face_guidance_scale"] = mc.faceGuidanceScale;
-    }
+    if (const Json faceSampling = session.bundle().config().faceSamplingJson();
+        !faceSampling.is_null())
+        j.update(faceSampling);  // factored codes, as generate
     return j.dump();
 }
 
