@@ -226,6 +226,26 @@ TEST(Modules, PredictorStepperMatchesTheModule) {
                     << layers << " layers, window " << k;
                 EXPECT_LT((pair[1] - expectedNull).abs().max().item<double>(), 1e-4)
                     << layers << " layers, window " << k << " (null speaker)";
+                // Factored codes: the part logits (H head, then F face) sum to every code's
+                // logit, unguided and guided; a single codebook has none.
+                if (c.vq.faceCodes <= 0) {
+                    EXPECT_EQ(stepper.partCount(), 0);
+                    EXPECT_FALSE(stepper.logitParts(k, codes.data()).defined());
+                    continue;
+                }
+                const int64_t f = c.vq.faceCodes, h = c.vq.codebookSize / f;
+                ASSERT_EQ(stepper.partCount(), h + f);
+                const torch::Tensor parts = stepper.logitParts(k, codes.data());
+                const torch::Tensor guidedParts = stepper.guidedLogitParts(k, codes.data());
+                ASSERT_EQ(parts.sizes(), torch::IntArrayRef({h + f}));
+                ASSERT_EQ(guidedParts.sizes(), torch::IntArrayRef({2, h + f}));
+                auto sums = [&](const torch::Tensor& x) {
+                    return (x.narrow(0, 0, h).unsqueeze(1) + x.narrow(0, h, f).unsqueeze(0))
+                        .reshape({-1});
+                };
+                EXPECT_LT((sums(parts) - expected).abs().max().item<double>(), 1e-4);
+                EXPECT_LT((sums(guidedParts[0]) - expected).abs().max().item<double>(), 1e-4);
+                EXPECT_LT((sums(guidedParts[1]) - expectedNull).abs().max().item<double>(), 1e-4);
             }
         }
     }

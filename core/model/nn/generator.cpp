@@ -120,8 +120,9 @@ struct Generator::Impl {
 
     // Logits for window k from the current tokens ([K] codes, or NoVQ window motion); with
     // `withNull` (token models only) [2, K]: the clip's speaker, then the null speaker the
-    // predictor was trained with (classifier-free guidance).
-    torch::Tensor logits(int k, bool withNull = false) {
+    // predictor was trained with (classifier-free guidance). With `parts` (factored codes, with
+    // a stepper only) the H + F part logits of each row instead (PredictorStepper::logitParts).
+    torch::Tensor logits(int k, bool withNull = false, bool parts = false) {
         c10::InferenceMode inference;
         const auto start = Clock::now();
         ++profile.steps;
@@ -131,8 +132,13 @@ struct Generator::Impl {
                 const int w = k - past + j;
                 pastCodes[j] = w >= 0 ? entries[size_t(w)].code : model->restCode;
             }
-            torch::Tensor out =
-                withNull ? stepper->guidedLogits(k, pastCodes) : stepper->logits(k, pastCodes);
+            torch::Tensor out;
+            if (parts)
+                out = withNull ? stepper->guidedLogitParts(k, pastCodes)
+                               : stepper->logitParts(k, pastCodes);
+            else
+                out =
+                    withNull ? stepper->guidedLogits(k, pastCodes) : stepper->logits(k, pastCodes);
             profile.stepMs += msSince(start);
             return out;
         }
@@ -219,9 +225,19 @@ struct Generator::Impl {
     std::vector<float> distribution(int k) {
         const SamplingParams& sp = params[size_t(k)];
         const bool g = guided(k);
+        const bool steered = sp.steered() && steering.defined() && !config.predictor.noVq;
+        // Factored codes, unsteered: the head and face distributions from the predictor's two
+        // parts (the same distribution as guidedSoftmax over the K logits, up to rounding, at a
+        // fraction of the work); steering's bias is not a sum of parts and takes the K path.
+        if (!steered && stepper && stepper->partCount() > 0) {
+            const torch::Tensor l = logits(k, g, true).contiguous();
+            const int parts = int(stepper->partCount());
+            return factoredSoftmax(l.data_ptr<float>(), g ? l.data_ptr<float>() + parts : nullptr,
+                                   codes, config.vq.faceCodes, sp.guidance, sp.temperature, config);
+        }
         const torch::Tensor l = logits(k, g).contiguous();
         torch::Tensor bias;
-        if (sp.steered() && steering.defined() && !config.predictor.noVq)
+        if (steered)
             bias = steeringBias(k, sp).contiguous();
         return guidedSoftmax(l.data_ptr<float>(), g ? l.data_ptr<float>() + codes : nullptr,
                              bias.defined() ? bias.data_ptr<double>() : nullptr, codes, sp.guidance,
@@ -272,6 +288,43 @@ struct Generator::Impl {
         std::vector<float> p(static_cast<size_t>(n));
         for (int c = 0; c < n; ++c)
             p[size_t(c)] = float(z[size_t(c)] / sum);
+        return p;
+    }
+
+    // Factored codes' distribution from part logits (H = `codes` / `faceCodes` head logits, then
+    // the F face logits; `null` the null speaker's, or none): the head's softmax of its guided
+    // parts at the temperature times the face's of its parts guided at
+    // config.faceGuidance(guidance), at config.faceTemperatureScale x the temperature. The
+    // softmax of a sum of parts is the product of the parts' softmaxes, so this is
+    // guidedSoftmax's distribution without steering, computed over H + F values instead of K.
+    static std::vector<float> factoredSoftmax(const float* speaker, const float* null, int codes,
+                                              int faceCodes, double guidance, double temperature,
+                                              const ModelConfig& config) {
+        const double t = std::max(temperature, 1e-4);
+        const int heads = codes / faceCodes;
+        auto softmax = [&](int offset, int n, double g, double temp) {
+            std::vector<double> z(static_cast<size_t>(n));
+            double top = -std::numeric_limits<double>::infinity();
+            for (int c = 0; c < n; ++c) {
+                const int i = offset + c;
+                const double l =
+                    null ? double(null[i] + float(g) * (speaker[i] - null[i])) : double(speaker[i]);
+                top = std::max(top, z[size_t(c)] = l / temp);
+            }
+            double sum = 0;
+            for (double& v : z)
+                sum += (v = std::exp(v - top));
+            for (double& v : z)
+                v /= sum;
+            return z;
+        };
+        const std::vector<double> head = softmax(0, heads, guidance, t);
+        const std::vector<double> face = softmax(heads, faceCodes, config.faceGuidance(guidance),
+                                                 t * config.faceTemperatureScale);
+        std::vector<float> p(static_cast<size_t>(codes));
+        for (int i = 0; i < heads; ++i)
+            for (int j = 0; j < faceCodes; ++j)
+                p[size_t(i * faceCodes + j)] = float(head[size_t(i)] * face[size_t(j)]);
         return p;
     }
 

@@ -190,6 +190,12 @@ PredictorStepper::PredictorStepper(PredictorImpl& p, int64_t firstWindow)
     m_normEps = p.m_norm->options.eps();
     m_headWeight = p.headWeight().detach().contiguous();
     m_headBias = p.headBias().detach().contiguous();
+    if (p.m_faceCodes > 0) {
+        m_partWeight =
+            torch::cat({p.m_head->weight, p.m_faceHead->weight}, 0).detach().contiguous();
+        m_partBias = torch::cat({p.m_head->bias, p.m_faceHead->bias}, 0).detach().contiguous();
+        m_parts = m_partWeight.size(0);
+    }
     // Layer-0 rows of the past positions: code embedding + position (a masked position
     // contributes zero features: its row is the position alone).
     const torch::Tensor rows = torch::cat({table, torch::zeros({1, m_dim})}, 0);  // [K+1, D]
@@ -360,16 +366,26 @@ void PredictorStepper::layer(const Layer& l, bool qkvReady, bool lastOnly, Work&
 
 torch::Tensor PredictorStepper::logits(int64_t window, const int64_t* pastCodes) {
     TORCH_CHECK(window >= m_first && window < m_windows, "PredictorStepper: window out of range");
-    return run(window, pastCodes, false);
+    return run(window, pastCodes, false, false);
 }
 
 torch::Tensor PredictorStepper::guidedLogits(int64_t window, const int64_t* pastCodes) {
     TORCH_CHECK(window >= m_first && window < m_windows, "PredictorStepper: window out of range");
-    return run(window, pastCodes, true);
+    return run(window, pastCodes, true, false);
+}
+
+torch::Tensor PredictorStepper::logitParts(int64_t window, const int64_t* pastCodes) {
+    TORCH_CHECK(window >= m_first && window < m_windows, "PredictorStepper: window out of range");
+    return m_parts > 0 ? run(window, pastCodes, false, true) : torch::Tensor();
+}
+
+torch::Tensor PredictorStepper::guidedLogitParts(int64_t window, const int64_t* pastCodes) {
+    TORCH_CHECK(window >= m_first && window < m_windows, "PredictorStepper: window out of range");
+    return m_parts > 0 ? run(window, pastCodes, true, true) : torch::Tensor();
 }
 
 void PredictorStepper::runSequence(int64_t window, const int64_t* pastCodes, int64_t sq, Work& w,
-                                   float* out) const {
+                                   float* out, bool parts) const {
     const int64_t t = 2 * m_past + 1, d = m_dim;
     // Layer-0 rows: the past codes' (listener table), then the speaker's: the block holding the
     // window for sequence 0, the null speaker's for sequence 1.
@@ -413,28 +429,32 @@ void PredictorStepper::runSequence(int64_t window, const int64_t* pastCodes, int
     // last input row without layers.
     const float* last = n == 0 ? w.x.data() + (t - 1) * d : w.x.data();
     layerNormRows(last, 1, d, ptr(m_normWeight), ptr(m_normBias), m_normEps, w.n.data());
-    fillRows(out, 1, m_codes, m_codes, ptr(m_headBias));
-    sgemm(false, true, 1, m_codes, d, w.n.data(), d, ptr(m_headWeight), d, 1.0f, out, m_codes);
+    const int64_t width = parts ? m_parts : m_codes;
+    const torch::Tensor& weight = parts ? m_partWeight : m_headWeight;
+    fillRows(out, 1, width, width, ptr(parts ? m_partBias : m_headBias));
+    sgemm(false, true, 1, width, d, w.n.data(), d, ptr(weight), d, 1.0f, out, width);
 }
 
-torch::Tensor PredictorStepper::run(int64_t window, const int64_t* pastCodes, bool withNull) {
+torch::Tensor PredictorStepper::run(int64_t window, const int64_t* pastCodes, bool withNull,
+                                    bool parts) {
     // Each sequence's products are of 9 rows: single-threaded (a second thread inside one costs
     // more than it saves); a guided step's two sequences take a thread each where allowed.
     const bool twoThreads = withNull && omp_get_max_threads() >= 2;
     SingleThreaded oneThread;
     const int64_t seqs = withNull ? 2 : 1;
-    torch::Tensor out = torch::empty({seqs, m_codes}, torch::kFloat);
+    const int64_t width = parts ? m_parts : m_codes;
+    torch::Tensor out = torch::empty({seqs, width}, torch::kFloat);
     float* o = out.data_ptr<float>();
     if (!twoThreads) {
         for (int64_t sq = 0; sq < seqs; ++sq)
-            runSequence(window, pastCodes, sq, m_work[sq], o + sq * m_codes);
+            runSequence(window, pastCodes, sq, m_work[sq], o + sq * width, parts);
     } else {
         // An exception must not leave an OpenMP region: each thread keeps its own.
         std::exception_ptr failed[2];
 #pragma omp parallel for num_threads(2) schedule(static, 1)
         for (int64_t sq = 0; sq < 2; ++sq) {
             try {
-                runSequence(window, pastCodes, sq, m_work[sq], o + sq * m_codes);
+                runSequence(window, pastCodes, sq, m_work[sq], o + sq * width, parts);
             } catch (...) {
                 failed[sq] = std::current_exception();
             }
@@ -443,7 +463,7 @@ torch::Tensor PredictorStepper::run(int64_t window, const int64_t* pastCodes, bo
             if (e)
                 std::rethrow_exception(e);
     }
-    return withNull ? out : out[0];  // [2, K] or [K]
+    return withNull ? out : out[0];  // [2, K] or [K] (parts: H + F)
 }
 
 }  // namespace ls::nn

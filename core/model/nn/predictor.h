@@ -105,6 +105,14 @@ public:
     // [2, K]: row 0 as logits(window, pastCodes), row 1 the same past with the null speaker
     // (classifier-free guidance), computed together: the products of both run as one.
     torch::Tensor guidedLogits(int64_t window, const int64_t* pastCodes);
+    // Factored codes (a predictor built with F > 0 face codes): the logits' two parts, [H + F]
+    // (the H = K / F head logits, then the F face logits; code h * F + f's logit is their sum) or,
+    // guided, [2, H + F] as guidedLogits. A step computes H + F outputs instead of K. Empty
+    // (undefined) for a single codebook.
+    torch::Tensor logitParts(int64_t window, const int64_t* pastCodes);
+    torch::Tensor guidedLogitParts(int64_t window, const int64_t* pastCodes);
+    // H + F for factored codes, 0 for a single codebook.
+    int64_t partCount() const { return m_parts; }
 
 private:
     using Layer = LayerWeights;
@@ -127,9 +135,10 @@ private:
     // in w.qkv (`qkvReady`). With `lastOnly`, computes the last row only, into w.x's row 0.
     void layer(const Layer& l, bool qkvReady, bool lastOnly, Work& w) const;
     // Sequence `sq` of a step (0: the window's speaker, 1: the null speaker) into out[K].
-    void runSequence(int64_t window, const int64_t* pastCodes, int64_t sq, Work& w,
-                     float* out) const;
-    torch::Tensor run(int64_t window, const int64_t* pastCodes, bool withNull);
+    // With `parts`, the H + F part logits instead of the K logits.
+    void runSequence(int64_t window, const int64_t* pastCodes, int64_t sq, Work& w, float* out,
+                     bool parts) const;
+    torch::Tensor run(int64_t window, const int64_t* pastCodes, bool withNull, bool parts);
 
     int64_t m_past = 4, m_codes = 0, m_dim = 0, m_heads = 1, m_first = 0, m_windows = 0, m_ffn = 0;
     double m_normEps = 1e-5;
@@ -137,6 +146,8 @@ private:
     torch::Tensor m_position;                // [2P+1, D]
     torch::Tensor m_normWeight, m_normBias;  // final LayerNorm
     torch::Tensor m_headWeight, m_headBias;  // [K, D], [K]
+    int64_t m_parts = 0;                     // H + F (factored codes), else 0
+    torch::Tensor m_partWeight, m_partBias;  // [H + F, D], [H + F]: head rows, then face rows
     // Layer-0 rows: P * (K + 1) listener rows (position j, code c; c = K: masked), the null
     // speaker's P + 1 rows (zero features, position only), then each block of windows.
     Block m_listener, m_null;
