@@ -38,6 +38,9 @@ Json figuresJson(const CueFigures& f) {
             {"latency_median", estimateJson(f.latencyMedian)},
             {"latency_q1", number(f.latencyQ1)},
             {"latency_q3", number(f.latencyQ3)},
+            {"visible_latency_median", estimateJson(f.visibleLatencyMedian)},
+            {"visible_latency_q1", number(f.visibleLatencyQ1)},
+            {"visible_latency_q3", number(f.visibleLatencyQ3)},
             {"size_relative_to_gt", estimateJson(f.sizeRelativeToGt)},
             {"mean_size", number(f.meanSize)},
             {"mean_random_size", number(f.meanRandomSize)},
@@ -309,17 +312,23 @@ std::string cueReportMarkdown(const CueReport& report, const std::string& title,
               << " frames";
         s << ".\n\n";
         s << "| method | n cues | AUC [CI] | hit rate [CI] | false alarms [CI] | visible hit / "
-             "false alarms | latency median [IQR] | size rel. GT [CI] |\n";
-        s << "| --- | ---: | --- | --- | --- | --- | --- | --- |\n";
+             "false alarms | latency median [IQR] | visible latency [IQR] | size rel. GT [CI] |\n";
+        s << "| --- | ---: | --- | --- | --- | --- | --- | --- | --- |\n";
         for (size_t i = 0; i < row.methods.size(); ++i) {
             const CueMethodResult& m = row.methods[i];
             const CueFigures& f = m.overall;
             std::string name = m.method;
             if (f.samples > 1)
                 name += " (" + std::to_string(f.samples) + " samples)";
-            std::string latency = fmt(f.latencyMedian.value, "%.1f");
-            if (std::isfinite(f.latencyQ1))
-                latency += " [" + fmt(f.latencyQ1, "%.1f") + ", " + fmt(f.latencyQ3, "%.1f") + "]";
+            auto latencyText = [](const Estimate& median, double q1, double q3) {
+                std::string t = fmt(median.value, "%.1f");
+                if (std::isfinite(q1))
+                    t += " [" + fmt(q1, "%.1f") + ", " + fmt(q3, "%.1f") + "]";
+                return t;
+            };
+            const std::string latency =
+                latencyText(f.latencyMedian, f.latencyQ1, f.latencyQ3) + " | " +
+                latencyText(f.visibleLatencyMedian, f.visibleLatencyQ1, f.visibleLatencyQ3);
             s << "| " << name << " | " << f.cues << " | " << withInterval(f.auc) << " | "
               << withInterval(f.hitRate) << " | " << withInterval(f.falseAlarmRate) << " | "
               << fmt(f.visibleHitRate.value) << " / " << fmt(f.visibleFalseAlarmRate.value) << " | "

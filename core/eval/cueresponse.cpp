@@ -107,10 +107,10 @@ double poolQuantile(const Pool& p, const std::vector<double>& w, double q) {
     return weightedQuantile(p.value, weights, q);
 }
 
-// Observations of one method in one row: [sample][cue] sizes and latencies (NaN: no hit),
-// [sample][random moment] sizes.
+// Observations of one method in one row: [sample][cue] sizes and latencies (NaN: no hit; the
+// visible ones NaN unless a visible hit), [sample][random moment] sizes.
 struct RowObservations {
-    std::vector<std::vector<double>> size, latency, random;
+    std::vector<std::vector<double>> size, latency, visibleLatency, random;
 };
 
 // A row being built: its cues (conversation, frame) and random moments.
@@ -131,11 +131,12 @@ CueFigures figuresFor(const RowObservations& obs, const RowObservations& gt, dou
     f.cues = int(cues.size());
     f.samples = samples;
     f.randomMoments = int(moments.size());
-    Pool pos, neg, lat, gtPos;
+    Pool pos, neg, lat, visLat, gtPos;
     for (int s = 0; s < samples; ++s) {
         for (size_t k = 0; k < cues.size(); ++k) {
             pos.add(obs.size[size_t(s)][size_t(cues[k])], int(k));
             lat.add(obs.latency[size_t(s)][size_t(cues[k])], int(k));
+            visLat.add(obs.visibleLatency[size_t(s)][size_t(cues[k])], int(k));
         }
         for (size_t k = 0; k < moments.size(); ++k)
             neg.add(obs.random[size_t(s)][size_t(moments[k])], int(k));
@@ -145,7 +146,8 @@ CueFigures figuresFor(const RowObservations& obs, const RowObservations& gt, dou
     neg.sortByValue();
 
     struct Values {
-        double auc, hit, falseAlarm, visibleHit, visibleFalseAlarm, latency, relative;
+        double auc, hit, falseAlarm, visibleHit, visibleFalseAlarm, latency, visibleLatency,
+            relative;
     };
     auto compute = [&](const std::vector<double>& wc, const std::vector<double>& wr) {
         Values v;
@@ -155,6 +157,7 @@ CueFigures figuresFor(const RowObservations& obs, const RowObservations& gt, dou
         v.visibleHit = fractionAbove(pos, wc, visible);
         v.visibleFalseAlarm = fractionAbove(neg, wr, visible);
         v.latency = poolQuantile(lat, wc, 0.5);
+        v.visibleLatency = poolQuantile(visLat, wc, 0.5);
         const double gtMean = pooledMean(gtPos, wc);
         v.relative = gtMean > 0 ? pooledMean(pos, wc) / gtMean : kNaN;
         return v;
@@ -165,6 +168,8 @@ CueFigures figuresFor(const RowObservations& obs, const RowObservations& gt, dou
         std::count_if(pos.value.begin(), pos.value.end(), [&](double v) { return v > threshold; }));
     f.latencyQ1 = poolQuantile(lat, onesC, 0.25);
     f.latencyQ3 = poolQuantile(lat, onesC, 0.75);
+    f.visibleLatencyQ1 = poolQuantile(visLat, onesC, 0.25);
+    f.visibleLatencyQ3 = poolQuantile(visLat, onesC, 0.75);
     f.meanSize = pooledMean(pos, onesC);
     f.meanRandomSize = pooledMean(neg, onesR);
     for (int s = 0; s < samples; ++s) {
@@ -177,7 +182,7 @@ CueFigures figuresFor(const RowObservations& obs, const RowObservations& gt, dou
         f.sampleAuc.push_back(pooledAuc(p, onesC, n, onesR));
     }
 
-    std::vector<double> rAuc, rHit, rFa, rVisHit, rVisFa, rLat, rRel;
+    std::vector<double> rAuc, rHit, rFa, rVisHit, rVisFa, rLat, rVisLat, rRel;
     if (o.bootstrap > 0 && !cues.empty()) {
         // The same seeds for every method: paired resamples.
         const Bootstrap bc(int(cues.size()), o.bootstrap, bootstrapSeed);
@@ -190,6 +195,7 @@ CueFigures figuresFor(const RowObservations& obs, const RowObservations& gt, dou
             rVisHit.push_back(v.visibleHit);
             rVisFa.push_back(v.visibleFalseAlarm);
             rLat.push_back(v.latency);
+            rVisLat.push_back(v.visibleLatency);
             rRel.push_back(v.relative);
         }
     }
@@ -206,6 +212,7 @@ CueFigures figuresFor(const RowObservations& obs, const RowObservations& gt, dou
         std::fill(f.sampleAuc.begin(), f.sampleAuc.end(), kNaN);
     }
     f.latencyMedian = Bootstrap::interval(point.latency, rLat, o.level);
+    f.visibleLatencyMedian = Bootstrap::interval(point.visibleLatency, rVisLat, o.level);
     f.sizeRelativeToGt = Bootstrap::interval(point.relative, rRel, o.level);
     return f;
 }
@@ -595,7 +602,7 @@ Result<CueReport> evaluateCueResponses(const std::vector<CueConversation>& conve
         for (size_t r = 0; r < plans.size(); ++r) {
             obs[r].size.assign(size_t(samples),
                                std::vector<double>(plans[r].cueFrame.size(), kNaN));
-            obs[r].latency = obs[r].size;
+            obs[r].latency = obs[r].visibleLatency = obs[r].size;
             obs[r].random.assign(size_t(samples),
                                  std::vector<double>(plans[r].momentFrame.size(), kNaN));
         }
@@ -619,6 +626,7 @@ Result<CueReport> evaluateCueResponses(const std::vector<CueConversation>& conve
                     const CueResponse resp = responses[size_t(ri)];
                     const ResponseSignals sig = responseSignals(*motion, resp, o);
                     const double thr = report.thresholds[size_t(ri)];
+                    const double visible = visibleThreshold(resp);
                     for (size_t r = 0; r < plans.size(); ++r) {
                         const RowPlan& p = plans[r];
                         if (p.response != ri)
@@ -631,6 +639,11 @@ Result<CueReport> evaluateCueResponses(const std::vector<CueConversation>& conve
                             if (size > thr) {
                                 const int lat = responseLatency(sig, resp, p.cueFrame[k], thr, o);
                                 obs[r].latency[size_t(s)][k] = lat >= 0 ? double(lat) : kNaN;
+                            }
+                            if (size > visible) {
+                                const int lat =
+                                    responseLatency(sig, resp, p.cueFrame[k], visible, o);
+                                obs[r].visibleLatency[size_t(s)][k] = lat >= 0 ? double(lat) : kNaN;
                             }
                         }
                         for (size_t k = 0; k < p.momentFrame.size(); ++k)

@@ -155,6 +155,11 @@ struct CueFigures {
     Estimate latencyMedian;          // frames after the cue, over the hits
     double latencyQ1 = std::numeric_limits<double>::quiet_NaN();  // quartiles of the hits'
     double latencyQ3 = std::numeric_limits<double>::quiet_NaN();  // latencies (NaN: no hit)
+    // The same over the visible hits, at the visible threshold (the first frame past half of
+    // it): when a response an animator sees starts, whatever motion below it came first.
+    Estimate visibleLatencyMedian;
+    double visibleLatencyQ1 = std::numeric_limits<double>::quiet_NaN();
+    double visibleLatencyQ3 = std::numeric_limits<double>::quiet_NaN();
     Estimate sizeRelativeToGt;  // mean cue-locked size / GT's on the same cues
     double meanSize = std::numeric_limits<double>::quiet_NaN();
     double meanRandomSize = std::numeric_limits<double>::quiet_NaN();

@@ -162,6 +162,40 @@ TEST(CueResponse, HighPassRemovesSlowSwayButKeepsNods) {
     EXPECT_EQ(centredMovingAverage({1, 2, 3, 4}, 3), (std::vector<double>{1.5, 2, 3, 3.5}));
 }
 
+// The latency is the first frame past half the GT's threshold, so a listener that twitches a
+// little (under the visible size) just after each cue and nods on time reports the twitch; the
+// visible latency (over visible hits, at half the visible threshold) reports the nod.
+TEST(CueResponse, VisibleLatencyTimesTheNodNotTheTwitchBeforeIt) {
+    const std::vector<SynthEvent> events = plantedCues("pause_onset", "nod", 2);
+    Signals gt = idleListener(5), twitchy = idleListener(5);
+    for (const SynthEvent& e : events) {
+        addNod(gt, e.responseFrame);
+        addNod(twitchy, e.responseFrame);
+        for (int k = 0; k < 4; ++k)  // +-0.006 rad: a third of a degree
+            twitchy.pitch[size_t(e.frame + 4 + k)] += k % 2 ? -0.006 : 0.006;
+    }
+    const std::vector<CueConversation> convs = {conversationOf(events, gt)};
+    auto report =
+        evaluateCueResponses(convs, {fixedMethod("Twitchy", {toMotion(twitchy)})}, quickOptions());
+    ASSERT_TRUE(report.ok()) << report.error().message;
+    const CueFigures& g = figures(*report, "pause_onset", CueResponse::Nod, "GT");
+    const CueFigures& t = figures(*report, "pause_onset", CueResponse::Nod, "Twitchy");
+    EXPECT_NEAR(g.latencyMedian.value, kLag, 2.0);
+    EXPECT_NEAR(g.visibleLatencyMedian.value, kLag, 2.0);
+    EXPECT_LE(g.visibleLatencyQ1, g.visibleLatencyMedian.value);
+    EXPECT_GE(g.visibleLatencyQ3, g.visibleLatencyMedian.value);
+    EXPECT_LT(t.latencyMedian.value, 8.0) << "the twitch, 4 frames after the cue";
+    EXPECT_NEAR(t.visibleLatencyMedian.value, g.visibleLatencyMedian.value, 1.0);
+    EXPECT_LE(t.visibleLatencyMedian.low, t.visibleLatencyMedian.value);
+    // A listener that never moves visibly has no visible latency.
+    const CueFigures& still = figures(*report, "pause_onset", CueResponse::MirrorSmile, "Twitchy");
+    EXPECT_TRUE(std::isnan(still.visibleLatencyMedian.value));
+    const std::string md = cueReportMarkdown(*report, "twitch");
+    EXPECT_NE(md.find("visible latency [IQR]"), std::string::npos);
+    const Json j = cueReportJson(*report);
+    EXPECT_TRUE(j.dump().find("visible_latency_median") != std::string::npos);
+}
+
 TEST(CueResponse, RandomMomentsKeepAwayFromCuesAndPlantedResponses) {
     const std::vector<SynthEvent> events = plantedCues("pause_onset", "nod", 1);
     CueResponseOptions o;
