@@ -114,6 +114,8 @@ const VariantFigure kVariantFigures[] = {
      [](const CueMethodResult& m) { return m.overall.visibleFalseAlarmRate.value; }, "%.2f"},
     {"latency_median", "latency median",
      [](const CueMethodResult& m) { return m.overall.latencyMedian.value; }, "%.1f"},
+    {"visible_latency_median", "visible latency",
+     [](const CueMethodResult& m) { return m.overall.visibleLatencyMedian.value; }, "%.1f"},
     {"size_relative_to_gt", "size rel. GT",
      [](const CueMethodResult& m) { return m.overall.sizeRelativeToGt.value; }, "%.2f"},
 };

@@ -22,7 +22,8 @@ namespace ls {
 // Undefined values are null. With variants, also "variants":
 // [{"label", "methods"}] and per row "variants": [{"label", "bundles", and for "auc",
 // "lowest_conversation_auc", "hit_rate", "false_alarm_rate", "visible_false_alarm_rate",
-// "latency_median", "size_relative_to_gt": {"mean", "lowest", "highest"} over the bundles}].
+// "latency_median", "visible_latency_median", "size_relative_to_gt": {"mean", "lowest",
+// "highest"} over the bundles}].
 Json cueReportJson(const CueReport& report, const Json& info = Json::object());
 
 // Readable tables: per (cue, response, subset) one row per method with n cues, AUC [CI], hit

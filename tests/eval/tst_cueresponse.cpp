@@ -353,6 +353,8 @@ TEST(CueResponse, VariantsAreSummarisedAsTheMeanAndRangeOfTheirBundles) {
     EXPECT_DOUBLE_EQ(a["auc"]["highest"].get<double>(), l.auc.value);
     // The still listener has no hits, so no latency: the mean is the late one's alone.
     EXPECT_DOUBLE_EQ(a["latency_median"]["mean"].get<double>(), l.latencyMedian.value);
+    EXPECT_DOUBLE_EQ(a["visible_latency_median"]["mean"].get<double>(),
+                     l.visibleLatencyMedian.value);
     EXPECT_DOUBLE_EQ(row["variants"][1]["auc"]["mean"].get<double>(), l.auc.value);
 
     const std::string md = cueReportMarkdown(*report, "t");
