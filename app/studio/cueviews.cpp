@@ -62,23 +62,31 @@ CueAnswers cueAnswers(const std::vector<SpeechCue>& cues, const MotionSequence& 
         g.responded = v.responded;
         const QString what = v.cue.type == "laugh" ? tr("Laugh at %1").arg(at(v.cue.frame, fps))
                                                    : tr("Pause at %1").arg(at(v.cue.frame, fps));
-        g.tip = v.responded ? tr("%1: answered with a %2 after %3 frames")
+        g.tip = v.responded ? tr("%1: answered with a %2 after %3 frames (%4)")
                                   .arg(what, responseLabel(v.response))
                                   .arg(v.latency)
+                                  .arg(at(v.latency, fps))
                             : tr("%1: no response").arg(what);
         (v.cue.type == "laugh" ? a.laughs : a.pauses).push_back(std::move(g));
     }
     a.pauseTally = tallyCues(verdicts, "pause_onset");
     a.laughTally = tallyCues(verdicts, "laugh");
+    // ", typically 0.57 s after": the answers' median onset, what an animator times by.
+    auto typically = [fps](const CueTally& t) {
+        return t.medianLatency >= 0 ? tr(", typically %1 after").arg(at(t.medianLatency, fps))
+                                    : QString();
+    };
     if (a.pauseTally.scored > 0)
         a.pauseCounter = tr("responds to %1 of %2 pauses (%3 nods)")
                              .arg(a.pauseTally.responded)
                              .arg(a.pauseTally.scored)
-                             .arg(a.pauseTally.nods);
+                             .arg(a.pauseTally.nods) +
+                         typically(a.pauseTally);
     if (a.laughTally.scored > 0)
         a.laughCounter = tr("smiles back at %1 of %2 laughs")
                              .arg(a.laughTally.responded)
-                             .arg(a.laughTally.scored);
+                             .arg(a.laughTally.scored) +
+                         typically(a.laughTally);
     return a;
 }
 

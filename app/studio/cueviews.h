@@ -18,7 +18,8 @@ std::vector<widgets::CueMarker> cueMarkers(const std::vector<SpeechCue>& cues, d
 // plot (laughs: a mirror smile).
 struct CueAnswers {
     std::vector<widgets::CueGlyph> pauses, laughs;
-    QString pauseCounter, laughCounter;  // "responds to 9 of 12 pauses (7 nods)", "" if none
+    // "responds to 9 of 12 pauses (7 nods), typically 0.57 s after", "" if none scored
+    QString pauseCounter, laughCounter;
     CueTally pauseTally, laughTally;
 };
 CueAnswers cueAnswers(const std::vector<SpeechCue>& cues, const MotionSequence& listener);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <vector>
 
 namespace ls {
 
@@ -88,6 +90,7 @@ std::vector<CueVerdict> judgeCues(const std::vector<SpeechCue>& cues,
 
 CueTally tallyCues(const std::vector<CueVerdict>& verdicts, const std::string& type) {
     CueTally t;
+    std::vector<int> latencies;
     for (const CueVerdict& v : verdicts) {
         if (v.cue.type != type || !v.scored)
             continue;
@@ -96,7 +99,14 @@ CueTally tallyCues(const std::vector<CueVerdict>& verdicts, const std::string& t
             ++t.responded;
             if (v.response == CueResponse::Nod)
                 ++t.nods;
+            if (v.latency >= 0)
+                latencies.push_back(v.latency);
         }
+    }
+    if (!latencies.empty()) {
+        const auto middle = latencies.begin() + std::ptrdiff_t((latencies.size() - 1) / 2);
+        std::nth_element(latencies.begin(), middle, latencies.end());
+        t.medianLatency = *middle;
     }
     return t;
 }

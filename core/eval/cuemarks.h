@@ -65,6 +65,9 @@ struct CueTally {
     int scored = 0;
     int responded = 0;
     int nods = 0;  // answered with a nod
+    // The median onset of the answers, in frames after their cues (the lower middle value of an
+    // even count); -1 when none was answered.
+    int medianLatency = -1;
 };
 CueTally tallyCues(const std::vector<CueVerdict>& verdicts, const std::string& type);
 

@@ -547,9 +547,11 @@ TEST(CueMarks, AnswersAreCountedPerCueWithTheirResponseAndLatency) {
     EXPECT_EQ(pauses.scored, 10);
     EXPECT_EQ(pauses.responded, 7);
     EXPECT_EQ(pauses.nods, 6);
+    EXPECT_NEAR(pauses.medianLatency, kLag, 3);  // the nods' and the smile's onsets
     const CueTally laughs = tallyCues(v, "laugh");
     EXPECT_EQ(laughs.scored, 2);
     EXPECT_EQ(laughs.responded, 1);
+    EXPECT_NEAR(laughs.medianLatency, kLag, 3);
     for (const CueVerdict& c : v) {
         if (c.cue.frame == 300) {
             EXPECT_TRUE(c.responded);
@@ -568,6 +570,7 @@ TEST(CueMarks, AnswersAreCountedPerCueWithTheirResponseAndLatency) {
     MotionSequence still(kFrames);
     still.data().setZero();
     EXPECT_EQ(tallyCues(judgeCues(cues, still), "pause_onset").responded, 0);
+    EXPECT_EQ(tallyCues(judgeCues(cues, still), "pause_onset").medianLatency, -1);
 }
 
 TEST(CueConversationFolders, SynthCorpusEndToEnd) {

@@ -373,10 +373,14 @@ private Q_SLOTS:
             const CueTally t = tallyCues(
                 judgeCues(speechCues(analyseSpeech(s->clip().audio), kDefaultFps), s->motion()),
                 "pause_onset");
-            return QStringLiteral("responds to %1 of %2 pauses (%3 nods)")
-                .arg(t.responded)
-                .arg(t.scored)
-                .arg(t.nods);
+            QString text = QStringLiteral("responds to %1 of %2 pauses (%3 nods)")
+                               .arg(t.responded)
+                               .arg(t.scored)
+                               .arg(t.nods);
+            if (t.medianLatency >= 0)
+                text += QStringLiteral(", typically %1 s after")
+                            .arg(QString::number(t.medianLatency / kDefaultFps, 'f', 2));
+            return text;
         };
         widgets::SynchronyPlots* plots = w.synchronyPlots();
         QCOMPARE(plots->cueCounter(widgets::SynchronyPlots::Nod), expected());

@@ -280,7 +280,7 @@ void SynchronyPlots::setCueResponses(Plot which, const std::vector<CueGlyph>& gl
         return;
     p.glyphs = glyphs;
     p.counter = counter;
-    p.chart->setTitle(counter.isEmpty() ? p.title : p.title + QStringLiteral(" \u00b7 ") + counter);
+    p.chart->setTitle(counter.isEmpty() ? p.title : p.title + QStringLiteral("<br>") + counter);
     placeGlyphs(p);
 }
 
