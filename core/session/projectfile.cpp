@@ -51,10 +51,13 @@ std::string storedPath(const std::string& path, const std::string& baseDir) {
 }
 
 // Absolute paths are normalised too ("//a/./b" is "/a/b"), as storedPath writes them, so a
-// path read from a project survives saving it again.
+// path read from a project survives saving it again. A path of slashes alone is the root:
+// lexically_normal keeps "//////" as it is, which saves as "../.." and reads back as "/".
 std::string resolvedPath(const std::string& path, const std::string& baseDir) {
     if (path.empty())
         return path;
+    if (path.find_first_not_of('/') == std::string::npos)
+        return "/";
     if (fs::path(path).is_absolute())
         return fs::path(path).lexically_normal().string();
     if (baseDir.empty())

@@ -278,6 +278,17 @@ TEST(Project, AbsolutePathsSurviveSavingAgain) {
     EXPECT_EQ(again->face, project->face);
     EXPECT_EQ(again->modelPath, "/projects/m.lsm");
     EXPECT_EQ(again->clip.audio, "/projects/take/clip.wav");
+    // And a path of slashes alone (fuzz_project again): lexically_normal keeps "//////", which
+    // saved as "../.." and read back as "/".
+    const std::string slashes = R"({"format": "listener-studio/project", "version": 1,
+        "clip": {"audio": "clip.wav"}, "model": {"path": "../m.lsm"},
+        "face": "//////", "seed": "0000000000000007", "windows": []})";
+    auto root = parseProject(slashes, "c.lsproj", dir);
+    ASSERT_TRUE(root.ok()) << root.error().message;
+    EXPECT_EQ(root->face, "/");
+    auto rootAgain = parseProject(projectToJson(*root, dir), "d.lsproj", dir);
+    ASSERT_TRUE(rootAgain.ok()) << rootAgain.error().message;
+    EXPECT_EQ(rootAgain->face, root->face);
 }
 
 TEST(Project, BadFilesGiveNamedErrors) {
