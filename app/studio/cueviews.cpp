@@ -62,11 +62,15 @@ CueAnswers cueAnswers(const std::vector<SpeechCue>& cues, const MotionSequence& 
         g.responded = v.responded;
         const QString what = v.cue.type == "laugh" ? tr("Laugh at %1").arg(at(v.cue.frame, fps))
                                                    : tr("Pause at %1").arg(at(v.cue.frame, fps));
-        g.tip = v.responded ? tr("%1: answered with a %2 after %3 frames (%4)")
-                                  .arg(what, responseLabel(v.response))
-                                  .arg(v.latency)
-                                  .arg(at(v.latency, fps))
-                            : tr("%1: no response").arg(what);
+        if (!v.responded)
+            g.tip = tr("%1: no response").arg(what);
+        else if (v.latency >= 0)
+            g.tip = tr("%1: answered with a %2 after %3 frames (%4)")
+                        .arg(what, responseLabel(v.response))
+                        .arg(v.latency)
+                        .arg(at(v.latency, fps));
+        else  // big enough, but its onset test never fired (a slow response)
+            g.tip = tr("%1: answered with a %2").arg(what, responseLabel(v.response));
         (v.cue.type == "laugh" ? a.laughs : a.pauses).push_back(std::move(g));
     }
     a.pauseTally = tallyCues(verdicts, "pause_onset");

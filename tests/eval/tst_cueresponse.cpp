@@ -1,5 +1,6 @@
 // The event-locked (per cue) evaluation: measures on planted fixtures built in code, and a
 // conversation folder of a tiny synthetic corpus end to end.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -187,11 +188,25 @@ TEST(CueResponse, VisibleLatencyTimesTheNodNotTheTwitchBeforeIt) {
     EXPECT_LT(t.latencyMedian.value, 8.0) << "the twitch, 4 frames after the cue";
     EXPECT_NEAR(t.visibleLatencyMedian.value, g.visibleLatencyMedian.value, 1.0);
     EXPECT_LE(t.visibleLatencyMedian.low, t.visibleLatencyMedian.value);
+    EXPECT_NEAR(t.visibleLatencyMedian.low, t.visibleLatencyMedian.value, 2.0)
+        << "the interval is the visible latency's, not the twitch's";
+    EXPECT_NEAR(t.visibleLatencyMedian.high, t.visibleLatencyMedian.value, 2.0);
     // A listener that never moves visibly has no visible latency.
     const CueFigures& still = figures(*report, "pause_onset", CueResponse::MirrorSmile, "Twitchy");
     EXPECT_TRUE(std::isnan(still.visibleLatencyMedian.value));
     const std::string md = cueReportMarkdown(*report, "twitch");
-    EXPECT_NE(md.find("visible latency [IQR]"), std::string::npos);
+    const size_t header = md.find("| method | n cues |");
+    ASSERT_NE(header, std::string::npos);
+    EXPECT_NE(md.find("visible latency [IQR]", header), std::string::npos);
+    // Every line of the first table has as many cells as its header.
+    auto cells = [&](size_t at) {
+        const std::string line = md.substr(at, md.find('\n', at) - at);
+        return std::count(line.begin(), line.end(), '|');
+    };
+    const size_t firstRow = md.find("| GT |", header);
+    ASSERT_NE(firstRow, std::string::npos);
+    EXPECT_EQ(cells(firstRow), cells(header));
+    EXPECT_EQ(cells(md.find("| Twitchy |", header)), cells(header));
     const Json j = cueReportJson(*report);
     EXPECT_TRUE(j.dump().find("visible_latency_median") != std::string::npos);
 }
@@ -566,6 +581,18 @@ TEST(CueMarks, AnswersAreCountedPerCueWithTheirResponseAndLatency) {
             EXPECT_FALSE(c.scored);
         }
     }
+    // The median of an even count is the lower middle value: onsets 5, 10, 20, 40 give 10.
+    std::vector<CueVerdict> four;
+    for (int lat : {40, 5, 20, 10}) {
+        CueVerdict c;
+        c.cue = {"laugh", 100, 120};
+        c.scored = c.responded = true;
+        c.latency = lat;
+        four.push_back(c);
+    }
+    EXPECT_EQ(tallyCues(four, "laugh").medianLatency, 10);
+    four.pop_back();  // 40, 5, 20: 20
+    EXPECT_EQ(tallyCues(four, "laugh").medianLatency, 20);
     // A still listener answers nothing.
     MotionSequence still(kFrames);
     still.data().setZero();

@@ -527,6 +527,50 @@ TEST(Generator, FactoredCodesGuideTheFaceAtItsOwnScale) {
         << "nothing asked, nothing refused";
 }
 
+// Factored codes: an unsteered window's distribution comes from the predictor's head and face
+// part logits, a steered one from the K summed logits (steering's bias is not a sum of parts).
+// With all-zero steering scores the bias is zero, so both paths must give the same distribution
+// and the same track, with a face temperature and a face guidance of its own.
+TEST(Generator, FactoredPartsGiveTheDistributionOfTheSummedLogits) {
+    const Clip c = clip(64, 4);
+    const int heads = 8, faces = 4;
+    ModelConfig config = ModelConfig::studio();
+    config.vq.layers = 1;
+    config.vq.codebookSize = heads * faces;
+    config.vq.faceCodes = faces;
+    config.predictor.speakerDropout = 0.2;
+    config.sampling.guidance = 2.0;
+    config.faceTemperatureScale = 1.5;
+    config.faceGuidanceScale = 0.5;
+    ASSERT_TRUE(config.validate("c").ok());
+    const auto bundle = ModelBundle::create(config, 11);
+    auto g = Generator::create(bundle, c.mel, &c.speaker, 3);
+    ASSERT_TRUE(g.ok()) << g.error().message;
+    ASSERT_TRUE(g->generate().ok());
+    const int windows = g->windowCount();
+    std::vector<std::vector<float>> parts;
+    for (int k = 0; k < windows; ++k)
+        parts.push_back(g->distribution(k));
+    const std::vector<int> track = codes(*g);
+
+    ASSERT_TRUE(g->setSteeringScores(SteeringScores(size_t(heads * faces), {0, 0, 0, 0})).ok());
+    SamplingParams steered = g->sampling(0);
+    steered.steer[size_t(Intent::Smile)] = 1.0;
+    ASSERT_TRUE(steered.steered());
+    g->setSampling(0, windows, steered);
+    EXPECT_EQ(codes(*g), track) << "the same draws";
+    double moved = 0;
+    for (int k = 0; k < windows; ++k) {
+        const std::vector<float> summed = g->distribution(k);
+        ASSERT_EQ(summed.size(), parts[size_t(k)].size());
+        for (size_t i = 0; i < summed.size(); ++i) {
+            EXPECT_NEAR(summed[i], parts[size_t(k)][i], 1e-5) << "window " << k << " code " << i;
+            moved = std::max(moved, double(std::abs(summed[i] - 1.0f / float(summed.size()))));
+        }
+    }
+    EXPECT_GT(moved, 1e-3) << "not a uniform distribution";
+}
+
 TEST(Generator, GuidanceNeedsAPredictorTrainedWithTheNullSpeaker) {
     ModelConfig cfg = ModelConfig::studio();
     EXPECT_TRUE(cfg.checkGuidance(1.0, "m.lsm").ok());

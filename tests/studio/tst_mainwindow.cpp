@@ -385,6 +385,9 @@ private Q_SLOTS:
         widgets::SynchronyPlots* plots = w.synchronyPlots();
         QCOMPARE(plots->cueCounter(widgets::SynchronyPlots::Nod), expected());
         QVERIFY(plots->cueCounter(widgets::SynchronyPlots::Nod).contains(" of 5 pauses"));
+        QVERIFY2(!plots->cueCounter(widgets::SynchronyPlots::Nod).startsWith("responds to 0 ") ==
+                     plots->cueCounter(widgets::SynchronyPlots::Nod).contains(", typically "),
+                 qPrintable(plots->cueCounter(widgets::SynchronyPlots::Nod)));
         QCOMPARE(plots->cueSeries(widgets::SynchronyPlots::Nod, true)->count() +
                      plots->cueSeries(widgets::SynchronyPlots::Nod, false)->count(),
                  5);

@@ -280,7 +280,11 @@ void SynchronyPlots::setCueResponses(Plot which, const std::vector<CueGlyph>& gl
         return;
     p.glyphs = glyphs;
     p.counter = counter;
-    p.chart->setTitle(counter.isEmpty() ? p.title : p.title + QStringLiteral("<br>") + counter);
+    // The counter on a line of its own (chart titles are HTML): one line was cut off in a
+    // half-width plot.
+    p.chart->setTitle(counter.isEmpty() ? p.title
+                                        : p.title.toHtmlEscaped() + QStringLiteral("<br>") +
+                                              counter.toHtmlEscaped());
     placeGlyphs(p);
 }
 

@@ -232,6 +232,9 @@ struct Generator::Impl {
         if (!steered && stepper && stepper->partCount() > 0) {
             const torch::Tensor l = logits(k, g, true).contiguous();
             const int parts = int(stepper->partCount());
+            TORCH_CHECK(parts == codes / config.vq.faceCodes + config.vq.faceCodes,
+                        "Generator: ", parts, " part logits for ", codes, " codes of ",
+                        config.vq.faceCodes, " faces");
             return factoredSoftmax(l.data_ptr<float>(), g ? l.data_ptr<float>() + parts : nullptr,
                                    codes, config.vq.faceCodes, sp.guidance, sp.temperature, config);
         }
