@@ -316,18 +316,18 @@ std::string cueReportMarkdown(const CueReport& report, const std::string& title,
         s << "| method | n cues | AUC [CI] | hit rate [CI] | false alarms [CI] | visible hit / "
              "false alarms | latency median [IQR] | visible latency [IQR] | size rel. GT [CI] |\n";
         s << "| --- | ---: | --- | --- | --- | --- | --- | --- | --- |\n";
+        auto latencyText = [](const Estimate& median, double q1, double q3) {
+            std::string t = fmt(median.value, "%.1f");
+            if (std::isfinite(q1))
+                t += " [" + fmt(q1, "%.1f") + ", " + fmt(q3, "%.1f") + "]";
+            return t;
+        };
         for (size_t i = 0; i < row.methods.size(); ++i) {
             const CueMethodResult& m = row.methods[i];
             const CueFigures& f = m.overall;
             std::string name = m.method;
             if (f.samples > 1)
                 name += " (" + std::to_string(f.samples) + " samples)";
-            auto latencyText = [](const Estimate& median, double q1, double q3) {
-                std::string t = fmt(median.value, "%.1f");
-                if (std::isfinite(q1))
-                    t += " [" + fmt(q1, "%.1f") + ", " + fmt(q3, "%.1f") + "]";
-                return t;
-            };
             const std::string latency =
                 latencyText(f.latencyMedian, f.latencyQ1, f.latencyQ3) + " | " +
                 latencyText(f.visibleLatencyMedian, f.visibleLatencyQ1, f.visibleLatencyQ3);

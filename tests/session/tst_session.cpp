@@ -267,10 +267,12 @@ TEST(Project, AbsolutePathsSurviveSavingAgain) {
     // Found by fuzz_project: an absolute path with doubled slashes or "." read back as another
     // string once saved, so a reopened project named another face file.
     const std::string dir = "/projects/take";
-    const std::string text = R"({"format": "listener-studio/project", "version": 1,
-        "clip": {"audio": "clip.wav"}, "model": {"path": "../m.lsm"},
-        "face": "//faces/./rig//head.json", "seed": "0000000000000007", "windows": []})";
-    auto project = parseProject(text, "a.lsproj", dir);
+    auto withFace = [](const std::string& face) {
+        return R"({"format": "listener-studio/project", "version": 1,
+        "clip": {"audio": "clip.wav"}, "model": {"path": "../m.lsm"}, "face": ")" +
+               face + R"(", "seed": "0000000000000007", "windows": []})";
+    };
+    auto project = parseProject(withFace("//faces/./rig//head.json"), "a.lsproj", dir);
     ASSERT_TRUE(project.ok()) << project.error().message;
     EXPECT_EQ(project->face, "/faces/rig/head.json");
     auto again = parseProject(projectToJson(*project, dir), "b.lsproj", dir);
@@ -280,10 +282,7 @@ TEST(Project, AbsolutePathsSurviveSavingAgain) {
     EXPECT_EQ(again->clip.audio, "/projects/take/clip.wav");
     // And a path of slashes alone (fuzz_project again): lexically_normal keeps "//////", which
     // saved as "../.." and read back as "/".
-    const std::string slashes = R"({"format": "listener-studio/project", "version": 1,
-        "clip": {"audio": "clip.wav"}, "model": {"path": "../m.lsm"},
-        "face": "//////", "seed": "0000000000000007", "windows": []})";
-    auto root = parseProject(slashes, "c.lsproj", dir);
+    auto root = parseProject(withFace("//////"), "c.lsproj", dir);
     ASSERT_TRUE(root.ok()) << root.error().message;
     EXPECT_EQ(root->face, "/");
     auto rootAgain = parseProject(projectToJson(*root, dir), "d.lsproj", dir);

@@ -247,6 +247,33 @@ struct Generator::Impl {
                              sp.temperature, config);
     }
 
+    // null + g (speaker - null) over n logits in double (the speaker's alone without `null`),
+    // plus `bias` where given.
+    static std::vector<double> guide(const float* speaker, const float* null, const double* bias,
+                                     int n, double g) {
+        std::vector<double> z(static_cast<size_t>(n));
+        for (int c = 0; c < n; ++c) {
+            double l =
+                null ? double(null[c] + float(g) * (speaker[c] - null[c])) : double(speaker[c]);
+            if (bias)
+                l += bias[c];
+            z[size_t(c)] = l;
+        }
+        return z;
+    }
+
+    // softmax(z / temperature), in place.
+    static void softmaxInPlace(std::vector<double>& z, double temperature) {
+        double top = -std::numeric_limits<double>::infinity();
+        for (double& v : z)
+            top = std::max(top, v /= temperature);
+        double sum = 0;
+        for (double& v : z)
+            sum += (v = std::exp(v - top));
+        for (double& v : z)
+            v /= sum;
+    }
+
     // softmax((null + guidance (speaker - null) + bias) / temperature) in double, as float;
     // without `null` the speaker's logits alone, without `bias` none. Factored codes
     // (vq.faceCodes > 0) with a face temperature or guidance of their own: the head's
@@ -257,41 +284,19 @@ struct Generator::Impl {
                                             const double* bias, int n, double guidance,
                                             double temperature, const ModelConfig& config) {
         const double t = std::max(temperature, 1e-4);
-        auto guide = [&](double g) {
-            std::vector<double> z(static_cast<size_t>(n));
-            for (int c = 0; c < n; ++c) {
-                double l =
-                    null ? double(null[c] + float(g) * (speaker[c] - null[c])) : double(speaker[c]);
-                if (bias)
-                    l += bias[c];
-                z[size_t(c)] = l;
-            }
-            return z;
-        };
-        std::vector<double> z = guide(guidance);
+        std::vector<double> z = guide(speaker, null, bias, n, guidance);
         const int faceCodes = config.vq.faceCodes;
         const double faceGuidance = config.faceGuidance(guidance);
         const bool faceGuided = null && faceGuidance != guidance;
         const bool split = faceCodes > 0 && (config.faceTemperatureScale != 1.0 || faceGuided);
         if (split) {  // steering's bias, not a sum of parts, is marginalised with the rest
             const std::vector<double> face =
-                faceGuided ? guide(faceGuidance) : std::vector<double>();
+                faceGuided ? guide(speaker, null, bias, n, faceGuidance) : std::vector<double>();
             temperFactored(z.data(), faceGuided ? face.data() : nullptr, n, faceCodes, t,
                            t * config.faceTemperatureScale);
         }
-        double top = -std::numeric_limits<double>::infinity();
-        for (double& v : z) {
-            if (!split)
-                v /= t;
-            top = std::max(top, v);
-        }
-        double sum = 0;
-        for (double& v : z)
-            sum += (v = std::exp(v - top));
-        std::vector<float> p(static_cast<size_t>(n));
-        for (int c = 0; c < n; ++c)
-            p[size_t(c)] = float(z[size_t(c)] / sum);
-        return p;
+        softmaxInPlace(z, split ? 1.0 : t);  // temperFactored tempered it
+        return std::vector<float>(z.begin(), z.end());
     }
 
     // Factored codes' distribution from part logits (H = `codes` / `faceCodes` head logits, then
@@ -305,25 +310,11 @@ struct Generator::Impl {
                                               const ModelConfig& config) {
         const double t = std::max(temperature, 1e-4);
         const int heads = codes / faceCodes;
-        auto softmax = [&](int offset, int n, double g, double temp) {
-            std::vector<double> z(static_cast<size_t>(n));
-            double top = -std::numeric_limits<double>::infinity();
-            for (int c = 0; c < n; ++c) {
-                const int i = offset + c;
-                const double l =
-                    null ? double(null[i] + float(g) * (speaker[i] - null[i])) : double(speaker[i]);
-                top = std::max(top, z[size_t(c)] = l / temp);
-            }
-            double sum = 0;
-            for (double& v : z)
-                sum += (v = std::exp(v - top));
-            for (double& v : z)
-                v /= sum;
-            return z;
-        };
-        const std::vector<double> head = softmax(0, heads, guidance, t);
-        const std::vector<double> face = softmax(heads, faceCodes, config.faceGuidance(guidance),
-                                                 t * config.faceTemperatureScale);
+        std::vector<double> head = guide(speaker, null, nullptr, heads, guidance);
+        std::vector<double> face = guide(speaker + heads, null ? null + heads : nullptr, nullptr,
+                                         faceCodes, config.faceGuidance(guidance));
+        softmaxInPlace(head, t);
+        softmaxInPlace(face, t * config.faceTemperatureScale);
         std::vector<float> p(static_cast<size_t>(codes));
         for (int i = 0; i < heads; ++i)
             for (int j = 0; j < faceCodes; ++j)
